@@ -1,0 +1,273 @@
+//! The Kinova JACO 2 three-finger gripper (KG-3) as MJCF, generated from the dimensions below.
+//!
+//! The checked-in `models/jaco2_3f/jaco2_3f.xml` is this module's output (a test keeps them equal),
+//! so the Rust constants are the single source of truth for the hand that every stage sees.
+//!
+//! Palm frame (every spatial metric is expressed in it): origin at the centre of the palm's front
+//! face; +Y out of the palm along the approach direction; +X the axis along which finger 1 opposes
+//! fingers 2 and 3 (f1 at −X, f2 and f3 at +X); +Z = X × Y (f2 at −Z, f3 at +Z). Units: m, rad.
+
+/// Half-extents of the palm box (x, y, z). The palm is 10.5 × 9.3 × 12.1 cm; its front face is
+/// the palm frame's XZ plane, so the box centre sits at −PALM_HALF.1 along Y.
+pub const PALM_HALF: [f64; 3] = [0.0525, 0.0465, 0.0605];
+/// Mass of the palm (kg). Gravity compensation makes it irrelevant for placing, not for contacts.
+pub const PALM_MASS: f64 = 0.5;
+/// Where each finger's proximal joint sits on the palm face (palm frame).
+pub const FINGER_BASES: [[f64; 3]; 3] = [[-0.04, 0.0, 0.0], [0.04, 0.0, -0.025], [0.04, 0.0, 0.025]];
+/// Outward splay of an open finger (rad): at joint angle 0 the link leans this far away from the
+/// grasp axis, which opens the hand wide enough (≈ 20 cm at the tips) for the large bowls.
+pub const FINGER_SPLAY: f64 = 0.6;
+/// Distance from the proximal joint to the distal joint (m), as on the KG-3.
+pub const PROXIMAL_LENGTH: f64 = 0.044;
+/// Length of the distal link's capsule axis (m); with its radius the link is ≈ 5.3 cm long.
+pub const DISTAL_LENGTH: f64 = 0.045;
+/// Capsule radii of the proximal and distal links (m).
+pub const PROXIMAL_RADIUS: f64 = 0.009;
+pub const DISTAL_RADIUS: f64 = 0.008;
+/// Finger joint range (rad): 0 = open, 2 = fully closed.
+pub const FINGER_RANGE: [f64; 2] = [0.0, 2.0];
+/// Underactuation of the KG-3: the distal angle follows this fraction of the proximal angle.
+pub const DISTAL_COUPLING: f64 = 0.5;
+/// Finger joint damping (N·m·s/rad) and armature (kg·m²).
+pub const FINGER_DAMPING: f64 = 0.2;
+pub const FINGER_ARMATURE: f64 = 0.01;
+/// Velocity-actuator gains and control limits.
+pub const FINGER_KV: f64 = 2.5;
+pub const FINGER_CTRL_LIMIT: f64 = 0.8;
+pub const SLIDE_KV: f64 = 150.0;
+pub const SLIDE_CTRL_LIMIT: f64 = 0.5;
+/// Ranges of the hand's world-axis slide joints (m): x, y, z.
+pub const SLIDE_RANGES: [[f64; 2]; 3] = [[-0.2, 0.2], [-0.2, 0.2], [0.0, 0.3]];
+/// Friction of the palm and finger links against the object (sliding, torsional, rolling).
+pub const HAND_FRICTION: [f64; 3] = [1.0, 0.005, 0.0001];
+/// Rangefinder sites on each link, measured along the link from its joint (m).
+pub const LINK_RANGEFINDER_OFFSETS: [f64; 2] = [0.02, 0.03];
+/// Palm rangefinder sites in the palm frame: centre, ±2 cm in x, ±1.5 cm in z, all looking +Y.
+pub const PALM_RANGEFINDERS: [(&str, [f64; 3]); 5] = [
+    ("centre", [0.0, 0.0, 0.0]),
+    ("x_pos", [0.02, 0.0, 0.0]),
+    ("x_neg", [-0.02, 0.0, 0.0]),
+    ("z_pos", [0.0, 0.0, 0.015]),
+    ("z_neg", [0.0, 0.0, -0.015]),
+];
+
+/// The two link kinds of a finger, proximal first.
+pub const LINKS: [&str; 2] = ["proximal", "distal"];
+/// Finger names: f1 opposes f2 and f3.
+pub const FINGERS: [&str; 3] = ["f1", "f2", "f3"];
+
+/// Sign of a finger's closing direction along palm X: f1 closes toward +X, f2/f3 toward −X.
+pub fn closing_sign(finger: usize) -> f64 {
+    if finger == 0 { 1.0 } else { -1.0 }
+}
+
+/// Capsule length (joint to tip, without the end cap) of a link.
+pub fn link_length(link: usize) -> f64 {
+    if link == 0 { PROXIMAL_LENGTH } else { DISTAL_LENGTH }
+}
+
+fn link_radius(link: usize) -> f64 {
+    if link == 0 { PROXIMAL_RADIUS } else { DISTAL_RADIUS }
+}
+
+/// Name of a MuJoCo element of a finger link, e.g. `f2_distal`.
+pub fn link_name(finger: usize, link: usize) -> String {
+    format!("{}_{}", FINGERS[finger], LINKS[link])
+}
+
+/// Name of a link rangefinder site/sensor, e.g. `range_distal_f1_20mm`.
+pub fn link_rangefinder_name(finger: usize, link: usize, offset: f64) -> String {
+    format!("range_{}_{}_{:.0}mm", LINKS[link], FINGERS[finger], offset * 1000.0)
+}
+
+/// Name of a palm rangefinder site/sensor, e.g. `range_palm_centre`.
+pub fn palm_rangefinder_name(label: &str) -> String {
+    format!("range_palm_{label}")
+}
+
+fn fmt3(v: [f64; 3]) -> String {
+    format!("{} {} {}", v[0], v[1], v[2])
+}
+
+fn finger_xml(finger: usize, out: &mut String) {
+    let sign = closing_sign(finger);
+    let base = FINGER_BASES[finger];
+    // The body's +Y runs along the link; rotating about +Z by +splay (f1) or −splay (f2, f3)
+    // leans the open finger away from the grasp axis.
+    let splay = -sign * FINGER_SPLAY;
+    let axis = [0.0, 0.0, -sign];
+    let inward = [sign, 0.0, 0.0];
+    let mut indent = String::from("        ");
+    for link in 0..LINKS.len() {
+        let name = link_name(finger, link);
+        let length = link_length(link);
+        let radius = link_radius(link);
+        let (pos, euler) = if link == 0 {
+            (base, format!(" euler=\"0 0 {splay}\""))
+        } else {
+            ([0.0, PROXIMAL_LENGTH, 0.0], String::new())
+        };
+        out.push_str(&format!(
+            "{indent}<body name=\"{name}\" pos=\"{}\"{euler} gravcomp=\"1\">\n",
+            fmt3(pos)
+        ));
+        out.push_str(&format!(
+            "{indent}  <joint name=\"{name}\" axis=\"{}\" range=\"{} {}\"/>\n",
+            fmt3(axis),
+            FINGER_RANGE[0],
+            FINGER_RANGE[1]
+        ));
+        out.push_str(&format!(
+            "{indent}  <geom name=\"{name}\" type=\"capsule\" fromto=\"0 0 0 0 {length} 0\" size=\"{radius}\" mass=\"0.02\"/>\n"
+        ));
+        out.push_str(&format!(
+            "{indent}  <site name=\"{name}_centre\" pos=\"0 {} 0\"/>\n",
+            length / 2.0
+        ));
+        out.push_str(&format!(
+            "{indent}  <site name=\"{name}_tip\" pos=\"0 {} 0\"/>\n",
+            length + radius
+        ));
+        for offset in LINK_RANGEFINDER_OFFSETS {
+            let site = link_rangefinder_name(finger, link, offset);
+            out.push_str(&format!(
+                "{indent}  <site name=\"{site}\" class=\"rangefinder\" pos=\"{} {offset} 0\" zaxis=\"{}\"/>\n",
+                sign * (radius + 0.0005),
+                fmt3(inward)
+            ));
+        }
+        indent.push_str("  ");
+    }
+    for _ in 0..LINKS.len() {
+        indent.truncate(indent.len() - 2);
+        out.push_str(&format!("{indent}</body>\n"));
+    }
+}
+
+/// The hand's `<default>` classes, to be placed inside `<default>` of a scene.
+pub fn defaults_xml() -> String {
+    let f = HAND_FRICTION;
+    format!(
+        r#"    <default class="jaco2_3f">
+      <joint type="hinge" damping="{FINGER_DAMPING}" armature="{FINGER_ARMATURE}"/>
+      <geom condim="3" friction="{} {} {}" rgba="0.25 0.25 0.28 1"/>
+      <site size="0.002" rgba="0.9 0.1 0.1 1" group="4"/>
+      <default class="rangefinder">
+        <site size="0.003" rgba="1 0 0 1" group="3"/>
+      </default>
+    </default>
+"#,
+        f[0], f[1], f[2]
+    )
+}
+
+/// The hand's body tree. `mount` is the world position of the slide joints' zero and `palm_quat`
+/// the palm frame's orientation in the world (w x y z).
+pub fn body_xml(mount: [f64; 3], palm_quat: [f64; 4]) -> String {
+    let mut out = String::new();
+    out.push_str(&format!(
+        "    <body name=\"hand\" pos=\"{}\" childclass=\"jaco2_3f\" gravcomp=\"1\">\n",
+        fmt3(mount)
+    ));
+    // The carriage has no geometry of its own; a small inertia keeps its slide joints well posed.
+    out.push_str("      <inertial pos=\"0 0 0\" mass=\"0.1\" diaginertia=\"1e-4 1e-4 1e-4\"/>\n");
+    for (axis_index, axis) in ["x", "y", "z"].iter().enumerate() {
+        let mut dir = [0.0; 3];
+        dir[axis_index] = 1.0;
+        let range = SLIDE_RANGES[axis_index];
+        out.push_str(&format!(
+            "      <joint name=\"hand_slide_{axis}\" type=\"slide\" axis=\"{}\" range=\"{} {}\" damping=\"0\" armature=\"0\"/>\n",
+            fmt3(dir),
+            range[0],
+            range[1]
+        ));
+    }
+    out.push_str(&format!(
+        "      <body name=\"palm\" quat=\"{} {} {} {}\" gravcomp=\"1\">\n",
+        palm_quat[0], palm_quat[1], palm_quat[2], palm_quat[3]
+    ));
+    out.push_str(&format!(
+        "        <geom name=\"palm\" type=\"box\" size=\"{}\" pos=\"0 {} 0\" mass=\"{PALM_MASS}\"/>\n",
+        fmt3(PALM_HALF),
+        -PALM_HALF[1]
+    ));
+    out.push_str("        <site name=\"palm_frame\" pos=\"0 0 0\"/>\n");
+    for (label, pos) in PALM_RANGEFINDERS {
+        out.push_str(&format!(
+            "        <site name=\"{}\" class=\"rangefinder\" pos=\"{} {} {}\" zaxis=\"0 1 0\"/>\n",
+            palm_rangefinder_name(label),
+            pos[0],
+            pos[1] + 0.0005,
+            pos[2]
+        ));
+    }
+    for finger in 0..FINGERS.len() {
+        finger_xml(finger, &mut out);
+    }
+    out.push_str("      </body>\n    </body>\n");
+    out
+}
+
+/// Coupling tendons, their equalities, the actuators and the rangefinder sensors.
+pub fn mechanics_xml() -> String {
+    let mut tendons = String::from("  <tendon>\n");
+    let mut equalities = String::from("  <equality>\n");
+    let mut actuators = String::from("  <actuator>\n");
+    let mut sensors = String::from("  <sensor>\n");
+    for axis in ["x", "y", "z"] {
+        actuators.push_str(&format!(
+            "    <velocity name=\"hand_slide_{axis}\" joint=\"hand_slide_{axis}\" kv=\"{SLIDE_KV}\" ctrlrange=\"{} {SLIDE_CTRL_LIMIT}\"/>\n",
+            -SLIDE_CTRL_LIMIT
+        ));
+    }
+    for (finger, name) in FINGERS.iter().enumerate() {
+        tendons.push_str(&format!(
+            "    <fixed name=\"{name}_coupling\">\n      <joint joint=\"{}\" coef=\"1\"/>\n      <joint joint=\"{}\" coef=\"{}\"/>\n    </fixed>\n",
+            link_name(finger, 1),
+            link_name(finger, 0),
+            -DISTAL_COUPLING
+        ));
+        equalities.push_str(&format!(
+            "    <tendon name=\"{name}_coupling\" tendon1=\"{name}_coupling\" solref=\"0.005 1\"/>\n"
+        ));
+        actuators.push_str(&format!(
+            "    <velocity name=\"{name}\" joint=\"{}\" kv=\"{FINGER_KV}\" ctrlrange=\"{} {FINGER_CTRL_LIMIT}\"/>\n",
+            link_name(finger, 0),
+            -FINGER_CTRL_LIMIT
+        ));
+    }
+    for (label, _) in PALM_RANGEFINDERS {
+        let name = palm_rangefinder_name(label);
+        sensors.push_str(&format!("    <rangefinder name=\"{name}\" site=\"{name}\"/>\n"));
+    }
+    for link in 0..LINKS.len() {
+        for finger in 0..FINGERS.len() {
+            for offset in LINK_RANGEFINDER_OFFSETS {
+                let name = link_rangefinder_name(finger, link, offset);
+                sensors.push_str(&format!("    <rangefinder name=\"{name}\" site=\"{name}\"/>\n"));
+            }
+        }
+    }
+    tendons.push_str("  </tendon>\n");
+    equalities.push_str("  </equality>\n");
+    actuators.push_str("  </actuator>\n");
+    sensors.push_str("  </sensor>\n");
+    format!("{tendons}{equalities}{actuators}{sensors}")
+}
+
+/// Names of the 17 rangefinder sensors in sensordata order: palm (5), proximal f1..f3 × 2,
+/// distal f1..f3 × 2.
+pub fn rangefinder_names() -> Vec<String> {
+    let mut names: Vec<String> = PALM_RANGEFINDERS
+        .iter()
+        .map(|(label, _)| palm_rangefinder_name(label))
+        .collect();
+    for link in 0..LINKS.len() {
+        for finger in 0..FINGERS.len() {
+            for offset in LINK_RANGEFINDER_OFFSETS {
+                names.push(link_rangefinder_name(finger, link, offset));
+            }
+        }
+    }
+    names
+}

@@ -1,0 +1,128 @@
+//! Where the hand starts: the three approach orientations, tilt noise and the object offset,
+//! turned into the palm frame's world pose.
+//!
+//! The object stands on the table (top at z = 0) with its bounding-box centre above the origin.
+//! The hand is placed so that a target point of the object lies straight ahead of the palm
+//! (palm +Y), at a stand-off that keeps the palm clear of the object for every offset drawn; it is
+//! then raised, if needed, so that no part of the open hand starts below the table.
+
+use crate::geometry::{self, Mat3, Vec3};
+use crate::scene::hand;
+use crate::vocabulary::Orientation;
+
+/// Gap between the palm face and the object's near side at zero offset (m).
+pub const CLEARANCE: f64 = 0.01;
+/// Lowest height any part of the open hand may start at (m above the table).
+pub const TABLE_CLEARANCE: f64 = 0.004;
+
+/// The nominal palm orientation (palm axes as columns, in world coordinates).
+pub fn nominal_rotation(orientation: Orientation) -> Mat3 {
+    match orientation {
+        // Side approach along world +Y, fingers opposing horizontally.
+        Orientation::Normal => geometry::IDENTITY,
+        // Palm facing down, fingers opposing along world X.
+        Orientation::TopDown => geometry::from_columns([1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]),
+        // Side approach rolled 90° about the approach axis: f1 below, f2/f3 above.
+        Orientation::Rotated => geometry::from_columns([0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]),
+    }
+}
+
+/// The palm rotation after tilting the nominal pose about the palm's own x, y, z axes (rad).
+pub fn tilted_rotation(orientation: Orientation, tilt: Vec3) -> Mat3 {
+    let r = nominal_rotation(orientation);
+    let tilt_x = geometry::axis_angle([1.0, 0.0, 0.0], tilt[0]);
+    let tilt_y = geometry::axis_angle([0.0, 1.0, 0.0], tilt[1]);
+    let tilt_z = geometry::axis_angle([0.0, 0.0, 1.0], tilt[2]);
+    geometry::mat_mul(&r, &geometry::mat_mul(&tilt_x, &geometry::mat_mul(&tilt_y, &tilt_z)))
+}
+
+/// Points of the open hand (palm box corners, finger joints and tips) in the palm frame.
+fn open_hand_points() -> Vec<Vec3> {
+    let mut points = Vec::new();
+    let h = hand::PALM_HALF;
+    for sx in [-1.0, 1.0] {
+        for sy in [0.0, -2.0] {
+            for sz in [-1.0, 1.0] {
+                points.push([sx * h[0], sy * h[1], sz * h[2]]);
+            }
+        }
+    }
+    for (finger, base) in hand::FINGER_BASES.iter().enumerate() {
+        let lean = -hand::closing_sign(finger) * hand::FINGER_SPLAY;
+        let direction = [-lean.sin(), lean.cos(), 0.0];
+        let reach = hand::PROXIMAL_LENGTH + hand::DISTAL_LENGTH + hand::PROXIMAL_RADIUS;
+        points.push(*base);
+        points.push(geometry::add(*base, geometry::scale(direction, reach)));
+    }
+    points
+}
+
+/// The starting pose of the palm frame in the world.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PalmPose {
+    /// World position of the palm frame's origin (the palm face centre), m.
+    pub position: Vec3,
+    /// Palm axes as columns, world coordinates.
+    pub rotation: Mat3,
+}
+
+/// Places the palm for an object of bounding-box `dimensions` (m) standing on the table.
+/// `offset` moves the object relative to the nominal target, in the palm frame (m); `max_depth_offset`
+/// is the largest |offset.y| the experiment can draw, which the stand-off absorbs.
+pub fn place_palm(
+    orientation: Orientation,
+    dimensions: Vec3,
+    tilt: Vec3,
+    offset: Vec3,
+    max_depth_offset: f64,
+) -> PalmPose {
+    let rotation = tilted_rotation(orientation, tilt);
+    let centre = [0.0, 0.0, dimensions[2] / 2.0];
+    let approach = geometry::mat_vec(&nominal_rotation(orientation), [0.0, 1.0, 0.0]);
+    // Half-depth of the bounding box seen along the approach direction.
+    let half_depth = 0.5 * (approach[0].abs() * dimensions[0] + approach[1].abs() * dimensions[1] + approach[2].abs() * dimensions[2]);
+    let target_in_palm = [offset[0], half_depth + CLEARANCE + max_depth_offset + offset[1], offset[2]];
+    let mut position = geometry::sub(centre, geometry::mat_vec(&rotation, target_in_palm));
+    let lowest = open_hand_points()
+        .into_iter()
+        .map(|p| geometry::add(position, geometry::mat_vec(&rotation, p))[2])
+        .fold(f64::INFINITY, f64::min);
+    if lowest < TABLE_CLEARANCE {
+        position[2] += TABLE_CLEARANCE - lowest;
+    }
+    PalmPose { position, rotation }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nominal_rotations_are_proper_rotations() {
+        for o in Orientation::ALL {
+            let m = nominal_rotation(o);
+            let det = m[0] * (m[4] * m[8] - m[5] * m[7]) - m[1] * (m[3] * m[8] - m[5] * m[6])
+                + m[2] * (m[3] * m[7] - m[4] * m[6]);
+            assert!((det - 1.0).abs() < 1e-12, "{o:?} det {det}");
+        }
+    }
+
+    #[test]
+    fn top_down_palm_faces_the_table() {
+        let pose = place_palm(Orientation::TopDown, [0.05, 0.05, 0.12], [0.0; 3], [0.0; 3], 0.03);
+        let approach = geometry::mat_vec(&pose.rotation, [0.0, 1.0, 0.0]);
+        assert!((approach[2] + 1.0).abs() < 1e-12);
+        assert!(pose.position[2] > 0.12 + CLEARANCE, "palm above the object top: {:?}", pose.position);
+    }
+
+    #[test]
+    fn no_part_of_the_open_hand_starts_below_the_table() {
+        for o in Orientation::ALL {
+            let pose = place_palm(o, [0.173, 0.173, 0.035], [0.1, -0.1, 0.1], [0.0; 3], 0.03);
+            for p in open_hand_points() {
+                let z = geometry::add(pose.position, geometry::mat_vec(&pose.rotation, p))[2];
+                assert!(z >= TABLE_CLEARANCE - 1e-9, "{o:?}: point at z = {z}");
+            }
+        }
+    }
+}

@@ -1,0 +1,134 @@
+//! A compiled MuJoCo scene and the ids of everything an attempt reads or drives.
+//!
+//! Ids are resolved once per scene by name, so the attempt loop indexes plain arrays.
+
+use mujoco_rs::prelude::*;
+
+use crate::scene::{SceneSpec, hand, objects::ObjectGeometry};
+use crate::vocabulary::{Orientation, Shape, Size};
+
+/// Why a scene could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum WorldError {
+    #[error("MuJoCo rejected the generated scene for {shape} {size}: {message}")]
+    Compile { shape: &'static str, size: &'static str, message: String },
+    #[error("the generated scene has no {kind} named {name:?}")]
+    MissingName { kind: &'static str, name: String },
+}
+
+/// qpos/qvel addresses and element ids used by an attempt.
+#[derive(Debug, Clone)]
+pub struct WorldIds {
+    pub hand_body: usize,
+    pub palm_body: usize,
+    pub palm_site: usize,
+    pub object_body: usize,
+    /// qpos address of the object's free joint (xyz, then quaternion wxyz).
+    pub object_qpos: usize,
+    /// qpos addresses of the hand's x, y, z slides.
+    pub slide_qpos: [usize; 3],
+    /// qpos addresses of proximal (f1..f3) and distal (f1..f3) joints.
+    pub proximal_qpos: [usize; 3],
+    pub distal_qpos: [usize; 3],
+    /// Actuator indices: slides x, y, z and fingers f1..f3.
+    pub slide_actuators: [usize; 3],
+    pub finger_actuators: [usize; 3],
+    /// Sites of each link's centre and tip, indexed [finger][link].
+    pub link_centre_sites: [[usize; 2]; 3],
+    pub link_tip_sites: [[usize; 2]; 3],
+    /// Geom ids of the distal links (near-contact test) and of the object's pieces.
+    pub distal_geoms: [usize; 3],
+    pub object_geoms: Vec<usize>,
+    /// sensordata addresses of the 17 rangefinders, in `hand::rangefinder_names()` order.
+    pub rangefinder_adr: Vec<usize>,
+}
+
+/// A scene compiled for one (shape, size); the orientation is set per attempt.
+pub struct World {
+    pub model: MjModel,
+    pub ids: WorldIds,
+    pub object: ObjectGeometry,
+}
+
+fn id(model: &MjModel, kind: MjtObjBase, label: &'static str, name: &str) -> Result<usize, WorldError> {
+    model
+        .name_to_id(kind, name)
+        .ok_or_else(|| WorldError::MissingName { kind: label, name: name.to_owned() })
+}
+
+impl World {
+    pub fn new(shape: Shape, size: Size, timestep: f64) -> Result<World, WorldError> {
+        let spec = SceneSpec { shape, size, orientation: Orientation::Normal, timestep };
+        let model = MjModel::from_xml_string(&spec.xml()).map_err(|e| WorldError::Compile {
+            shape: shape.name(),
+            size: size.name(),
+            message: e.to_string(),
+        })?;
+        let ids = Self::resolve(&model)?;
+        Ok(World { model, ids, object: ObjectGeometry::new(shape, size) })
+    }
+
+    fn resolve(model: &MjModel) -> Result<WorldIds, WorldError> {
+        use MjtObjBase as O;
+        let body = |n: &str| id(model, O::mjOBJ_BODY, "body", n);
+        let site = |n: &str| id(model, O::mjOBJ_SITE, "site", n);
+        let geom = |n: &str| id(model, O::mjOBJ_GEOM, "geom", n);
+        let actuator = |n: &str| id(model, O::mjOBJ_ACTUATOR, "actuator", n);
+        let joint_qpos = |n: &str| -> Result<usize, WorldError> {
+            let j = id(model, O::mjOBJ_JOINT, "joint", n)?;
+            Ok(model.jnt_qposadr()[j] as usize)
+        };
+        let sensor_adr = |n: &str| -> Result<usize, WorldError> {
+            let s = id(model, O::mjOBJ_SENSOR, "sensor", n)?;
+            Ok(model.sensor_adr()[s] as usize)
+        };
+        let axes = ["x", "y", "z"];
+        let mut slide_qpos = [0; 3];
+        let mut slide_actuators = [0; 3];
+        for (i, a) in axes.iter().enumerate() {
+            slide_qpos[i] = joint_qpos(&format!("hand_slide_{a}"))?;
+            slide_actuators[i] = actuator(&format!("hand_slide_{a}"))?;
+        }
+        let mut proximal_qpos = [0; 3];
+        let mut distal_qpos = [0; 3];
+        let mut finger_actuators = [0; 3];
+        let mut link_centre_sites = [[0; 2]; 3];
+        let mut link_tip_sites = [[0; 2]; 3];
+        let mut distal_geoms = [0; 3];
+        for f in 0..3 {
+            proximal_qpos[f] = joint_qpos(&hand::link_name(f, 0))?;
+            distal_qpos[f] = joint_qpos(&hand::link_name(f, 1))?;
+            finger_actuators[f] = actuator(hand::FINGERS[f])?;
+            distal_geoms[f] = geom(&hand::link_name(f, 1))?;
+            for l in 0..2 {
+                link_centre_sites[f][l] = site(&format!("{}_centre", hand::link_name(f, l)))?;
+                link_tip_sites[f][l] = site(&format!("{}_tip", hand::link_name(f, l)))?;
+            }
+        }
+        let object_body = body("object")?;
+        let object_geoms = (0..model.ffi().ngeom as usize)
+            .filter(|&g| model.geom_bodyid()[g] as usize == object_body)
+            .collect();
+        let rangefinder_adr = hand::rangefinder_names()
+            .iter()
+            .map(|n| sensor_adr(n))
+            .collect::<Result<_, _>>()?;
+        Ok(WorldIds {
+            hand_body: body("hand")?,
+            palm_body: body("palm")?,
+            palm_site: site("palm_frame")?,
+            object_body,
+            object_qpos: joint_qpos("object")?,
+            slide_qpos,
+            proximal_qpos,
+            distal_qpos,
+            slide_actuators,
+            finger_actuators,
+            link_centre_sites,
+            link_tip_sites,
+            distal_geoms,
+            object_geoms,
+            rangefinder_adr,
+        })
+    }
+}
