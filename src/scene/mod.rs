@@ -83,3 +83,13 @@ pub fn hand_only_xml() -> String {
     xml.push_str("</mujoco>\n");
     xml
 }
+
+/// The scene in `models/jaco2_3f/scene.xml`: a medium cylinder, normal approach.
+pub fn reference_scene() -> SceneSpec {
+    SceneSpec { shape: Shape::Cylinder, size: Size::Medium, orientation: Orientation::Normal, timestep: DEFAULT_TIMESTEP }
+}
+
+/// The scenes in `models/grasp_objects/<shape>.xml`: each shape at its large size, normal approach.
+pub fn gallery_scene(shape: Shape) -> SceneSpec {
+    SceneSpec { shape, size: Size::Large, orientation: Orientation::Normal, timestep: DEFAULT_TIMESTEP }
+}

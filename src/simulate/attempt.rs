@@ -139,12 +139,27 @@ fn warning_count(data: &Data<'_>) -> u32 {
     data.warning().iter().map(|w| w.number.max(0) as u32).sum()
 }
 
+/// Moves the hand of `world`'s model to the attempt's starting pose.
+fn place_hand(world: &mut World, orientation: Orientation, plan: &AttemptPlan, protocol: &Protocol) -> pose::PalmPose {
+    let start = pose::place_palm(orientation, world.object.dimensions, plan.tilt, plan.offset, protocol.max_depth_offset);
+    let ids = &world.ids;
+    let (hand_body, palm_body) = (ids.hand_body, ids.palm_body);
+    world.model.body_pos_mut()[hand_body] = start.position;
+    world.model.body_quat_mut()[palm_body] = geometry::mat_to_quat(&start.rotation);
+    start
+}
+
+/// The state at the start of an attempt, before anything moves: for tests and hand-placed poses.
+pub fn start_state(world: &mut World, orientation: Orientation, plan: &AttemptPlan, protocol: &Protocol) -> Moment {
+    place_hand(world, orientation, plan, protocol);
+    let mut data = MjData::new(&world.model);
+    capture(world, &mut data)
+}
+
 /// Runs one attempt of `orientation` in `world` (whose model is adjusted to the attempt's pose).
 pub fn run_attempt(world: &mut World, orientation: Orientation, plan: &AttemptPlan, protocol: &Protocol) -> Episode {
     let ids = world.ids.clone();
-    let start = pose::place_palm(orientation, world.object.dimensions, plan.tilt, plan.offset, protocol.max_depth_offset);
-    world.model.body_pos_mut()[ids.hand_body] = start.position;
-    world.model.body_quat_mut()[ids.palm_body] = geometry::mat_to_quat(&start.rotation);
+    let start = place_hand(world, orientation, plan, protocol);
     let timestep = world.model.opt().timestep;
     let model = &world.model;
     let mut data = MjData::new(model);

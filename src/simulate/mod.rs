@@ -1,5 +1,7 @@
 //! The `simulate` stage: grasp attempts in MuJoCo, one row per attempt in `episodes.parquet`.
 
 pub mod attempt;
+pub mod design;
 pub mod plan;
+pub mod table;
 pub mod world;

@@ -1,0 +1,174 @@
+//! The engine's error type: every failure names the file, directory or stage involved and,
+//! where there is one, the fix. Messages are self-contained (they include the underlying
+//! error's text), so no variant also exposes it as `source()`: printing the chain with
+//! anyhow's `{:#}` then shows each cause once.
+
+use std::path::PathBuf;
+
+use super::stage_id::StageId;
+
+/// Everything that can go wrong while keying, running, storing or publishing stages.
+#[derive(Debug, thiserror::Error)]
+pub enum EngineError {
+    #[error("could not {action} {}: {error}", path.display())]
+    Io {
+        action: &'static str,
+        path: PathBuf,
+        error: std::io::Error,
+    },
+
+    #[error("could not {action} JSON file {}: {error}", path.display())]
+    Json {
+        action: &'static str,
+        path: PathBuf,
+        error: serde_json::Error,
+    },
+
+    #[error("Parquet error in {}: {error}", path.display())]
+    Parquet {
+        path: PathBuf,
+        error: parquet::errors::ParquetError,
+    },
+
+    #[error("Arrow error in {}: {error}", path.display())]
+    Arrow {
+        path: PathBuf,
+        error: arrow::error::ArrowError,
+    },
+
+    #[error(
+        "schema mismatch writing {}: expected {expected}, found {found}; every batch of a file must share one schema",
+        path.display()
+    )]
+    SchemaMismatch {
+        path: PathBuf,
+        expected: String,
+        found: String,
+    },
+
+    #[error(
+        "unknown stage '{name}'{}; stages are: {}",
+        suggestion_text(suggestion),
+        stage_list()
+    )]
+    UnknownStage {
+        name: String,
+        suggestion: Option<StageId>,
+    },
+
+    #[error("'{text}' is not a content key: expected 64 hexadecimal digits")]
+    InvalidKey { text: String },
+
+    #[error(
+        "output directory {} is in use by another graspx run{}; wait for it to finish or stop it (lock file {})",
+        dir.display(),
+        pid.map(|p| format!(" (pid {p})")).unwrap_or_default(),
+        dir.join(".lock").display()
+    )]
+    Locked { dir: PathBuf, pid: Option<u32> },
+
+    #[error(
+        "pipeline stages must be in the order {}; '{later}' was listed before '{earlier}'",
+        stage_list()
+    )]
+    StageOrder { earlier: StageId, later: StageId },
+
+    #[error("stage '{stage}' is listed twice in the pipeline")]
+    DuplicateStage { stage: StageId },
+
+    #[error("{option} names stage '{stage}', which this pipeline does not contain")]
+    StageNotInPipeline {
+        option: &'static str,
+        stage: StageId,
+    },
+
+    #[error(
+        "--force {forced} comes after --until {until}, so it would never run; drop one of them"
+    )]
+    ForceAfterUntil { forced: StageId, until: StageId },
+
+    #[error(
+        "stage '{stage}' asked for the artifacts of '{requested}', which is not one of its inputs (inputs are the stages before it)"
+    )]
+    NotAnInput { stage: StageId, requested: StageId },
+
+    #[error("stage '{stage}' failed: {error:#}")]
+    StageFailed {
+        stage: StageId,
+        error: anyhow::Error,
+    },
+
+    #[error(
+        "stage '{stage}' reported rows for '{file}', but it wrote no such file into {}",
+        dir.display()
+    )]
+    MissingOutputFile {
+        stage: StageId,
+        file: String,
+        dir: PathBuf,
+    },
+
+    #[error("stage '{stage}' wrote '{file}', a name the engine reserves; rename the output file")]
+    ReservedFileName { stage: StageId, file: String },
+
+    #[error(
+        "stages '{first}' and '{second}' both publish '{file}'; give one of the files another name"
+    )]
+    PublishCollision {
+        file: String,
+        first: StageId,
+        second: StageId,
+    },
+
+    #[error("chunk size must be at least 1 (chunk directory {})", dir.display())]
+    InvalidChunkSize { dir: PathBuf },
+
+    #[error("chunk {index} does not exist: there are {count} chunks in {}", dir.display())]
+    ChunkOutOfRange {
+        index: u64,
+        count: u64,
+        dir: PathBuf,
+    },
+
+    #[error("shard {index} of {count} is impossible: need count >= 1 and index < count")]
+    InvalidShard { index: u64, count: u64 },
+
+    #[error(
+        "cannot merge {}: {} of {total} chunks are not done yet (first missing: {first})",
+        dir.display(),
+        missing,
+    )]
+    ChunksIncomplete {
+        dir: PathBuf,
+        missing: u64,
+        total: u64,
+        first: u64,
+    },
+
+    #[error("could not build a thread pool with {jobs} threads: {error}")]
+    ThreadPool {
+        jobs: usize,
+        error: rayon::ThreadPoolBuildError,
+    },
+}
+
+impl EngineError {
+    /// Wraps an I/O error with the action that failed and the path it failed on.
+    pub fn io(action: &'static str, path: impl Into<PathBuf>, error: std::io::Error) -> Self {
+        EngineError::Io {
+            action,
+            path: path.into(),
+            error,
+        }
+    }
+}
+
+fn suggestion_text(suggestion: &Option<StageId>) -> String {
+    suggestion
+        .map(|s| format!(" (did you mean '{s}'?)"))
+        .unwrap_or_default()
+}
+
+fn stage_list() -> String {
+    StageId::ALL.map(StageId::name).join(", ")
+}

@@ -1,0 +1,39 @@
+//! The cached stage engine: runs `simulate → extract → select → noise → evaluate` as pure
+//! functions of (parameters, input keys, code version), stores each result under its content
+//! key in `<output>/.cache/`, skips stages whose key is already stored, publishes the latest
+//! results into the output directory, and makes every write atomic so interruption is safe.
+//!
+//! Entry point: [`Pipeline`] built from [`Stage`] implementations.
+
+pub mod atomic;
+pub mod canonical_json;
+pub mod chunks;
+pub mod clean;
+pub mod error;
+pub mod key;
+pub mod lock;
+pub mod parquet_io;
+pub mod plan;
+pub mod progress;
+pub mod publish;
+pub mod record;
+pub mod runner;
+pub mod stage;
+pub mod stage_id;
+pub mod status;
+pub mod store;
+pub mod timestamp;
+
+pub use chunks::ChunkSet;
+pub use clean::{CleanReport, clean_output};
+pub use error::EngineError;
+pub use key::Key;
+pub use lock::OutputLock;
+pub use progress::{ProgressFactory, StageProgress};
+pub use publish::PublishedState;
+pub use record::StageRecord;
+pub use runner::{Outcome, Pipeline, RunOptions, RunReport, StageReport};
+pub use stage::{Stage, StageContext, StageOutput};
+pub use stage_id::StageId;
+pub use status::{StageStatus, StaleReason, StatusLine};
+pub use store::ArtifactStore;

@@ -1,0 +1,66 @@
+//! The run record (`record.json`) kept beside each stage's artifacts: what produced them
+//! (stage, key, code version, inputs, parameters) and what they are (row counts). Its
+//! presence in a final store directory is what marks the stage as fresh.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::atomic::write_file_atomic;
+use super::error::EngineError;
+use super::key::Key;
+use super::stage_id::StageId;
+
+/// File name of the record inside a store directory.
+pub const RECORD_FILE: &str = "record.json";
+
+/// Everything known about one finished stage run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StageRecord {
+    pub stage: StageId,
+    pub key: Key,
+    pub code_version: u32,
+    pub inputs: BTreeMap<StageId, Key>,
+    pub parameters: serde_json::Value,
+    /// Rows per output file, as the stage reported them.
+    pub rows: BTreeMap<String, u64>,
+    /// Stage-specific summary (e.g. success rate), if the stage gave one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub extra: Option<serde_json::Value>,
+    pub wall_time_s: f64,
+    pub graspx_version: String,
+    /// RFC 3339 UTC.
+    pub finished_at: String,
+}
+
+impl StageRecord {
+    /// Writes the record as pretty JSON into `dir`, atomically.
+    pub fn write_into(&self, dir: &Path) -> Result<(), EngineError> {
+        let path = dir.join(RECORD_FILE);
+        let mut text = serde_json::to_string_pretty(self).map_err(|error| EngineError::Json {
+            action: "serialise",
+            path: path.clone(),
+            error,
+        })?;
+        text.push('\n');
+        write_file_atomic(&path, text.as_bytes())
+    }
+
+    /// Reads the record in `dir`: `Ok(None)` if there is none.
+    pub fn read_from(dir: &Path) -> Result<Option<StageRecord>, EngineError> {
+        let path = dir.join(RECORD_FILE);
+        let text = match std::fs::read_to_string(&path) {
+            Ok(text) => text,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(e) => return Err(EngineError::io("read", &path, e)),
+        };
+        serde_json::from_str(&text)
+            .map(Some)
+            .map_err(|error| EngineError::Json {
+                action: "parse",
+                path,
+                error,
+            })
+    }
+}

@@ -1,0 +1,336 @@
+//! The pipeline runner: keys every stage, reuses fresh stages from the store, runs the rest
+//! in order (a changed stage and everything after it, never anything before), stores and
+//! publishes each result as soon as it is done, all under the output-directory lock.
+//!
+//! `force` re-runs the earliest forced stage and every stage after it (their keys do not
+//! change, so the new runs replace the stored ones). `until` stops after that stage; later
+//! stages are neither run nor touched, and `status` reports them stale if they no longer fit.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use super::atomic::is_temp_name;
+use super::clean::{CleanReport, clean_output};
+use super::error::EngineError;
+use super::key::Key;
+use super::lock::{LOCK_FILE, OutputLock};
+use super::plan::{PlannedStage, plan_keys};
+use super::progress::ProgressFactory;
+use super::publish::{
+    PublishedState, STATE_FILE, artifact_files, is_published, publish_stage,
+    sweep_output_temporaries,
+};
+use super::record::{RECORD_FILE, StageRecord};
+use super::stage::{Stage, StageContext, StageOutput};
+use super::stage_id::StageId;
+use super::status::{StatusLine, stage_statuses};
+use super::store::{ArtifactStore, CACHE_DIR, remove_dir_if_present};
+use super::timestamp::now_rfc3339;
+
+/// File names a stage may not write at the top of its output directory.
+const RESERVED_NAMES: [&str; 4] = [RECORD_FILE, STATE_FILE, LOCK_FILE, CACHE_DIR];
+
+/// How to run.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct RunOptions {
+    /// Stop after this stage.
+    pub until: Option<StageId>,
+    /// Re-run these stages (and everything after the earliest) even if fresh.
+    pub force: Vec<StageId>,
+    /// Worker threads for stages; 0 means one per core.
+    pub jobs: usize,
+}
+
+/// Whether a stage was computed or taken from the store.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Outcome {
+    Ran,
+    Cached,
+}
+
+/// One stage of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StageReport {
+    pub stage: StageId,
+    pub key: Key,
+    pub outcome: Outcome,
+    /// Time spent on the stage in this run (0 when cached).
+    pub wall_time_s: f64,
+    pub rows: BTreeMap<String, u64>,
+}
+
+/// What a run did, stage by stage, in pipeline order.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RunReport {
+    pub stages: Vec<StageReport>,
+}
+
+impl RunReport {
+    /// Stages computed in this run.
+    pub fn ran(&self) -> Vec<StageId> {
+        self.with_outcome(Outcome::Ran)
+    }
+
+    /// Stages reused from the store.
+    pub fn cached(&self) -> Vec<StageId> {
+        self.with_outcome(Outcome::Cached)
+    }
+
+    fn with_outcome(&self, outcome: Outcome) -> Vec<StageId> {
+        self.stages
+            .iter()
+            .filter(|s| s.outcome == outcome)
+            .map(|s| s.stage)
+            .collect()
+    }
+}
+
+/// An ordered list of stages bound to an output directory.
+pub struct Pipeline {
+    stages: Vec<Box<dyn Stage>>,
+    output_dir: PathBuf,
+    progress: ProgressFactory,
+}
+
+impl Pipeline {
+    /// `stages` must be in pipeline order without repeats (a prefix or subset is fine).
+    /// Progress defaults to [`ProgressFactory::from_env`].
+    pub fn new(
+        stages: Vec<Box<dyn Stage>>,
+        output_dir: impl Into<PathBuf>,
+    ) -> Result<Pipeline, EngineError> {
+        for pair in stages.windows(2) {
+            let (earlier, later) = (pair[0].id(), pair[1].id());
+            if earlier == later {
+                return Err(EngineError::DuplicateStage { stage: earlier });
+            }
+            if earlier > later {
+                return Err(EngineError::StageOrder {
+                    earlier: later,
+                    later: earlier,
+                });
+            }
+        }
+        Ok(Pipeline {
+            stages,
+            output_dir: output_dir.into(),
+            progress: ProgressFactory::from_env(),
+        })
+    }
+
+    pub fn with_progress(mut self, progress: ProgressFactory) -> Pipeline {
+        self.progress = progress;
+        self
+    }
+
+    pub fn output_dir(&self) -> &Path {
+        &self.output_dir
+    }
+
+    pub fn stage_ids(&self) -> Vec<StageId> {
+        self.stages.iter().map(|s| s.id()).collect()
+    }
+
+    /// Every stage's current key, in order, without running anything.
+    pub fn keys(&self) -> Vec<(StageId, Key)> {
+        plan_keys(&self.stages)
+            .into_iter()
+            .map(|p| (p.stage, p.key))
+            .collect()
+    }
+
+    /// Runs the pipeline; see the module docs for what runs.
+    pub fn run(&self, options: &RunOptions) -> Result<RunReport, EngineError> {
+        let last = match options.until {
+            Some(until) => self.position("--until", until)?,
+            None => self.stages.len().saturating_sub(1),
+        };
+        let mut force_from: Option<usize> = None;
+        for &forced in &options.force {
+            let at = self.position("--force", forced)?;
+            if at > last
+                && let Some(until) = options.until
+            {
+                return Err(EngineError::ForceAfterUntil { forced, until });
+            }
+            force_from = Some(force_from.map_or(at, |f| f.min(at)));
+        }
+
+        let _lock = OutputLock::acquire(&self.output_dir)?;
+        let store = ArtifactStore::new(&self.output_dir);
+        let mut state = PublishedState::load(&self.output_dir)?;
+        store.sweep_temporaries()?;
+        sweep_output_temporaries(&self.output_dir, &state)?;
+
+        let plan = plan_keys(&self.stages);
+        let mut pool: Option<rayon::ThreadPool> = None;
+        let mut report = RunReport::default();
+        for (index, (stage, planned)) in self.stages.iter().zip(&plan).enumerate().take(last + 1) {
+            let forced = force_from.is_some_and(|from| index >= from);
+            let cached = if forced {
+                None
+            } else {
+                store.fresh_record(planned.stage, planned.key)
+            };
+            let (record, outcome, wall_time_s) = match cached {
+                Some(record) => {
+                    self.progress.note(&format!(
+                        "{}: cached ({})",
+                        planned.stage,
+                        planned.key.short()
+                    ));
+                    (record, Outcome::Cached, 0.0)
+                }
+                None => {
+                    self.progress.note(&format!(
+                        "{}: running ({})",
+                        planned.stage,
+                        planned.key.short()
+                    ));
+                    let pool = match &mut pool {
+                        Some(pool) => pool,
+                        None => pool.insert(build_pool(options.jobs)?),
+                    };
+                    let record = self.execute(stage.as_ref(), planned, &store, pool)?;
+                    self.progress.note(&format!(
+                        "{}: done in {:.2} s",
+                        planned.stage, record.wall_time_s
+                    ));
+                    let wall = record.wall_time_s;
+                    (record, Outcome::Ran, wall)
+                }
+            };
+            if outcome == Outcome::Ran
+                || !is_published(&self.output_dir, &state, planned.stage, planned.key)
+            {
+                let artifact_dir = store.artifact_dir(planned.stage, planned.key);
+                publish_stage(
+                    &self.output_dir,
+                    &mut state,
+                    planned.stage,
+                    planned.key,
+                    &artifact_dir,
+                )?;
+                state.save(&self.output_dir)?;
+            }
+            report.stages.push(StageReport {
+                stage: planned.stage,
+                key: planned.key,
+                outcome,
+                wall_time_s,
+                rows: record.rows,
+            });
+        }
+        Ok(report)
+    }
+
+    /// Fresh / stale (why) / missing for every stage, without running or locking.
+    pub fn status(&self) -> Result<Vec<StatusLine>, EngineError> {
+        let store = ArtifactStore::new(&self.output_dir);
+        let state = PublishedState::load(&self.output_dir)?;
+        Ok(stage_statuses(&store, &state, &plan_keys(&self.stages)))
+    }
+
+    /// Removes everything the engine wrote into the output directory.
+    pub fn clean(&self) -> Result<CleanReport, EngineError> {
+        clean_output(&self.output_dir)
+    }
+
+    fn position(&self, option: &'static str, stage: StageId) -> Result<usize, EngineError> {
+        self.stages
+            .iter()
+            .position(|s| s.id() == stage)
+            .ok_or(EngineError::StageNotInPipeline { option, stage })
+    }
+
+    fn execute(
+        &self,
+        stage: &dyn Stage,
+        planned: &PlannedStage,
+        store: &ArtifactStore,
+        pool: &rayon::ThreadPool,
+    ) -> Result<StageRecord, EngineError> {
+        let temp = store.begin(planned.stage, planned.key)?;
+        // Created on first use by `ChunkSet::new`, so unchunked stages leave no trace.
+        let chunks_dir = store.chunks_dir(planned.stage, planned.key);
+        let ctx = StageContext {
+            stage: planned.stage,
+            key: planned.key,
+            inputs: planned
+                .inputs
+                .iter()
+                .map(|(s, k)| (*s, store.artifact_dir(*s, *k)))
+                .collect(),
+            output_dir: temp.clone(),
+            chunks_dir,
+            output_root: self.output_dir.clone(),
+            jobs: pool.current_num_threads(),
+            progress: self.progress.clone(),
+        };
+        let started = Instant::now();
+        let outcome = pool
+            .install(|| stage.run(&ctx))
+            .map_err(|error| EngineError::StageFailed {
+                stage: planned.stage,
+                error,
+            })
+            .and_then(|output| check_output(planned.stage, &temp, &output).map(|()| output));
+        let output = match outcome {
+            Ok(output) => output,
+            Err(error) => {
+                // Completed chunks stay for the next run; the partial output does not.
+                let _ = remove_dir_if_present(&temp);
+                return Err(error);
+            }
+        };
+        let record = StageRecord {
+            stage: planned.stage,
+            key: planned.key,
+            code_version: planned.code_version,
+            inputs: planned.inputs.clone(),
+            parameters: planned.parameters.clone(),
+            rows: output.rows,
+            extra: output.extra,
+            wall_time_s: started.elapsed().as_secs_f64(),
+            graspx_version: env!("CARGO_PKG_VERSION").to_owned(),
+            finished_at: now_rfc3339(),
+        };
+        store.commit(&temp, &record)?;
+        Ok(record)
+    }
+}
+
+fn build_pool(jobs: usize) -> Result<rayon::ThreadPool, EngineError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .thread_name(|i| format!("graspx-worker-{i}"))
+        .build()
+        .map_err(|error| EngineError::ThreadPool { jobs, error })
+}
+
+/// Rejects reserved or temporary names, and rows reported for files that were not written.
+fn check_output(stage: StageId, dir: &Path, output: &StageOutput) -> Result<(), EngineError> {
+    for file in artifact_files(dir)? {
+        let top = file.split('/').next().unwrap_or_default();
+        if RESERVED_NAMES.contains(&top) || is_temp_name(&file) {
+            return Err(EngineError::ReservedFileName { stage, file });
+        }
+    }
+    if dir.join(RECORD_FILE).exists() {
+        return Err(EngineError::ReservedFileName {
+            stage,
+            file: RECORD_FILE.to_owned(),
+        });
+    }
+    for file in output.rows.keys() {
+        if !dir.join(file).is_file() {
+            return Err(EngineError::MissingOutputFile {
+                stage,
+                file: file.clone(),
+                dir: dir.to_path_buf(),
+            });
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,121 @@
+//! The contract between the engine and a pipeline stage: a stage is a pure function of its
+//! parameters, its code version and the artifacts of the stages before it. It writes files
+//! into a fresh directory the engine gives it, and the engine keys, stores and publishes them.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use super::error::EngineError;
+use super::key::Key;
+use super::progress::{ProgressFactory, StageProgress};
+use super::stage_id::StageId;
+
+/// One stage of the pipeline. Its inputs are all stages listed before it in the pipeline.
+pub trait Stage: Sync {
+    fn id(&self) -> StageId;
+
+    /// Bump whenever a code change alters this stage's output, to invalidate cached runs.
+    fn code_version(&self) -> u32;
+
+    /// This stage's manifest section; hashed canonically into the stage's key.
+    fn parameters(&self) -> serde_json::Value;
+
+    /// Computes the stage: read `ctx.input_dir(..)`, write files into `ctx.output_dir()`.
+    /// Runs inside a rayon pool of `ctx.jobs()` threads.
+    fn run(&self, ctx: &StageContext) -> anyhow::Result<StageOutput>;
+}
+
+/// What a stage run sees: where to read, where to write, and how to report progress.
+#[derive(Debug)]
+pub struct StageContext {
+    pub(crate) stage: StageId,
+    pub(crate) key: Key,
+    pub(crate) inputs: BTreeMap<StageId, PathBuf>,
+    pub(crate) output_dir: PathBuf,
+    pub(crate) chunks_dir: PathBuf,
+    pub(crate) output_root: PathBuf,
+    pub(crate) jobs: usize,
+    pub(crate) progress: ProgressFactory,
+}
+
+impl StageContext {
+    pub fn stage(&self) -> StageId {
+        self.stage
+    }
+
+    /// This run's content key.
+    pub fn key(&self) -> Key {
+        self.key
+    }
+
+    /// The artifact directory of input stage `stage` (a stage before this one).
+    pub fn input_dir(&self, stage: StageId) -> Result<&Path, EngineError> {
+        self.inputs
+            .get(&stage)
+            .map(PathBuf::as_path)
+            .ok_or(EngineError::NotAnInput {
+                stage: self.stage,
+                requested: stage,
+            })
+    }
+
+    /// `input_dir(stage)/file`.
+    pub fn input_file(&self, stage: StageId, file: &str) -> Result<PathBuf, EngineError> {
+        Ok(self.input_dir(stage)?.join(file))
+    }
+
+    /// The fresh, empty directory this run writes its files into; published on success.
+    pub fn output_dir(&self) -> &Path {
+        &self.output_dir
+    }
+
+    /// `output_dir()/file`.
+    pub fn output_file(&self, file: &str) -> PathBuf {
+        self.output_dir.join(file)
+    }
+
+    /// A directory for this key that survives an interrupted run; see `ChunkSet`, which
+    /// creates it on first use. Removed once the run succeeds.
+    pub fn chunks_dir(&self) -> &Path {
+        &self.chunks_dir
+    }
+
+    /// The experiment's output directory (where results are published).
+    pub fn output_root(&self) -> &Path {
+        &self.output_root
+    }
+
+    /// Threads in the pool this stage runs in.
+    pub fn jobs(&self) -> usize {
+        self.jobs
+    }
+
+    /// A progress bar labelled with this stage's name.
+    pub fn progress(&self, unit: &str, total: u64) -> StageProgress {
+        self.progress.bar(self.stage.name(), unit, total)
+    }
+}
+
+/// What a finished stage reports: rows per output file (relative to its output directory)
+/// and an optional summary stored in the record.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct StageOutput {
+    pub rows: BTreeMap<String, u64>,
+    pub extra: Option<serde_json::Value>,
+}
+
+impl StageOutput {
+    pub fn new() -> StageOutput {
+        StageOutput::default()
+    }
+
+    pub fn with_file(mut self, file: &str, rows: u64) -> StageOutput {
+        self.rows.insert(file.to_owned(), rows);
+        self
+    }
+
+    pub fn with_extra(mut self, extra: serde_json::Value) -> StageOutput {
+        self.extra = Some(extra);
+        self
+    }
+}

@@ -1,0 +1,427 @@
+//! The metric-group registry: the single source of truth for the 19 feature groups the extract
+//! stage computes, and for the 75 named columns (values) they hold, with each column's unit,
+//! frame and physical range (the noise stage clamps noisy values to that range).
+//!
+//! # Frames
+//! - **palm**: origin at the palm centre. +Y points out of the palm along the approach
+//!   direction (toward the grasped object); +X is the axis along which finger 1 opposes
+//!   fingers 2 and 3 (finger 1 sits at −X, fingers 2 and 3 at +X); +Z = X × Y, so finger 2
+//!   sits at −Z and finger 3 at +Z. Right-handed.
+//! - **world**: the simulation's world frame (+Z up, the table top at z = 0).
+//! - **object**: origin at the object centre, along the object's own axes (its bounding box is
+//!   axis-aligned in it; Z is the object's vertical axis as it stands on the table).
+//! - **joint**: a joint angle, measured from the open hand (0 rad) toward closing.
+//! - **none**: a frame-independent scalar (distance, angle, ratio).
+//!
+//! # Fingers and sensors
+//! Fingers are `f1` (the single opposing finger), `f2` and `f3`. Each finger has a proximal
+//! and a distal link; "mid" is the link's centre and "tip" its far end. Rangefinders report the
+//! distance along their ray to the first surface hit, and [`RANGEFINDER_MAX_RANGE`] on a miss
+//! (never −1 or NaN, so every column stays a finite physical quantity). The five palm
+//! rangefinders look along +Y from the palm centre and from the offsets
+//! ±[`PALM_RANGEFINDER_OFFSET_X`] along X and ±[`PALM_RANGEFINDER_OFFSET_Z`] along Z; the link
+//! rangefinders sit [`LINK_RANGEFINDER_POSITIONS`] along each link from its joint and look along
+//! the link's inner normal (toward the grasp).
+
+use std::f64::consts::PI;
+use std::fmt::Write as _;
+
+use crate::vocabulary::named_enum;
+
+/// The reading of a rangefinder whose ray hits nothing (m); also its maximum reading.
+pub const RANGEFINDER_MAX_RANGE: f64 = 0.5;
+/// Offset of the ±X palm rangefinders from the palm centre (m), half the palm's width.
+pub const PALM_RANGEFINDER_OFFSET_X: f64 = 0.02;
+/// Offset of the ±Z palm rangefinders from the palm centre (m), half the palm's height.
+pub const PALM_RANGEFINDER_OFFSET_Z: f64 = 0.015;
+/// Distances of the two rangefinders on each finger link from the link's joint (m).
+pub const LINK_RANGEFINDER_POSITIONS: [f64; 2] = [0.02, 0.03];
+
+/// Positions of links and objects in the palm frame (m): the hand's reach is well under 0.5 m,
+/// so anything further away has left the workspace.
+pub const POSITION_RANGE: (f64, f64) = (-0.5, 0.5);
+/// The wrist's position in the world frame (m): the workspace above the table is within 0.5 m
+/// of the object's nominal position at the world origin.
+pub const WRIST_POSITION_RANGE: (f64, f64) = (-0.5, 0.5);
+/// The hand's horizontal slide joints (m): their limits in the scene.
+pub const HAND_SLIDE_XY_RANGE: (f64, f64) = (-0.2, 0.2);
+/// The hand's vertical (lift) slide joint (m): it only moves up, at most 0.3 m.
+pub const HAND_SLIDE_Z_RANGE: (f64, f64) = (0.0, 0.3);
+/// Proximal finger joints (rad): the KG-3's joint limit from open to fully closed.
+pub const JOINT_PROXIMAL_RANGE: (f64, f64) = (0.0, 2.0);
+/// Distal finger joints (rad): coupled to half the proximal angle.
+pub const JOINT_DISTAL_RANGE: (f64, f64) = (0.0, 1.0);
+/// Object bounding-box extents (m): the largest object is under 0.3 m along any axis.
+pub const OBJECT_SIZE_RANGE: (f64, f64) = (0.0, 0.3);
+/// Link-to-object distances (m): two points within the ±0.5 m workspace are under 1 m apart.
+pub const DISTANCE_RANGE: (f64, f64) = (0.0, 1.0);
+/// Angles between two directions (rad).
+pub const ANGLE_RANGE: (f64, f64) = (0.0, PI);
+/// Rangefinder readings (m): a miss reads the maximum.
+pub const RANGEFINDER_RANGE: (f64, f64) = (0.0, RANGEFINDER_MAX_RANGE);
+/// Components of a unit vector.
+pub const UNIT_VECTOR_RANGE: (f64, f64) = (-1.0, 1.0);
+/// The palm-centre rangefinder's reported point relative to the object centre (m): a hit lies
+/// on the object (under 0.15 m from its centre); a miss point is clamped to the workspace.
+pub const RANGE_LOCATION_RANGE: (f64, f64) = (-0.5, 0.5);
+/// Object aspect ratios: the slimmest object is far less than 1:100 in any view.
+pub const RATIO_RANGE: (f64, f64) = (0.0, 100.0);
+
+const PALM: &str = "palm";
+const WORLD: &str = "world";
+const OBJECT: &str = "object";
+const JOINT: &str = "joint";
+const NONE: &str = "none";
+
+/// The physical unit of a metric column.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Unit {
+    Metre,
+    Radian,
+    Dimensionless,
+    /// A component of a unit vector (dimensionless, in [−1, 1]).
+    UnitVector,
+}
+
+impl Unit {
+    /// The unit's symbol as shown in tables.
+    pub const fn symbol(self) -> &'static str {
+        match self {
+            Unit::Metre => "m",
+            Unit::Radian => "rad",
+            Unit::Dimensionless => "1",
+            Unit::UnitVector => "unit vector",
+        }
+    }
+}
+
+/// One value (column) the extract stage writes for every grasp attempt.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct MetricColumn {
+    /// `group.item`, e.g. `finger_pos_proximal.f1_x`.
+    pub name: &'static str,
+    pub unit: Unit,
+    /// The frame the value is expressed in: "palm", "world", "object", "joint" or "none".
+    pub frame: &'static str,
+    /// The physical range `(min, max)`; the noise stage clamps noisy values to it.
+    pub range: (f64, f64),
+    pub description: &'static str,
+}
+
+impl MetricColumn {
+    /// The part of the name after the group, e.g. `f1_x`.
+    pub fn item(&self) -> &'static str {
+        self.name
+            .split_once('.')
+            .map_or(self.name, |(_, item)| item)
+    }
+}
+
+named_enum! {
+    /// A feature group: the unit of feature selection (groups are kept or dropped whole).
+    pub enum MetricGroup ("metric group") {
+        /// Centre of each finger's proximal link, palm frame.
+        FingerPosProximal = "finger_pos_proximal",
+        /// Centre of each finger's distal link, palm frame.
+        FingerPosDistal = "finger_pos_distal",
+        /// Wrist (palm origin) position, world frame.
+        WristPos = "wrist_pos",
+        /// Object centre, palm frame.
+        ObjPos = "obj_pos",
+        /// Displacement of the hand's three slide joints, world frame.
+        HandSlides = "hand_slides",
+        /// Proximal joint angle of each finger.
+        JointProximal = "joint_proximal",
+        /// Distal joint angle of each finger.
+        JointDistal = "joint_distal",
+        /// Extents of the object's bounding box.
+        ObjSize = "obj_size",
+        /// Distances from each proximal link's centre and tip to the object centre.
+        FingerObjDistProximal = "finger_obj_dist_proximal",
+        /// Distances from each distal link's centre and tip to the object centre.
+        FingerObjDistDistal = "finger_obj_dist_distal",
+        /// Approach-to-object angle within the palm's X–Y plane.
+        AlignInPlane = "align_in_plane",
+        /// Approach-to-object angle within the palm's Y–Z plane.
+        AlignOutOfPlane = "align_out_of_plane",
+        /// Five palm rangefinders looking along the approach axis.
+        RangePalm = "range_palm",
+        /// Two rangefinders on each proximal link.
+        RangeProximal = "range_proximal",
+        /// Two rangefinders on each distal link.
+        RangeDistal = "range_distal",
+        /// Gravity direction in the palm frame.
+        Gravity = "gravity",
+        /// Point reported by the palm-centre rangefinder, object frame.
+        RangeLocation = "range_location",
+        /// Object aspect ratio seen from the side.
+        ObjRatioSide = "obj_ratio_side",
+        /// Object aspect ratio seen from above.
+        ObjRatioTop = "obj_ratio_top",
+    }
+}
+
+/// The groups that come from rangefinders: the default set the select stage drops in its
+/// "without rangefinders" run, to measure what the rangefinders add.
+pub const RANGEFINDER_GROUPS: [MetricGroup; 4] = [
+    MetricGroup::RangePalm,
+    MetricGroup::RangeProximal,
+    MetricGroup::RangeDistal,
+    MetricGroup::RangeLocation,
+];
+
+impl MetricGroup {
+    /// A one-line description of what the group measures.
+    pub const fn description(self) -> &'static str {
+        match self {
+            MetricGroup::FingerPosProximal => {
+                "Centre of each finger's proximal link in the palm frame."
+            }
+            MetricGroup::FingerPosDistal => {
+                "Centre of each finger's distal link in the palm frame."
+            }
+            MetricGroup::WristPos => "Wrist (palm-frame origin) position in the world frame.",
+            MetricGroup::ObjPos => "Object centre in the palm frame.",
+            MetricGroup::HandSlides => "Displacement of the hand's x, y and z slide joints.",
+            MetricGroup::JointProximal => "Proximal joint angle of each finger.",
+            MetricGroup::JointDistal => {
+                "Distal joint angle of each finger (coupled to half the proximal angle)."
+            }
+            MetricGroup::ObjSize => "Full extents of the object's bounding box along its axes.",
+            MetricGroup::FingerObjDistProximal => {
+                "Distance from each proximal link's centre and tip to the object centre."
+            }
+            MetricGroup::FingerObjDistDistal => {
+                "Distance from each distal link's centre and tip to the object centre."
+            }
+            MetricGroup::AlignInPlane => {
+                "Angle between the approach axis and the palm-to-object direction in the palm's X-Y plane."
+            }
+            MetricGroup::AlignOutOfPlane => {
+                "Angle between the approach axis and the palm-to-object direction in the palm's Y-Z plane."
+            }
+            MetricGroup::RangePalm => "Five palm rangefinders looking along the approach axis.",
+            MetricGroup::RangeProximal => {
+                "Rangefinders 20 mm and 30 mm along each proximal link, looking toward the grasp."
+            }
+            MetricGroup::RangeDistal => {
+                "Rangefinders 20 mm and 30 mm along each distal link, looking toward the grasp."
+            }
+            MetricGroup::Gravity => "Direction of gravity as a unit vector in the palm frame.",
+            MetricGroup::RangeLocation => {
+                "Point reported by the palm-centre rangefinder, relative to the object centre in the object frame."
+            }
+            MetricGroup::ObjRatioSide => "Object height over width, seen from the side.",
+            MetricGroup::ObjRatioTop => "Object depth over width, seen from above.",
+        }
+    }
+
+    /// How many values (columns) the group holds.
+    pub const fn value_count(self) -> usize {
+        match self {
+            MetricGroup::FingerPosProximal | MetricGroup::FingerPosDistal => 9,
+            MetricGroup::FingerObjDistProximal
+            | MetricGroup::FingerObjDistDistal
+            | MetricGroup::RangeProximal
+            | MetricGroup::RangeDistal => 6,
+            MetricGroup::RangePalm => 5,
+            MetricGroup::WristPos
+            | MetricGroup::ObjPos
+            | MetricGroup::HandSlides
+            | MetricGroup::JointProximal
+            | MetricGroup::JointDistal
+            | MetricGroup::ObjSize
+            | MetricGroup::Gravity
+            | MetricGroup::RangeLocation => 3,
+            MetricGroup::AlignInPlane
+            | MetricGroup::AlignOutOfPlane
+            | MetricGroup::ObjRatioSide
+            | MetricGroup::ObjRatioTop => 1,
+        }
+    }
+
+    /// The group's columns, in their fixed order.
+    pub fn columns(self) -> &'static [MetricColumn] {
+        let start: usize = MetricGroup::ALL
+            .iter()
+            .take_while(|group| **group != self)
+            .map(|group| group.value_count())
+            .sum();
+        &COLUMNS[start..start + self.value_count()]
+    }
+
+    /// Whether the group comes from rangefinders (see [`RANGEFINDER_GROUPS`]).
+    pub fn is_rangefinder(self) -> bool {
+        RANGEFINDER_GROUPS.contains(&self)
+    }
+}
+
+/// Total number of metric values per attempt.
+pub const COLUMN_COUNT: usize = 75;
+
+/// Every column, in group order (the order of [`MetricGroup::ALL`]).
+pub fn all_columns() -> &'static [MetricColumn] {
+    &COLUMNS
+}
+
+/// The group a column belongs to, or `None` if no such column exists.
+pub fn group_of(column: &str) -> Option<MetricGroup> {
+    let (group, _) = column.split_once('.')?;
+    let group: MetricGroup = group.parse().ok()?;
+    group
+        .columns()
+        .iter()
+        .any(|known| known.name == column)
+        .then_some(group)
+}
+
+/// The registry as a Markdown table (group, column, unit, frame, range, description), so the
+/// documentation is generated from this file rather than kept in step by hand.
+pub fn markdown_table() -> String {
+    let mut table = String::from(
+        "| group | column | unit | frame | range | description |\n|---|---|---|---|---|---|\n",
+    );
+    for group in MetricGroup::ALL {
+        for column in group.columns() {
+            // Writing to a String cannot fail.
+            let _ = writeln!(
+                table,
+                "| {} | `{}` | {} | {} | [{}, {}] | {} |",
+                group.name(),
+                column.name,
+                column.unit.symbol(),
+                column.frame,
+                format_bound(column.range.0),
+                format_bound(column.range.1),
+                column.description,
+            );
+        }
+    }
+    table
+}
+
+fn format_bound(value: f64) -> String {
+    let text = format!("{value:.4}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    if text == "-0" {
+        "0".to_owned()
+    } else {
+        text.to_owned()
+    }
+}
+
+const fn column(
+    name: &'static str,
+    unit: Unit,
+    frame: &'static str,
+    range: (f64, f64),
+    description: &'static str,
+) -> MetricColumn {
+    MetricColumn {
+        name,
+        unit,
+        frame,
+        range,
+        description,
+    }
+}
+
+use Unit::{Dimensionless, Metre, Radian, UnitVector};
+
+// One line per column keeps the registry readable as a table.
+#[rustfmt::skip]
+static COLUMNS: [MetricColumn; COLUMN_COUNT] = [
+    // finger_pos_proximal
+    column("finger_pos_proximal.f1_x", Metre, PALM, POSITION_RANGE, "Finger 1 proximal link centre, X."),
+    column("finger_pos_proximal.f1_y", Metre, PALM, POSITION_RANGE, "Finger 1 proximal link centre, Y."),
+    column("finger_pos_proximal.f1_z", Metre, PALM, POSITION_RANGE, "Finger 1 proximal link centre, Z."),
+    column("finger_pos_proximal.f2_x", Metre, PALM, POSITION_RANGE, "Finger 2 proximal link centre, X."),
+    column("finger_pos_proximal.f2_y", Metre, PALM, POSITION_RANGE, "Finger 2 proximal link centre, Y."),
+    column("finger_pos_proximal.f2_z", Metre, PALM, POSITION_RANGE, "Finger 2 proximal link centre, Z."),
+    column("finger_pos_proximal.f3_x", Metre, PALM, POSITION_RANGE, "Finger 3 proximal link centre, X."),
+    column("finger_pos_proximal.f3_y", Metre, PALM, POSITION_RANGE, "Finger 3 proximal link centre, Y."),
+    column("finger_pos_proximal.f3_z", Metre, PALM, POSITION_RANGE, "Finger 3 proximal link centre, Z."),
+    // finger_pos_distal
+    column("finger_pos_distal.f1_x", Metre, PALM, POSITION_RANGE, "Finger 1 distal link centre, X."),
+    column("finger_pos_distal.f1_y", Metre, PALM, POSITION_RANGE, "Finger 1 distal link centre, Y."),
+    column("finger_pos_distal.f1_z", Metre, PALM, POSITION_RANGE, "Finger 1 distal link centre, Z."),
+    column("finger_pos_distal.f2_x", Metre, PALM, POSITION_RANGE, "Finger 2 distal link centre, X."),
+    column("finger_pos_distal.f2_y", Metre, PALM, POSITION_RANGE, "Finger 2 distal link centre, Y."),
+    column("finger_pos_distal.f2_z", Metre, PALM, POSITION_RANGE, "Finger 2 distal link centre, Z."),
+    column("finger_pos_distal.f3_x", Metre, PALM, POSITION_RANGE, "Finger 3 distal link centre, X."),
+    column("finger_pos_distal.f3_y", Metre, PALM, POSITION_RANGE, "Finger 3 distal link centre, Y."),
+    column("finger_pos_distal.f3_z", Metre, PALM, POSITION_RANGE, "Finger 3 distal link centre, Z."),
+    // wrist_pos
+    column("wrist_pos.x", Metre, WORLD, WRIST_POSITION_RANGE, "Wrist position, world X."),
+    column("wrist_pos.y", Metre, WORLD, WRIST_POSITION_RANGE, "Wrist position, world Y."),
+    column("wrist_pos.z", Metre, WORLD, WRIST_POSITION_RANGE, "Wrist position, world Z (height above the table)."),
+    // obj_pos
+    column("obj_pos.x", Metre, PALM, POSITION_RANGE, "Object centre, X."),
+    column("obj_pos.y", Metre, PALM, POSITION_RANGE, "Object centre, Y (distance ahead of the palm)."),
+    column("obj_pos.z", Metre, PALM, POSITION_RANGE, "Object centre, Z."),
+    // hand_slides
+    column("hand_slides.x", Metre, WORLD, HAND_SLIDE_XY_RANGE, "Hand slide joint along world X."),
+    column("hand_slides.y", Metre, WORLD, HAND_SLIDE_XY_RANGE, "Hand slide joint along world Y."),
+    column("hand_slides.z", Metre, WORLD, HAND_SLIDE_Z_RANGE, "Hand lift slide joint along world Z."),
+    // joint_proximal
+    column("joint_proximal.f1", Radian, JOINT, JOINT_PROXIMAL_RANGE, "Finger 1 proximal joint angle."),
+    column("joint_proximal.f2", Radian, JOINT, JOINT_PROXIMAL_RANGE, "Finger 2 proximal joint angle."),
+    column("joint_proximal.f3", Radian, JOINT, JOINT_PROXIMAL_RANGE, "Finger 3 proximal joint angle."),
+    // joint_distal
+    column("joint_distal.f1", Radian, JOINT, JOINT_DISTAL_RANGE, "Finger 1 distal joint angle."),
+    column("joint_distal.f2", Radian, JOINT, JOINT_DISTAL_RANGE, "Finger 2 distal joint angle."),
+    column("joint_distal.f3", Radian, JOINT, JOINT_DISTAL_RANGE, "Finger 3 distal joint angle."),
+    // obj_size
+    column("obj_size.x", Metre, OBJECT, OBJECT_SIZE_RANGE, "Object extent along its X axis."),
+    column("obj_size.y", Metre, OBJECT, OBJECT_SIZE_RANGE, "Object extent along its Y axis."),
+    column("obj_size.z", Metre, OBJECT, OBJECT_SIZE_RANGE, "Object extent along its Z (vertical) axis."),
+    // finger_obj_dist_proximal
+    column("finger_obj_dist_proximal.f1_mid", Metre, NONE, DISTANCE_RANGE, "Finger 1 proximal link centre to object centre."),
+    column("finger_obj_dist_proximal.f1_tip", Metre, NONE, DISTANCE_RANGE, "Finger 1 proximal link tip to object centre."),
+    column("finger_obj_dist_proximal.f2_mid", Metre, NONE, DISTANCE_RANGE, "Finger 2 proximal link centre to object centre."),
+    column("finger_obj_dist_proximal.f2_tip", Metre, NONE, DISTANCE_RANGE, "Finger 2 proximal link tip to object centre."),
+    column("finger_obj_dist_proximal.f3_mid", Metre, NONE, DISTANCE_RANGE, "Finger 3 proximal link centre to object centre."),
+    column("finger_obj_dist_proximal.f3_tip", Metre, NONE, DISTANCE_RANGE, "Finger 3 proximal link tip to object centre."),
+    // finger_obj_dist_distal
+    column("finger_obj_dist_distal.f1_mid", Metre, NONE, DISTANCE_RANGE, "Finger 1 distal link centre to object centre."),
+    column("finger_obj_dist_distal.f1_tip", Metre, NONE, DISTANCE_RANGE, "Finger 1 distal link tip to object centre."),
+    column("finger_obj_dist_distal.f2_mid", Metre, NONE, DISTANCE_RANGE, "Finger 2 distal link centre to object centre."),
+    column("finger_obj_dist_distal.f2_tip", Metre, NONE, DISTANCE_RANGE, "Finger 2 distal link tip to object centre."),
+    column("finger_obj_dist_distal.f3_mid", Metre, NONE, DISTANCE_RANGE, "Finger 3 distal link centre to object centre."),
+    column("finger_obj_dist_distal.f3_tip", Metre, NONE, DISTANCE_RANGE, "Finger 3 distal link tip to object centre."),
+    // align_in_plane, align_out_of_plane
+    column("align_in_plane.angle", Radian, PALM, ANGLE_RANGE, "Angle from +Y to the palm-to-object direction projected on the palm X-Y plane."),
+    column("align_out_of_plane.angle", Radian, PALM, ANGLE_RANGE, "Angle from +Y to the palm-to-object direction projected on the palm Y-Z plane."),
+    // range_palm
+    column("range_palm.centre", Metre, PALM, RANGEFINDER_RANGE, "Rangefinder at the palm centre, along +Y."),
+    column("range_palm.x_pos", Metre, PALM, RANGEFINDER_RANGE, "Rangefinder 0.02 m toward +X from the palm centre, along +Y."),
+    column("range_palm.x_neg", Metre, PALM, RANGEFINDER_RANGE, "Rangefinder 0.02 m toward -X from the palm centre, along +Y."),
+    column("range_palm.z_pos", Metre, PALM, RANGEFINDER_RANGE, "Rangefinder 0.015 m toward +Z from the palm centre, along +Y."),
+    column("range_palm.z_neg", Metre, PALM, RANGEFINDER_RANGE, "Rangefinder 0.015 m toward -Z from the palm centre, along +Y."),
+    // range_proximal
+    column("range_proximal.f1_20mm", Metre, NONE, RANGEFINDER_RANGE, "Rangefinder 0.02 m along finger 1's proximal link."),
+    column("range_proximal.f1_30mm", Metre, NONE, RANGEFINDER_RANGE, "Rangefinder 0.03 m along finger 1's proximal link."),
+    column("range_proximal.f2_20mm", Metre, NONE, RANGEFINDER_RANGE, "Rangefinder 0.02 m along finger 2's proximal link."),
+    column("range_proximal.f2_30mm", Metre, NONE, RANGEFINDER_RANGE, "Rangefinder 0.03 m along finger 2's proximal link."),
+    column("range_proximal.f3_20mm", Metre, NONE, RANGEFINDER_RANGE, "Rangefinder 0.02 m along finger 3's proximal link."),
+    column("range_proximal.f3_30mm", Metre, NONE, RANGEFINDER_RANGE, "Rangefinder 0.03 m along finger 3's proximal link."),
+    // range_distal
+    column("range_distal.f1_20mm", Metre, NONE, RANGEFINDER_RANGE, "Rangefinder 0.02 m along finger 1's distal link."),
+    column("range_distal.f1_30mm", Metre, NONE, RANGEFINDER_RANGE, "Rangefinder 0.03 m along finger 1's distal link."),
+    column("range_distal.f2_20mm", Metre, NONE, RANGEFINDER_RANGE, "Rangefinder 0.02 m along finger 2's distal link."),
+    column("range_distal.f2_30mm", Metre, NONE, RANGEFINDER_RANGE, "Rangefinder 0.03 m along finger 2's distal link."),
+    column("range_distal.f3_20mm", Metre, NONE, RANGEFINDER_RANGE, "Rangefinder 0.02 m along finger 3's distal link."),
+    column("range_distal.f3_30mm", Metre, NONE, RANGEFINDER_RANGE, "Rangefinder 0.03 m along finger 3's distal link."),
+    // gravity
+    column("gravity.x", UnitVector, PALM, UNIT_VECTOR_RANGE, "Gravity direction, X component."),
+    column("gravity.y", UnitVector, PALM, UNIT_VECTOR_RANGE, "Gravity direction, Y component."),
+    column("gravity.z", UnitVector, PALM, UNIT_VECTOR_RANGE, "Gravity direction, Z component."),
+    // range_location
+    column("range_location.x", Metre, OBJECT, RANGE_LOCATION_RANGE, "Palm-centre rangefinder point (hit, or ray end on a miss) relative to the object centre, X."),
+    column("range_location.y", Metre, OBJECT, RANGE_LOCATION_RANGE, "Palm-centre rangefinder point (hit, or ray end on a miss) relative to the object centre, Y."),
+    column("range_location.z", Metre, OBJECT, RANGE_LOCATION_RANGE, "Palm-centre rangefinder point (hit, or ray end on a miss) relative to the object centre, Z."),
+    // obj_ratio_side, obj_ratio_top
+    column("obj_ratio_side.ratio", Dimensionless, OBJECT, RATIO_RANGE, "Object height (Z extent) over width (X extent)."),
+    column("obj_ratio_top.ratio", Dimensionless, OBJECT, RATIO_RANGE, "Object depth (Y extent) over width (X extent)."),
+];

@@ -1,0 +1,87 @@
+//! `[noise]`: the noise-robustness experiment. Each metric value m becomes
+//! m' = m + U(−0.5, 0.5) · v · p, where v is the width of the column's physical range (see the
+//! metric registry) and p the noise level; classifiers are scored at each level.
+
+use std::collections::BTreeMap;
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Deserializer, Serialize};
+
+use super::checks::{self, Interval};
+use crate::extract::registry::MetricGroup;
+use crate::vocabulary::named_enum;
+
+named_enum! {
+    /// Where noise is applied.
+    pub enum NoiseMode ("noise mode") {
+        /// Noise on both the training and the test data.
+        TrainAndTest = "train_and_test",
+        /// Clean training data, noisy test data.
+        TestOnly = "test_only",
+    }
+}
+
+/// Noise-robustness settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(default, deny_unknown_fields)]
+pub struct NoiseSection {
+    /// Highest noise level p, as a fraction of each column's range width, in [0, 1]
+    /// (default 0.30).
+    #[serde(deserialize_with = "level")]
+    #[schemars(range(min = 0.0, max = 1.0))]
+    pub max_level: f64,
+    /// Spacing of the noise levels 0, step, 2·step, … up to `max_level`, in (0, 1]
+    /// (default 0.025).
+    #[serde(deserialize_with = "step")]
+    #[schemars(extend("exclusiveMinimum" = 0.0, "maximum" = 1.0))]
+    pub step: f64,
+    /// Where the noise is applied (default both modes). Stored in canonical order.
+    #[serde(deserialize_with = "checks::canonical_set")]
+    #[schemars(length(min = 1), extend("uniqueItems" = true))]
+    pub modes: Vec<NoiseMode>,
+    /// Extra named feature sets to test, as `name = [groups…]` (names: lowercase letters,
+    /// digits, `_`, `-`). Default: none.
+    #[serde(deserialize_with = "checks::named_sets")]
+    pub feature_sets: BTreeMap<String, Vec<MetricGroup>>,
+    /// Also test the group sets chosen by the select stage (default true).
+    pub include_selected: bool,
+    /// Noise draws (each with a fresh train/test split) averaged per level (default 10).
+    #[serde(deserialize_with = "repeats")]
+    #[schemars(range(min = 1))]
+    pub repeats: usize,
+}
+
+impl Default for NoiseSection {
+    fn default() -> Self {
+        Self {
+            max_level: 0.30,
+            step: 0.025,
+            modes: NoiseMode::ALL.to_vec(),
+            feature_sets: BTreeMap::new(),
+            include_selected: true,
+            repeats: 10,
+        }
+    }
+}
+
+impl NoiseSection {
+    /// The noise levels 0, step, 2·step, … ≤ `max_level` (computed as multiples of `step` so
+    /// that no rounding error accumulates).
+    pub fn levels(&self) -> Vec<f64> {
+        // A level within a millionth of a step of max_level counts as reaching it.
+        let count = (self.max_level / self.step + 1e-6).floor() as usize;
+        (0..=count).map(|index| index as f64 * self.step).collect()
+    }
+}
+
+fn level<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
+    checks::number(deserializer, Interval::closed(0.0, 1.0, ""))
+}
+
+fn step<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
+    checks::number(deserializer, Interval::open_closed(0.0, 1.0, ""))
+}
+
+fn repeats<'de, D: Deserializer<'de>>(deserializer: D) -> Result<usize, D::Error> {
+    checks::integer_at_least(deserializer, 1)
+}

@@ -1,0 +1,80 @@
+//! The experiment's attempts laid out by global index, and how to simulate any range of them.
+//!
+//! Configurations (shape, size, orientation) come in the manifest's fixed order; attempt `k` of
+//! configuration `c` has global index `c · attempts + k`. Work is split into chunks of indices, so
+//! any chunk can run anywhere (another thread, another node) and give the same rows.
+
+use std::ops::Range;
+
+use crate::scene::hand;
+use crate::simulate::attempt::{self, Protocol};
+use crate::simulate::plan::{AttemptPlan, PlanRanges};
+use crate::simulate::table::EpisodeRow;
+use crate::simulate::world::{World, WorldError};
+use crate::vocabulary::{Orientation, Shape, Size};
+
+/// Everything that determines the simulated rows.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Design {
+    pub seed: u64,
+    pub configurations: Vec<(Shape, Size, Orientation)>,
+    pub attempts_per_configuration: u64,
+    pub timestep: f64,
+    /// Ranges at the large size; lengths are scaled by each object's size.
+    pub ranges: PlanRanges,
+    /// Protocol; `max_depth_offset` is ignored here and derived from the scaled offset range.
+    pub protocol: Protocol,
+}
+
+impl Design {
+    pub fn total_attempts(&self) -> u64 {
+        self.configurations.len() as u64 * self.attempts_per_configuration
+    }
+
+    /// (configuration index, attempt within it) of a global index.
+    pub fn locate(&self, global: u64) -> (usize, u64) {
+        ((global / self.attempts_per_configuration) as usize, global % self.attempts_per_configuration)
+    }
+
+    fn scaled(&self, size: Size) -> (PlanRanges, Protocol) {
+        let s = size.scale();
+        let mut ranges = self.ranges;
+        ranges.offset_half = [ranges.offset_half[0] * s, ranges.offset_half[1] * s, ranges.offset_half[2] * s];
+        let mut protocol = self.protocol;
+        protocol.max_depth_offset = ranges.offset_half[1];
+        (ranges, protocol)
+    }
+
+    /// Simulates the attempts with global indices in `range`, in order, calling `tick` after each.
+    pub fn simulate(&self, range: Range<u64>, tick: &(dyn Fn() + Sync)) -> Result<Vec<EpisodeRow>, WorldError> {
+        let mut rows = Vec::with_capacity((range.end - range.start) as usize);
+        let mut world: Option<(Shape, Size, World)> = None;
+        for global in range {
+            let (config_index, attempt_in_config) = self.locate(global);
+            let (shape, size, orientation) = self.configurations[config_index];
+            let reuse = matches!(&world, Some((s, z, _)) if *s == shape && *z == size);
+            if !reuse {
+                world = Some((shape, size, World::new(shape, size, self.timestep)?));
+            }
+            let (_, _, w) = world.as_mut().expect("set above");
+            let (ranges, protocol) = self.scaled(size);
+            let plan = AttemptPlan::draw(self.seed, global, &ranges);
+            let episode = attempt::run_attempt(w, orientation, &plan, &protocol);
+            rows.push(EpisodeRow {
+                shape: shape.name(),
+                size: size.name(),
+                orientation: orientation.name(),
+                config_index: config_index as u32,
+                attempt_in_config: attempt_in_config as u32,
+                object_size: w.object.dimensions,
+                episode,
+            });
+            tick();
+        }
+        Ok(rows)
+    }
+}
+
+/// Positions and velocities of every scene: 3 slides + 6 finger joints + the object's free joint.
+pub const NQ: usize = 3 + 2 * hand::FINGERS.len() + 7;
+pub const NV: usize = 3 + 2 * hand::FINGERS.len() + 6;

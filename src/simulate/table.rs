@@ -1,0 +1,276 @@
+//! `episodes.parquet`: the Arrow layout of simulated attempts, written and read back.
+//!
+//! One row per attempt. Identifiers and configuration first, then the label, then two saved
+//! states, `closed.*` (after closing, before the lift) and `near.*` (first near-contact moment).
+//! Vectors are fixed-size lists of Float64 in the world frame (m, rad, s); 3×3 matrices are
+//! row-major with the body's axes as columns, as MuJoCo's `xmat`.
+
+use std::sync::Arc;
+
+use arrow::array::{
+    Array, ArrayRef, BooleanArray, FixedSizeListArray, Float64Array, RecordBatch, StringArray, UInt32Array,
+    UInt64Array,
+};
+use arrow::datatypes::{DataType, Field, Schema, SchemaRef};
+
+use crate::geometry::{Mat3, Vec3};
+use crate::simulate::attempt::{Episode, Moment};
+
+/// The two saved moments, as column prefixes.
+pub const MOMENTS: [&str; 2] = ["closed", "near"];
+
+/// One row's identity: which configuration and attempt it is.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpisodeRow {
+    pub shape: &'static str,
+    pub size: &'static str,
+    pub orientation: &'static str,
+    pub config_index: u32,
+    pub attempt_in_config: u32,
+    pub object_size: Vec3,
+    pub episode: Episode,
+}
+
+fn fsl(width: usize) -> DataType {
+    DataType::FixedSizeList(Arc::new(Field::new("item", DataType::Float64, false)), width as i32)
+}
+
+fn moment_fields(prefix: &str, nq: usize, nv: usize) -> Vec<Field> {
+    let f = |name: &str, t: DataType| Field::new(format!("{prefix}.{name}"), t, false);
+    vec![
+        f("time", DataType::Float64),
+        f("palm_pos", fsl(3)),
+        f("palm_mat", fsl(9)),
+        f("object_pos", fsl(3)),
+        f("object_mat", fsl(9)),
+        f("slides", fsl(3)),
+        f("proximal", fsl(3)),
+        f("distal", fsl(3)),
+        f("link_centres", fsl(18)),
+        f("link_tips", fsl(18)),
+        f("rangefinders", fsl(17)),
+        f("qpos", fsl(nq)),
+        f("qvel", fsl(nv)),
+    ]
+}
+
+/// The schema for a scene with `nq` positions and `nv` velocities.
+pub fn schema(nq: usize, nv: usize) -> SchemaRef {
+    let mut fields = vec![
+        Field::new("episode", DataType::UInt64, false),
+        Field::new("shape", DataType::Utf8, false),
+        Field::new("size", DataType::Utf8, false),
+        Field::new("orientation", DataType::Utf8, false),
+        Field::new("config_index", DataType::UInt32, false),
+        Field::new("attempt_in_config", DataType::UInt32, false),
+        Field::new("seed", DataType::UInt64, false),
+        Field::new("motion", DataType::Utf8, false),
+        Field::new("finger_speed", fsl(3), false),
+        Field::new("tilt", fsl(3), false),
+        Field::new("offset", fsl(3), false),
+        Field::new("object_size", fsl(3), false),
+        Field::new("start_palm_pos", fsl(3), false),
+        Field::new("start_palm_mat", fsl(9), false),
+        Field::new("success", DataType::Boolean, false),
+        Field::new("object_rise", DataType::Float64, false),
+        Field::new("unstable", DataType::Boolean, false),
+        Field::new("warnings", DataType::UInt32, false),
+        Field::new("steps", DataType::UInt64, false),
+        Field::new("near_found", DataType::Boolean, false),
+    ];
+    for prefix in MOMENTS {
+        fields.extend(moment_fields(prefix, nq, nv));
+    }
+    Arc::new(Schema::new(fields))
+}
+
+fn list_column(width: usize, rows: impl Iterator<Item = Vec<f64>>) -> ArrayRef {
+    let values: Vec<f64> = rows.flat_map(|r| {
+        debug_assert_eq!(r.len(), width);
+        r
+    }).collect();
+    let field = Arc::new(Field::new("item", DataType::Float64, false));
+    Arc::new(FixedSizeListArray::new(field, width as i32, Arc::new(Float64Array::from(values)), None))
+}
+
+fn flat_links(links: &[[Vec3; 2]; 3]) -> Vec<f64> {
+    links.iter().flat_map(|f| f.iter().flat_map(|p| p.iter().copied())).collect()
+}
+
+fn moment_columns(rows: &[EpisodeRow], pick: impl Fn(&EpisodeRow) -> &Moment, nq: usize, nv: usize) -> Vec<ArrayRef> {
+    let m = |r| pick(r);
+    vec![
+        Arc::new(Float64Array::from_iter_values(rows.iter().map(|r| m(r).time))),
+        list_column(3, rows.iter().map(|r| m(r).palm_pos.to_vec())),
+        list_column(9, rows.iter().map(|r| m(r).palm_mat.to_vec())),
+        list_column(3, rows.iter().map(|r| m(r).object_pos.to_vec())),
+        list_column(9, rows.iter().map(|r| m(r).object_mat.to_vec())),
+        list_column(3, rows.iter().map(|r| m(r).slides.to_vec())),
+        list_column(3, rows.iter().map(|r| m(r).proximal.to_vec())),
+        list_column(3, rows.iter().map(|r| m(r).distal.to_vec())),
+        list_column(18, rows.iter().map(|r| flat_links(&m(r).link_centres))),
+        list_column(18, rows.iter().map(|r| flat_links(&m(r).link_tips))),
+        list_column(17, rows.iter().map(|r| m(r).rangefinders.clone())),
+        list_column(nq, rows.iter().map(|r| m(r).qpos.clone())),
+        list_column(nv, rows.iter().map(|r| m(r).qvel.clone())),
+    ]
+}
+
+/// Builds one record batch from rows of one scene layout.
+pub fn to_batch(rows: &[EpisodeRow], nq: usize, nv: usize) -> Result<RecordBatch, arrow::error::ArrowError> {
+    let e = |r: &EpisodeRow| r.episode.clone();
+    let strings = |f: fn(&EpisodeRow) -> &str| Arc::new(StringArray::from_iter_values(rows.iter().map(f))) as ArrayRef;
+    let mut columns: Vec<ArrayRef> = vec![
+        Arc::new(UInt64Array::from_iter_values(rows.iter().map(|r| r.episode.plan.attempt))),
+        strings(|r| r.shape),
+        strings(|r| r.size),
+        strings(|r| r.orientation),
+        Arc::new(UInt32Array::from_iter_values(rows.iter().map(|r| r.config_index))),
+        Arc::new(UInt32Array::from_iter_values(rows.iter().map(|r| r.attempt_in_config))),
+        Arc::new(UInt64Array::from_iter_values(rows.iter().map(|r| r.episode.plan.seed))),
+        strings(|r| r.episode.plan.motion.name()),
+        list_column(3, rows.iter().map(|r| r.episode.plan.finger_speed.to_vec())),
+        list_column(3, rows.iter().map(|r| r.episode.plan.tilt.to_vec())),
+        list_column(3, rows.iter().map(|r| r.episode.plan.offset.to_vec())),
+        list_column(3, rows.iter().map(|r| r.object_size.to_vec())),
+        list_column(3, rows.iter().map(|r| r.episode.start_palm_pos.to_vec())),
+        list_column(9, rows.iter().map(|r| r.episode.start_palm_mat.to_vec())),
+        Arc::new(BooleanArray::from(rows.iter().map(|r| e(r).success).collect::<Vec<_>>())),
+        Arc::new(Float64Array::from_iter_values(rows.iter().map(|r| r.episode.object_rise))),
+        Arc::new(BooleanArray::from(rows.iter().map(|r| r.episode.unstable).collect::<Vec<_>>())),
+        Arc::new(UInt32Array::from_iter_values(rows.iter().map(|r| r.episode.warnings))),
+        Arc::new(UInt64Array::from_iter_values(rows.iter().map(|r| r.episode.steps))),
+        Arc::new(BooleanArray::from(rows.iter().map(|r| r.episode.near_found).collect::<Vec<_>>())),
+    ];
+    columns.extend(moment_columns(rows, |r| &r.episode.closed, nq, nv));
+    columns.extend(moment_columns(rows, |r| &r.episode.near, nq, nv));
+    RecordBatch::try_new(schema(nq, nv), columns)
+}
+
+/// A saved moment read back from `episodes.parquet`: what extract needs, world frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SavedMoment {
+    pub palm_pos: Vec3,
+    pub palm_mat: Mat3,
+    pub object_pos: Vec3,
+    pub object_mat: Mat3,
+    pub slides: Vec3,
+    pub proximal: Vec3,
+    pub distal: Vec3,
+    pub link_centres: [[Vec3; 2]; 3],
+    pub link_tips: [[Vec3; 2]; 3],
+    pub rangefinders: [f64; 17],
+}
+
+impl From<&Moment> for SavedMoment {
+    fn from(m: &Moment) -> Self {
+        let mut rangefinders = [0.0; 17];
+        rangefinders.copy_from_slice(&m.rangefinders);
+        SavedMoment {
+            palm_pos: m.palm_pos,
+            palm_mat: m.palm_mat,
+            object_pos: m.object_pos,
+            object_mat: m.object_mat,
+            slides: m.slides,
+            proximal: m.proximal,
+            distal: m.distal,
+            link_centres: m.link_centres,
+            link_tips: m.link_tips,
+            rangefinders,
+        }
+    }
+}
+
+/// Why a table could not be read as episodes.
+#[derive(Debug, thiserror::Error)]
+pub enum TableError {
+    #[error("episodes table has no column {0:?} (was it written by this graspx version?)")]
+    MissingColumn(String),
+    #[error("episodes column {column:?} has type {found}, expected {expected}")]
+    WrongType { column: String, found: String, expected: String },
+}
+
+fn column<'a, T: 'static>(batch: &'a RecordBatch, name: &str, expected: &str) -> Result<&'a T, TableError> {
+    let array = batch.column_by_name(name).ok_or_else(|| TableError::MissingColumn(name.to_owned()))?;
+    array.as_any().downcast_ref::<T>().ok_or_else(|| TableError::WrongType {
+        column: name.to_owned(),
+        found: array.data_type().to_string(),
+        expected: expected.to_owned(),
+    })
+}
+
+/// Reads a fixed-size list column as rows of `width` values.
+pub fn list_values<'a>(batch: &'a RecordBatch, name: &str, width: usize) -> Result<&'a [f64], TableError> {
+    let list: &FixedSizeListArray = column(batch, name, "FixedSizeList<Float64>")?;
+    let wrong = || TableError::WrongType {
+        column: name.to_owned(),
+        found: list.data_type().to_string(),
+        expected: format!("FixedSizeList<Float64, {width}>"),
+    };
+    if list.value_length() as usize != width {
+        return Err(wrong());
+    }
+    let values = list.values().as_any().downcast_ref::<Float64Array>().ok_or_else(wrong)?;
+    Ok(&values.values()[list.offset() * width..(list.offset() + list.len()) * width])
+}
+
+pub fn string_column<'a>(batch: &'a RecordBatch, name: &str) -> Result<&'a StringArray, TableError> {
+    column(batch, name, "Utf8")
+}
+
+pub fn u64_column<'a>(batch: &'a RecordBatch, name: &str) -> Result<&'a UInt64Array, TableError> {
+    column(batch, name, "UInt64")
+}
+
+pub fn bool_column<'a>(batch: &'a RecordBatch, name: &str) -> Result<&'a BooleanArray, TableError> {
+    column(batch, name, "Boolean")
+}
+
+fn vec3(values: &[f64], row: usize) -> Vec3 {
+    [values[3 * row], values[3 * row + 1], values[3 * row + 2]]
+}
+
+fn mat3(values: &[f64], row: usize) -> Mat3 {
+    let mut m = [0.0; 9];
+    m.copy_from_slice(&values[9 * row..9 * row + 9]);
+    m
+}
+
+fn links(values: &[f64], row: usize) -> [[Vec3; 2]; 3] {
+    let base = 18 * row;
+    let mut out = [[[0.0; 3]; 2]; 3];
+    for (f, finger) in out.iter_mut().enumerate() {
+        for (l, point) in finger.iter_mut().enumerate() {
+            let i = base + 6 * f + 3 * l;
+            *point = [values[i], values[i + 1], values[i + 2]];
+        }
+    }
+    out
+}
+
+/// Reads the moment `prefix` ("closed" or "near") of every row.
+pub fn read_moments(batch: &RecordBatch, prefix: &str) -> Result<Vec<SavedMoment>, TableError> {
+    let c = |name: &str, width| list_values(batch, &format!("{prefix}.{name}"), width);
+    let (palm_pos, palm_mat) = (c("palm_pos", 3)?, c("palm_mat", 9)?);
+    let (object_pos, object_mat) = (c("object_pos", 3)?, c("object_mat", 9)?);
+    let (slides, proximal, distal) = (c("slides", 3)?, c("proximal", 3)?, c("distal", 3)?);
+    let (centres, tips, ranges) = (c("link_centres", 18)?, c("link_tips", 18)?, c("rangefinders", 17)?);
+    Ok((0..batch.num_rows())
+        .map(|row| {
+            let mut rangefinders = [0.0; 17];
+            rangefinders.copy_from_slice(&ranges[17 * row..17 * row + 17]);
+            SavedMoment {
+                palm_pos: vec3(palm_pos, row),
+                palm_mat: mat3(palm_mat, row),
+                object_pos: vec3(object_pos, row),
+                object_mat: mat3(object_mat, row),
+                slides: vec3(slides, row),
+                proximal: vec3(proximal, row),
+                distal: vec3(distal, row),
+                link_centres: links(centres, row),
+                link_tips: links(tips, row),
+                rangefinders,
+            }
+        })
+        .collect())
+}

@@ -1,0 +1,630 @@
+//! Pipeline caching end to end with small real stages: each writes a Parquet file computed
+//! from its parameters and its predecessor's file, and counts its invocations.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use anyhow::Context;
+use arrow::array::{Array, Float64Array, Int64Array};
+use arrow::datatypes::{DataType, Field, Schema, SchemaRef};
+use arrow::record_batch::RecordBatch;
+use graspx::engine::parquet_io::{read_parquet, write_parquet_atomic};
+use graspx::engine::{
+    EngineError, Key, Outcome, Pipeline, ProgressFactory, PublishedState, RunOptions, Stage,
+    StageContext, StageId, StageOutput, StageRecord, StageStatus, StaleReason,
+};
+use serde_json::{Value, json};
+
+fn schema() -> SchemaRef {
+    Arc::new(Schema::new(vec![
+        Field::new("index", DataType::Int64, false),
+        Field::new("value", DataType::Float64, false),
+    ]))
+}
+
+/// Writes `<stage>.parquet` with `rows` rows: value = (predecessor value or index) · factor.
+struct ScaleStage {
+    id: StageId,
+    version: u32,
+    parameters: Value,
+    previous: Option<StageId>,
+    calls: Arc<AtomicUsize>,
+    fail: bool,
+}
+
+fn file_of(stage: StageId) -> String {
+    format!("{stage}.parquet")
+}
+
+impl Stage for ScaleStage {
+    fn id(&self) -> StageId {
+        self.id
+    }
+
+    fn code_version(&self) -> u32 {
+        self.version
+    }
+
+    fn parameters(&self) -> Value {
+        self.parameters.clone()
+    }
+
+    fn run(&self, ctx: &StageContext) -> anyhow::Result<StageOutput> {
+        self.calls.fetch_add(1, Ordering::SeqCst);
+        if self.fail {
+            anyhow::bail!("deliberate failure in {}", self.id);
+        }
+        let rows = self.parameters["rows"].as_u64().context("rows")? as usize;
+        let factor = self.parameters["factor"].as_f64().context("factor")?;
+        let base: Vec<f64> = match self.previous {
+            Some(previous) => {
+                let batch = read_parquet(&ctx.input_file(previous, &file_of(previous))?)?;
+                let values = batch
+                    .column(1)
+                    .as_any()
+                    .downcast_ref::<Float64Array>()
+                    .context("value column")?;
+                values.values().iter().copied().collect()
+            }
+            None => (0..rows).map(|i| i as f64).collect(),
+        };
+        let values: Vec<f64> = base.iter().take(rows).map(|v| v * factor).collect();
+        let index: Vec<i64> = (0..values.len() as i64).collect();
+        let batch = RecordBatch::try_new(
+            schema(),
+            vec![
+                Arc::new(Int64Array::from(index)),
+                Arc::new(Float64Array::from(values)),
+            ],
+        )?;
+        let file = file_of(self.id);
+        let written = write_parquet_atomic(&ctx.output_file(&file), &schema(), &[batch])?;
+        Ok(StageOutput::new()
+            .with_file(&file, written)
+            .with_extra(json!({"factor": factor})))
+    }
+}
+
+/// Per-stage settings of one pipeline build; counters persist across builds.
+struct Setup {
+    parameters: BTreeMap<StageId, Value>,
+    versions: BTreeMap<StageId, u32>,
+    failing: Option<StageId>,
+    calls: BTreeMap<StageId, Arc<AtomicUsize>>,
+}
+
+impl Setup {
+    fn new() -> Setup {
+        let factors = [2.0, 3.0, 0.5, 1.5, 10.0];
+        Setup {
+            parameters: StageId::ALL
+                .iter()
+                .zip(factors)
+                .map(|(s, f)| (*s, json!({"rows": 20, "factor": f})))
+                .collect(),
+            versions: StageId::ALL.iter().map(|s| (*s, 1)).collect(),
+            failing: None,
+            calls: StageId::ALL
+                .iter()
+                .map(|s| (*s, Arc::new(AtomicUsize::new(0))))
+                .collect(),
+        }
+    }
+
+    fn pipeline(&self, dir: &Path) -> Pipeline {
+        let stages: Vec<Box<dyn Stage>> = StageId::ALL
+            .iter()
+            .enumerate()
+            .map(|(i, &id)| {
+                Box::new(ScaleStage {
+                    id,
+                    version: self.versions[&id],
+                    parameters: self.parameters[&id].clone(),
+                    previous: i.checked_sub(1).map(|p| StageId::ALL[p]),
+                    calls: Arc::clone(&self.calls[&id]),
+                    fail: self.failing == Some(id),
+                }) as Box<dyn Stage>
+            })
+            .collect();
+        Pipeline::new(stages, dir)
+            .unwrap()
+            .with_progress(ProgressFactory::silent())
+    }
+
+    fn counts(&self) -> Vec<usize> {
+        StageId::ALL
+            .iter()
+            .map(|s| self.calls[s].load(Ordering::SeqCst))
+            .collect()
+    }
+}
+
+fn run(setup: &Setup, dir: &Path, options: RunOptions) -> Vec<StageId> {
+    setup.pipeline(dir).run(&options).unwrap().ran()
+}
+
+fn all() -> RunOptions {
+    RunOptions::default()
+}
+
+fn statuses(setup: &Setup, dir: &Path) -> Vec<StageStatus> {
+    setup
+        .pipeline(dir)
+        .status()
+        .unwrap()
+        .into_iter()
+        .map(|line| line.status)
+        .collect()
+}
+
+fn values(path: &Path) -> Vec<f64> {
+    let batch = read_parquet(path).unwrap();
+    let column = batch.column(1);
+    let values = column.as_any().downcast_ref::<Float64Array>().unwrap();
+    (0..values.len()).map(|i| values.value(i)).collect()
+}
+
+#[test]
+fn first_run_computes_everything_and_second_run_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("results/smoke");
+    let setup = Setup::new();
+    assert_eq!(run(&setup, &out, all()), StageId::ALL.to_vec());
+    assert_eq!(setup.counts(), vec![1; 5]);
+
+    let started = Instant::now();
+    let report = setup.pipeline(&out).run(&all()).unwrap();
+    let elapsed = started.elapsed();
+    assert!(report.ran().is_empty(), "{report:?}");
+    assert_eq!(report.cached(), StageId::ALL.to_vec());
+    assert_eq!(setup.counts(), vec![1; 5]);
+    assert!(elapsed.as_secs_f64() < 1.0, "cached run took {elapsed:?}");
+    assert_eq!(report.stages[4].rows[&file_of(StageId::Evaluate)], 20);
+}
+
+#[test]
+fn results_are_published_and_chain_through_inputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let setup = Setup::new();
+    run(&setup, dir.path(), all());
+    let product = 2.0 * 3.0 * 0.5 * 1.5 * 10.0;
+    let expected: Vec<f64> = (0..20).map(|i| i as f64 * product).collect();
+    assert_eq!(values(&dir.path().join("evaluate.parquet")), expected);
+
+    let state = PublishedState::load(dir.path()).unwrap();
+    let keys = setup.pipeline(dir.path()).keys();
+    for (stage, key) in &keys {
+        assert_eq!(state.key(*stage), Some(*key));
+        assert_eq!(state.stages[stage].files, vec![file_of(*stage)]);
+        let stored = dir
+            .path()
+            .join(".cache")
+            .join(stage.name())
+            .join(key.to_string());
+        assert!(stored.join(file_of(*stage)).is_file());
+    }
+}
+
+#[test]
+fn record_describes_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let setup = Setup::new();
+    run(&setup, dir.path(), all());
+    let keys: BTreeMap<StageId, Key> = setup.pipeline(dir.path()).keys().into_iter().collect();
+    let stored = dir
+        .path()
+        .join(".cache/select")
+        .join(keys[&StageId::Select].to_string());
+    let record = StageRecord::read_from(&stored).unwrap().unwrap();
+    assert_eq!(record.stage, StageId::Select);
+    assert_eq!(record.key, keys[&StageId::Select]);
+    assert_eq!(record.code_version, 1);
+    assert_eq!(record.parameters, json!({"rows": 20, "factor": 0.5}));
+    let expected_inputs: BTreeMap<StageId, Key> = [StageId::Simulate, StageId::Extract]
+        .into_iter()
+        .map(|s| (s, keys[&s]))
+        .collect();
+    assert_eq!(record.inputs, expected_inputs);
+    assert_eq!(record.rows[&file_of(StageId::Select)], 20);
+    assert_eq!(record.extra, Some(json!({"factor": 0.5})));
+    assert_eq!(record.graspx_version, env!("CARGO_PKG_VERSION"));
+    assert!(record.wall_time_s >= 0.0);
+    assert!(record.finished_at.ends_with('Z') && record.finished_at.len() == 20);
+    let text = std::fs::read_to_string(stored.join("record.json")).unwrap();
+    assert!(text.contains("\"inputs\": {\n    \"simulate\""), "{text}");
+}
+
+#[test]
+fn changed_parameters_rerun_that_stage_and_later_ones_only() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut setup = Setup::new();
+    run(&setup, dir.path(), all());
+    setup
+        .parameters
+        .insert(StageId::Extract, json!({"rows": 20, "factor": 4.0}));
+    assert_eq!(run(&setup, dir.path(), all()), StageId::ALL[1..].to_vec());
+    assert_eq!(setup.counts(), vec![1, 2, 2, 2, 2]);
+    let product = 2.0 * 4.0 * 0.5 * 1.5 * 10.0;
+    assert_eq!(
+        values(&dir.path().join("evaluate.parquet"))[3],
+        3.0 * product
+    );
+
+    // Back to the old parameters: every stage is still in the store.
+    setup
+        .parameters
+        .insert(StageId::Extract, json!({"factor": 3.0, "rows": 20}));
+    assert!(run(&setup, dir.path(), all()).is_empty());
+    assert_eq!(values(&dir.path().join("evaluate.parquet"))[3], 3.0 * 45.0);
+}
+
+#[test]
+fn code_version_bump_invalidates_the_stage() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut setup = Setup::new();
+    run(&setup, dir.path(), all());
+    setup.versions.insert(StageId::Noise, 2);
+    assert_eq!(
+        run(&setup, dir.path(), all()),
+        vec![StageId::Noise, StageId::Evaluate]
+    );
+    assert_eq!(setup.counts(), vec![1, 1, 1, 2, 2]);
+}
+
+#[test]
+fn force_reruns_the_forced_stage_and_everything_after() {
+    let dir = tempfile::tempdir().unwrap();
+    let setup = Setup::new();
+    run(&setup, dir.path(), all());
+    let keys_before = setup.pipeline(dir.path()).keys();
+    let options = RunOptions {
+        force: vec![StageId::Noise, StageId::Select],
+        ..RunOptions::default()
+    };
+    assert_eq!(run(&setup, dir.path(), options), StageId::ALL[2..].to_vec());
+    assert_eq!(setup.counts(), vec![1, 1, 2, 2, 2]);
+    assert_eq!(setup.pipeline(dir.path()).keys(), keys_before);
+    assert!(run(&setup, dir.path(), all()).is_empty());
+}
+
+#[test]
+fn until_stops_early_and_leaves_later_stages_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let setup = Setup::new();
+    let options = RunOptions {
+        until: Some(StageId::Select),
+        ..RunOptions::default()
+    };
+    assert_eq!(run(&setup, dir.path(), options), StageId::ALL[..3].to_vec());
+    assert!(dir.path().join("select.parquet").is_file());
+    assert!(!dir.path().join("noise.parquet").exists());
+    let status = statuses(&setup, dir.path());
+    assert_eq!(status[2], StageStatus::Fresh);
+    assert_eq!(status[3], StageStatus::Missing);
+    assert_eq!(
+        run(&setup, dir.path(), all()),
+        vec![StageId::Noise, StageId::Evaluate]
+    );
+}
+
+#[test]
+fn invalid_options_are_rejected_before_anything_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let setup = Setup::new();
+    let err = setup
+        .pipeline(dir.path())
+        .run(&RunOptions {
+            until: Some(StageId::Extract),
+            force: vec![StageId::Evaluate],
+            jobs: 0,
+        })
+        .unwrap_err();
+    assert!(matches!(err, EngineError::ForceAfterUntil { .. }), "{err}");
+    assert_eq!(setup.counts(), vec![0; 5]);
+
+    let only_first: Vec<Box<dyn Stage>> = vec![Box::new(ScaleStage {
+        id: StageId::Simulate,
+        version: 1,
+        parameters: json!({"rows": 1, "factor": 1.0}),
+        previous: None,
+        calls: Arc::new(AtomicUsize::new(0)),
+        fail: false,
+    })];
+    let pipeline = Pipeline::new(only_first, dir.path()).unwrap();
+    let err = pipeline
+        .run(&RunOptions {
+            until: Some(StageId::Noise),
+            ..RunOptions::default()
+        })
+        .unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "--until names stage 'noise', which this pipeline does not contain"
+    );
+}
+
+#[test]
+fn stages_out_of_order_are_rejected() {
+    let make = |id| -> Box<dyn Stage> {
+        Box::new(ScaleStage {
+            id,
+            version: 1,
+            parameters: json!({}),
+            previous: None,
+            calls: Arc::new(AtomicUsize::new(0)),
+            fail: false,
+        })
+    };
+    let err = Pipeline::new(vec![make(StageId::Extract), make(StageId::Simulate)], "x")
+        .err()
+        .unwrap();
+    assert!(
+        err.to_string()
+            .contains("'extract' was listed before 'simulate'"),
+        "{err}"
+    );
+    let err = Pipeline::new(vec![make(StageId::Noise), make(StageId::Noise)], "x")
+        .err()
+        .unwrap();
+    assert!(matches!(
+        err,
+        EngineError::DuplicateStage {
+            stage: StageId::Noise
+        }
+    ));
+}
+
+#[test]
+fn status_reports_fresh_stale_with_reasons_and_missing() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut setup = Setup::new();
+    assert_eq!(statuses(&setup, dir.path()), vec![StageStatus::Missing; 5]);
+    run(&setup, dir.path(), all());
+    assert_eq!(statuses(&setup, dir.path()), vec![StageStatus::Fresh; 5]);
+
+    setup
+        .parameters
+        .insert(StageId::Extract, json!({"rows": 20, "factor": 7.0}));
+    setup.versions.insert(StageId::Noise, 3);
+    let status = statuses(&setup, dir.path());
+    let stale = |reasons: Vec<StaleReason>| StageStatus::Stale { reasons };
+    assert_eq!(status[0], StageStatus::Fresh);
+    assert_eq!(status[1], stale(vec![StaleReason::ParametersChanged]));
+    assert_eq!(
+        status[2],
+        stale(vec![StaleReason::InputChanged(StageId::Extract)])
+    );
+    assert_eq!(
+        status[3],
+        stale(vec![
+            StaleReason::CodeVersionChanged { was: 1, now: 3 },
+            StaleReason::InputChanged(StageId::Extract),
+            StaleReason::InputChanged(StageId::Select),
+        ])
+    );
+    assert_eq!(
+        status[3].to_string(),
+        "stale (code version changed (1 → 3); input extract changed; input select changed)"
+    );
+    assert_eq!(status[1].to_string(), "stale (parameters changed)");
+
+    run(&setup, dir.path(), all());
+    assert_eq!(statuses(&setup, dir.path()), vec![StageStatus::Fresh; 5]);
+
+    std::fs::remove_dir_all(dir.path().join(".cache")).unwrap();
+    assert_eq!(
+        statuses(&setup, dir.path()),
+        vec![stale(vec![StaleReason::CachedRunMissing]); 5]
+    );
+}
+
+#[test]
+fn failed_stage_keeps_earlier_results_and_reruns_from_the_failure() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut setup = Setup::new();
+    setup.failing = Some(StageId::Select);
+    let err = setup.pipeline(dir.path()).run(&all()).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "stage 'select' failed: deliberate failure in select"
+    );
+    assert_eq!(setup.counts(), vec![1, 1, 1, 0, 0]);
+    assert!(dir.path().join("extract.parquet").is_file());
+    assert!(!dir.path().join("select.parquet").exists());
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path().join(".cache/select"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| !n.ends_with(".chunks"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+
+    setup.failing = None;
+    assert_eq!(run(&setup, dir.path(), all()), StageId::ALL[2..].to_vec());
+}
+
+struct WritesReserved;
+
+impl Stage for WritesReserved {
+    fn id(&self) -> StageId {
+        StageId::Simulate
+    }
+    fn code_version(&self) -> u32 {
+        1
+    }
+    fn parameters(&self) -> Value {
+        json!({})
+    }
+    fn run(&self, ctx: &StageContext) -> anyhow::Result<StageOutput> {
+        std::fs::write(ctx.output_file("state.json"), b"{}")?;
+        Ok(StageOutput::new())
+    }
+}
+
+struct ClaimsMissingFile;
+
+impl Stage for ClaimsMissingFile {
+    fn id(&self) -> StageId {
+        StageId::Simulate
+    }
+    fn code_version(&self) -> u32 {
+        1
+    }
+    fn parameters(&self) -> Value {
+        json!({})
+    }
+    fn run(&self, _ctx: &StageContext) -> anyhow::Result<StageOutput> {
+        Ok(StageOutput::new().with_file("episodes.parquet", 5))
+    }
+}
+
+#[test]
+fn bad_stage_outputs_are_reported_and_not_stored() {
+    let dir = tempfile::tempdir().unwrap();
+    let silent = ProgressFactory::silent();
+    let err = Pipeline::new(vec![Box::new(WritesReserved)], dir.path())
+        .unwrap()
+        .with_progress(silent.clone())
+        .run(&all())
+        .unwrap_err();
+    assert!(matches!(err, EngineError::ReservedFileName { .. }), "{err}");
+    assert!(!dir.path().join("state.json").exists());
+
+    let err = Pipeline::new(vec![Box::new(ClaimsMissingFile)], dir.path())
+        .unwrap()
+        .with_progress(silent)
+        .run(&all())
+        .unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("reported rows for 'episodes.parquet', but it wrote no such file"),
+        "{err}"
+    );
+}
+
+#[test]
+fn leftovers_of_a_killed_run_are_swept() {
+    let dir = tempfile::tempdir().unwrap();
+    let setup = Setup::new();
+    run(&setup, dir.path(), all());
+    let simulate_key = setup.pipeline(dir.path()).keys()[0].1;
+    let dead_temp = dir
+        .path()
+        .join(".cache/simulate")
+        .join(format!("{simulate_key}.tmp-999999"));
+    std::fs::create_dir_all(&dead_temp).unwrap();
+    std::fs::write(dead_temp.join("simulate.parquet"), b"partial").unwrap();
+    let dead_publish = dir.path().join(".simulate.parquet.tmp-999999-0");
+    std::fs::write(&dead_publish, b"partial").unwrap();
+
+    assert!(run(&setup, dir.path(), all()).is_empty());
+    assert!(!dead_temp.exists());
+    assert!(!dead_publish.exists());
+}
+
+#[test]
+fn deleted_published_file_is_restored_from_the_store() {
+    let dir = tempfile::tempdir().unwrap();
+    let setup = Setup::new();
+    run(&setup, dir.path(), all());
+    std::fs::remove_file(dir.path().join("noise.parquet")).unwrap();
+    assert!(run(&setup, dir.path(), all()).is_empty());
+    assert!(dir.path().join("noise.parquet").is_file());
+}
+
+#[test]
+fn clean_removes_only_what_the_engine_wrote() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("results/smoke");
+    let setup = Setup::new();
+    run(&setup, &out, all());
+    std::fs::write(out.join("notes.txt"), b"mine").unwrap();
+    let report = setup.pipeline(&out).clean().unwrap();
+    assert!(report.removed.contains(&out.join("evaluate.parquet")));
+    let remaining: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(remaining, vec!["notes.txt".to_owned()]);
+
+    std::fs::remove_file(out.join("notes.txt")).unwrap();
+    run(&setup, &out, all());
+    setup.pipeline(&out).clean().unwrap();
+    assert!(!out.exists());
+    assert!(dir.path().join("results").exists());
+    assert_eq!(setup.counts(), vec![2; 5]);
+}
+
+#[test]
+fn run_reports_outcomes_in_order() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut setup = Setup::new();
+    run(&setup, dir.path(), all());
+    setup
+        .parameters
+        .insert(StageId::Evaluate, json!({"rows": 5, "factor": 1.0}));
+    let report = setup.pipeline(dir.path()).run(&all()).unwrap();
+    let outcomes: Vec<Outcome> = report.stages.iter().map(|s| s.outcome).collect();
+    assert_eq!(
+        outcomes,
+        vec![
+            Outcome::Cached,
+            Outcome::Cached,
+            Outcome::Cached,
+            Outcome::Cached,
+            Outcome::Ran
+        ]
+    );
+    assert_eq!(report.stages[4].rows[&file_of(StageId::Evaluate)], 5);
+    assert_eq!(report.stages[0].wall_time_s, 0.0);
+}
+
+#[test]
+fn progress_notes_say_what_ran_and_what_was_cached() {
+    let dir = tempfile::tempdir().unwrap();
+    let setup = Setup::new();
+    run(&setup, dir.path(), all());
+    let (progress, lines) = ProgressFactory::capture();
+    setup
+        .pipeline(dir.path())
+        .with_progress(progress)
+        .run(&all())
+        .unwrap();
+    let text = lines.text();
+    let key = setup.pipeline(dir.path()).keys()[0].1;
+    assert!(
+        text.starts_with(&format!("simulate: cached ({})", key.short())),
+        "{text}"
+    );
+    assert_eq!(text.lines().count(), 5, "{text}");
+}
+
+#[cfg(unix)]
+#[test]
+fn published_files_are_read_only_links_into_the_store() {
+    use std::os::unix::fs::MetadataExt;
+    let dir = tempfile::tempdir().unwrap();
+    let setup = Setup::new();
+    run(&setup, dir.path(), all());
+    let published = dir.path().join("simulate.parquet");
+    let key = setup.pipeline(dir.path()).keys()[0].1;
+    let stored = dir
+        .path()
+        .join(".cache/simulate")
+        .join(key.to_string())
+        .join("simulate.parquet");
+    let (a, b) = (
+        std::fs::metadata(&published).unwrap(),
+        std::fs::metadata(&stored).unwrap(),
+    );
+    assert_eq!((a.dev(), a.ino()), (b.dev(), b.ino()));
+    assert!(a.permissions().readonly());
+    // Forcing a re-run replaces read-only files without trouble.
+    let options = RunOptions {
+        force: vec![StageId::Simulate],
+        ..RunOptions::default()
+    };
+    assert_eq!(run(&setup, dir.path(), options).len(), 5);
+}
