@@ -2,12 +2,15 @@
 //!
 //! A TOML manifest ([`manifest`]) drives the stages `simulate → extract → select → noise →
 //! evaluate`; each is a cached, pure function of its manifest section and its inputs, with
-//! Parquet artifacts. [`scene`] holds the MuJoCo model of the hand and objects.
+//! Parquet artifacts. [`scene`] holds the MuJoCo model of the hand and objects; [`cli`] is the
+//! command line the `graspx` binary runs.
 
+pub mod cli;
 pub mod engine;
 pub mod extract;
 pub mod geometry;
 pub mod manifest;
+pub mod pipeline;
 pub mod scene;
 pub mod simulate;
 pub mod vocabulary;

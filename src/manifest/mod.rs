@@ -121,7 +121,11 @@ impl Manifest {
     /// size, each orientation — e.g. box/large/normal, box/large/top_down, box/large/rotated,
     /// box/medium/normal, …
     pub fn configurations(&self) -> impl Iterator<Item = Configuration> + '_ {
-        let simulate = &self.simulate;
+        Manifest::configurations_of(&self.simulate)
+    }
+
+    /// The configurations a `[simulate]` section declares, in the order of [`Self::configurations`].
+    pub fn configurations_of(simulate: &SimulateSection) -> impl Iterator<Item = Configuration> + '_ {
         simulate.shapes.iter().flat_map(move |&shape| {
             simulate.sizes.iter().flat_map(move |&size| {
                 simulate

@@ -3,5 +3,6 @@
 pub mod attempt;
 pub mod design;
 pub mod plan;
+pub mod stage;
 pub mod table;
 pub mod world;

@@ -1,0 +1,67 @@
+//! The `graspx` command line: parses arguments and hands each command to the library.
+//!
+//! Exit codes: 0 success, 1 a run failed, 2 bad input (manifest, arguments, tables).
+
+mod experiment;
+mod scene;
+
+use clap::{Parser, Subcommand};
+
+/// Reproducible near-contact grasp-quality research: simulate, extract metrics, select
+/// feature groups, test noise robustness, evaluate — from one TOML manifest.
+#[derive(Debug, Parser)]
+#[command(name = "graspx", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run an experiment's stages (cached: only what changed is recomputed).
+    Run(experiment::RunArgs),
+    /// Show each stage as fresh, stale (and why) or missing.
+    Status(experiment::ManifestArg),
+    /// Remove an experiment's cached and published artifacts.
+    Clean(experiment::ManifestArg),
+    /// Check a manifest and print its full configuration with defaults filled in.
+    Validate(experiment::ManifestArg),
+    /// Print the manifest's JSON Schema.
+    Schema,
+    /// Write a MuJoCo scene (MJCF) to stdout.
+    Scene(scene::SceneArgs),
+}
+
+/// A failure with its exit code.
+#[derive(Debug)]
+pub struct Failure {
+    pub code: i32,
+    pub error: anyhow::Error,
+}
+
+impl Failure {
+    pub fn input(error: impl Into<anyhow::Error>) -> Failure {
+        Failure { code: 2, error: error.into() }
+    }
+}
+
+impl<E: Into<anyhow::Error>> From<E> for Failure {
+    fn from(error: E) -> Failure {
+        Failure { code: 1, error: error.into() }
+    }
+}
+
+/// Runs a parsed command line.
+pub fn run(cli: Cli) -> Result<(), Failure> {
+    match cli.command {
+        Command::Run(args) => experiment::run(&args),
+        Command::Status(args) => experiment::status(&args),
+        Command::Clean(args) => experiment::clean(&args),
+        Command::Validate(args) => experiment::validate(&args),
+        Command::Schema => {
+            print!("{}", crate::manifest::json_schema());
+            Ok(())
+        }
+        Command::Scene(args) => Ok(scene::run(&args)?),
+    }
+}
