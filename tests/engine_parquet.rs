@@ -1,6 +1,8 @@
 //! Parquet helpers: deterministic bytes, atomic writes, round trips, schema JSON, and
 //! readability by pyarrow (when installed).
 
+mod support;
+
 use std::collections::HashMap;
 use std::path::Path;
 use std::process::Command;
@@ -191,14 +193,9 @@ fn schema_json_is_deterministic_and_complete() {
 
 #[test]
 fn pyarrow_reads_the_files() {
-    let has_pyarrow = Command::new("python3")
-        .args(["-c", "import pyarrow.parquet"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !has_pyarrow {
-        println!("skipped: python3 with pyarrow is not installed (pip install pyarrow)");
+    let Some(python) = support::python_with("pyarrow.parquet") else {
         return;
-    }
+    };
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("episodes.parquet");
     write_parquet_atomic(&path, &schema(), &[batch(0, 1000), batch(1000, 234)]).unwrap();
@@ -216,7 +213,7 @@ meta = pq.ParquetFile(sys.argv[1]).metadata
 assert meta.created_by.startswith("graspx "), meta.created_by
 print("ok")
 "#;
-    let output = Command::new("python3")
+    let output = Command::new(&python)
         .args(["-c", script, path.to_str().unwrap()])
         .output()
         .unwrap();

@@ -1,6 +1,8 @@
 //! The generated MJCF loads in MuJoCo for every configuration, and the checked-in models under
 //! `models/` are exactly what the generator writes.
 
+mod support;
+
 use graspx::scene::{self, SceneSpec};
 use graspx::vocabulary::{Orientation, Shape, Size};
 use mujoco_rs::prelude::*;
@@ -41,17 +43,15 @@ fn checked_in_models_match_the_generator() {
 
 #[test]
 fn python_mujoco_loads_a_generated_scene_where_python_has_it() {
-    let probe = std::process::Command::new("python3").args(["-c", "import mujoco"]).output();
-    if !matches!(&probe, Ok(o) if o.status.success()) {
-        eprintln!("SKIPPED: python3 with the `mujoco` package is not available here");
+    let Some(python) = support::python_with("mujoco") else {
         return;
-    }
+    };
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("scene.xml");
     let spec = SceneSpec { shape: Shape::Hourglass, size: Size::Small, orientation: Orientation::Rotated, timestep: 0.002 };
     std::fs::write(&path, spec.xml()).unwrap();
     let script = "import mujoco,sys; m=mujoco.MjModel.from_xml_path(sys.argv[1]); d=mujoco.MjData(m); mujoco.mj_step(m,d); print(m.nsensordata)";
-    let out = std::process::Command::new("python3").args(["-c", script, path.to_str().unwrap()]).output().unwrap();
+    let out = std::process::Command::new(&python).args(["-c", script, path.to_str().unwrap()]).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), "17");
 }
