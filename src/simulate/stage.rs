@@ -87,6 +87,13 @@ impl Stage for SimulateStage {
             .map(|i| chunks.range(i).map(|r| r.end - r.start).unwrap_or(0))
             .sum();
         progress.inc(done);
+        let resumed = chunks.chunk_count() - pending.len() as u64;
+        if resumed > 0 {
+            progress.println(&format!(
+                "simulate: resuming: {resumed} of {} chunks ({done} attempts) already done",
+                chunks.chunk_count()
+            ));
+        }
         pending.par_iter().try_for_each(|&index| -> anyhow::Result<()> {
             let rows = design.simulate(chunks.range(index)?, &|| progress.inc(1))?;
             let batch = table::to_batch(&rows, NQ, NV)?;
