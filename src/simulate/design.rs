@@ -45,20 +45,34 @@ impl Design {
         (ranges, protocol)
     }
 
+    /// What attempt `global` is and how it runs.
+    pub fn setup(&self, global: u64) -> AttemptSetup {
+        let (config_index, attempt_in_config) = self.locate(global);
+        let (shape, size, orientation) = self.configurations[config_index];
+        let (ranges, protocol) = self.scaled(size);
+        AttemptSetup {
+            config_index,
+            attempt_in_config,
+            shape,
+            size,
+            orientation,
+            plan: AttemptPlan::draw(self.seed, global, &ranges),
+            protocol,
+        }
+    }
+
     /// Simulates the attempts with global indices in `range`, in order, calling `tick` after each.
     pub fn simulate(&self, range: Range<u64>, tick: &(dyn Fn() + Sync)) -> Result<Vec<EpisodeRow>, WorldError> {
         let mut rows = Vec::with_capacity((range.end - range.start) as usize);
         let mut world: Option<(Shape, Size, World)> = None;
         for global in range {
-            let (config_index, attempt_in_config) = self.locate(global);
-            let (shape, size, orientation) = self.configurations[config_index];
+            let AttemptSetup { config_index, attempt_in_config, shape, size, orientation, plan, protocol } =
+                self.setup(global);
             let reuse = matches!(&world, Some((s, z, _)) if *s == shape && *z == size);
             if !reuse {
                 world = Some((shape, size, World::new(shape, size, self.timestep)?));
             }
             let (_, _, w) = world.as_mut().expect("set above");
-            let (ranges, protocol) = self.scaled(size);
-            let plan = AttemptPlan::draw(self.seed, global, &ranges);
             let episode = attempt::run_attempt(w, orientation, &plan, &protocol);
             rows.push(EpisodeRow {
                 shape: shape.name(),
@@ -73,6 +87,18 @@ impl Design {
         }
         Ok(rows)
     }
+}
+
+/// One attempt's place in the design and its draws.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AttemptSetup {
+    pub config_index: usize,
+    pub attempt_in_config: u64,
+    pub shape: Shape,
+    pub size: Size,
+    pub orientation: Orientation,
+    pub plan: AttemptPlan,
+    pub protocol: Protocol,
 }
 
 /// Positions and velocities of every scene: 3 slides + 6 finger joints + the object's free joint.
