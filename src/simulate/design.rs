@@ -4,8 +4,6 @@
 //! configuration `c` has global index `c · attempts + k`. Work is split into chunks of indices, so
 //! any chunk can run anywhere (another thread, another node) and give the same rows.
 
-use std::ops::Range;
-
 use crate::scene::hand;
 use crate::simulate::attempt::{self, Protocol};
 use crate::simulate::plan::{AttemptPlan, PlanRanges};
@@ -61,11 +59,16 @@ impl Design {
         }
     }
 
-    /// Simulates the attempts with global indices in `range`, in order, calling `tick` after each.
-    pub fn simulate(&self, range: Range<u64>, tick: &(dyn Fn() + Sync)) -> Result<Vec<EpisodeRow>, WorldError> {
-        let mut rows = Vec::with_capacity((range.end - range.start) as usize);
+    /// Simulates the attempts with the given global indices, in order, calling `tick` after each.
+    /// Consecutive attempts of one (shape, size) share a compiled scene.
+    pub fn simulate(
+        &self,
+        indices: impl IntoIterator<Item = u64>,
+        tick: &(dyn Fn() + Sync),
+    ) -> Result<Vec<EpisodeRow>, WorldError> {
+        let mut rows = Vec::new();
         let mut world: Option<(Shape, Size, World)> = None;
-        for global in range {
+        for global in indices {
             let AttemptSetup { config_index, attempt_in_config, shape, size, orientation, plan, protocol } =
                 self.setup(global);
             let reuse = matches!(&world, Some((s, z, _)) if *s == shape && *z == size);
