@@ -1,3 +1,7 @@
 //! The `extract` stage: near-contact spatial metrics from saved episode states.
 
+pub mod docs;
+pub mod metrics;
 pub mod registry;
+pub mod stage;
+pub mod table;

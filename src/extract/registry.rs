@@ -3,10 +3,12 @@
 //! frame and physical range (the noise stage clamps noisy values to that range).
 //!
 //! # Frames
-//! - **palm**: origin at the palm centre. +Y points out of the palm along the approach
-//!   direction (toward the grasped object); +X is the axis along which finger 1 opposes
-//!   fingers 2 and 3 (finger 1 sits at −X, fingers 2 and 3 at +X); +Z = X × Y, so finger 2
-//!   sits at −Z and finger 3 at +Z. Right-handed.
+//! - **palm**: origin at the centre of the palm's front face. +Y points out of the palm along
+//!   the approach direction (toward the grasped object); +X is the axis along which finger 1
+//!   opposes fingers 2 and 3 (finger 1 sits at −X, fingers 2 and 3 at +X); +Z = X × Y, so
+//!   finger 2 sits at −Z and finger 3 at +Z. Right-handed. A world point maps into it as
+//!   `R_palmᵀ (p − palm_pos)`. The hand moves only along its slides, so the palm keeps its
+//!   starting orientation through an attempt; `wrist_pos` uses the palm frame at the start.
 //! - **world**: the simulation's world frame (+Z up, the table top at z = 0).
 //! - **object**: origin at the object centre, along the object's own axes (its bounding box is
 //!   axis-aligned in it; Z is the object's vertical axis as it stands on the table).
@@ -16,8 +18,8 @@
 //! # Fingers and sensors
 //! Fingers are `f1` (the single opposing finger), `f2` and `f3`. Each finger has a proximal
 //! and a distal link; "mid" is the link's centre and "tip" its far end. Rangefinders report the
-//! distance along their ray to the first surface hit, and [`RANGEFINDER_MAX_RANGE`] on a miss
-//! (never −1 or NaN, so every column stays a finite physical quantity). The five palm
+//! distance along their ray to the first surface hit, and [`RANGEFINDER_MAX_RANGE`] on a miss or
+//! beyond that range (never −1, so every column stays a finite physical quantity). The five palm
 //! rangefinders look along +Y from the palm centre and from the offsets
 //! ±[`PALM_RANGEFINDER_OFFSET_X`] along X and ±[`PALM_RANGEFINDER_OFFSET_Z`] along Z; the link
 //! rangefinders sit [`LINK_RANGEFINDER_POSITIONS`] along each link from its joint and look along
@@ -26,46 +28,70 @@
 use std::f64::consts::PI;
 use std::fmt::Write as _;
 
+use crate::scene::hand;
 use crate::vocabulary::named_enum;
 
 /// The reading of a rangefinder whose ray hits nothing (m); also its maximum reading.
 pub const RANGEFINDER_MAX_RANGE: f64 = 0.5;
-/// Offset of the ±X palm rangefinders from the palm centre (m), half the palm's width.
-pub const PALM_RANGEFINDER_OFFSET_X: f64 = 0.02;
-/// Offset of the ±Z palm rangefinders from the palm centre (m), half the palm's height.
-pub const PALM_RANGEFINDER_OFFSET_Z: f64 = 0.015;
+/// Offset of the ±X palm rangefinders from the palm centre (m), from the hand model.
+pub const PALM_RANGEFINDER_OFFSET_X: f64 = hand::PALM_RANGEFINDERS[1].1[0];
+/// Offset of the ±Z palm rangefinders from the palm centre (m), from the hand model.
+pub const PALM_RANGEFINDER_OFFSET_Z: f64 = hand::PALM_RANGEFINDERS[3].1[2];
+/// How far in front of the palm face (+Y, m) the palm rangefinder sites sit, so that their
+/// rays start outside the palm box; a reading is measured from the site.
+pub const PALM_RANGEFINDER_LIFT: f64 = 0.0005;
 /// Distances of the two rangefinders on each finger link from the link's joint (m).
-pub const LINK_RANGEFINDER_POSITIONS: [f64; 2] = [0.02, 0.03];
+pub const LINK_RANGEFINDER_POSITIONS: [f64; 2] = hand::LINK_RANGEFINDER_OFFSETS;
 
-/// Positions of links and objects in the palm frame (m): the hand's reach is well under 0.5 m,
-/// so anything further away has left the workspace.
-pub const POSITION_RANGE: (f64, f64) = (-0.5, 0.5);
-/// The wrist's position in the world frame (m): the workspace above the table is within 0.5 m
-/// of the object's nominal position at the world origin.
-pub const WRIST_POSITION_RANGE: (f64, f64) = (-0.5, 0.5);
-/// The hand's horizontal slide joints (m): their limits in the scene.
-pub const HAND_SLIDE_XY_RANGE: (f64, f64) = (-0.2, 0.2);
-/// The hand's vertical (lift) slide joint (m): it only moves up, at most 0.3 m.
-pub const HAND_SLIDE_Z_RANGE: (f64, f64) = (0.0, 0.3);
-/// Proximal finger joints (rad): the KG-3's joint limit from open to fully closed.
-pub const JOINT_PROXIMAL_RANGE: (f64, f64) = (0.0, 2.0);
-/// Distal finger joints (rad): coupled to half the proximal angle.
-pub const JOINT_DISTAL_RANGE: (f64, f64) = (0.0, 1.0);
-/// Object bounding-box extents (m): the largest object is under 0.3 m along any axis.
+/// Link centres in the palm frame (m). A link centre is at most the finger base's offset from
+/// the palm centre (≤ 0.047 m) plus the proximal length and half the distal length (0.0665 m)
+/// away, 0.114 m: every component lies within ±0.12 m.
+pub const FINGER_POSITION_RANGE: (f64, f64) = (-0.12, 0.12);
+/// The object centre in the palm frame (m). The object starts within 0.25 m of the palm, but a
+/// knocked-over object rolls and may leave the 1.2 m table during closing; the table's far
+/// corner (0.85 m from its centre) plus the palm's distance from the table centre stays under
+/// 1.5 m.
+pub const OBJECT_POSITION_RANGE: (f64, f64) = (-1.5, 1.5);
+/// The wrist's displacement from its start (m): the slides move it at most
+/// ‖(0.2, 0.2, 0.3)‖ = 0.41 m (their limits); ±0.45 m leaves room for the soft limits' give.
+pub const WRIST_POSITION_RANGE: (f64, f64) = (-0.45, 0.45);
+/// The hand's horizontal slide joints (m): their limits in the scene. Slide readings saturate
+/// at the limits, as a real axis's would at its end stop (MuJoCo's soft limits let a joint pass
+/// its limit by a fraction of a millimetre, which a hard stop does not).
+pub const HAND_SLIDE_XY_RANGE: (f64, f64) = (hand::SLIDE_RANGES[0][0], hand::SLIDE_RANGES[0][1]);
+/// The hand's vertical (lift) slide joint (m): it only moves up, at most 0.3 m; saturated at
+/// its limits as the horizontal slides are.
+pub const HAND_SLIDE_Z_RANGE: (f64, f64) = (hand::SLIDE_RANGES[2][0], hand::SLIDE_RANGES[2][1]);
+/// Finger joints (rad): the KG-3's joint limit from open (0) to fully closed (2). Readings
+/// saturate at the limits, as a real encoder's would at the hard stop (MuJoCo's soft limits let
+/// a finger driven open pass 0 by a few mrad). The distal joint has the same limit; its
+/// coupling normally holds it at half the proximal angle.
+pub const JOINT_RANGE: (f64, f64) = (hand::FINGER_RANGE[0], hand::FINGER_RANGE[1]);
+/// Object bounding-box extents (m): the tallest object (the large tall bottle) is 0.27 m.
 pub const OBJECT_SIZE_RANGE: (f64, f64) = (0.0, 0.3);
-/// Link-to-object distances (m): two points within the ±0.5 m workspace are under 1 m apart.
-pub const DISTANCE_RANGE: (f64, f64) = (0.0, 1.0);
+/// Link-to-object distances (m): an object within [`OBJECT_POSITION_RANGE`] of the palm and a
+/// link point within 0.15 m of it are under 2 m apart (an object still on the table is far
+/// closer).
+pub const DISTANCE_RANGE: (f64, f64) = (0.0, 2.0);
 /// Angles between two directions (rad).
 pub const ANGLE_RANGE: (f64, f64) = (0.0, PI);
 /// Rangefinder readings (m): a miss reads the maximum.
 pub const RANGEFINDER_RANGE: (f64, f64) = (0.0, RANGEFINDER_MAX_RANGE);
 /// Components of a unit vector.
 pub const UNIT_VECTOR_RANGE: (f64, f64) = (-1.0, 1.0);
-/// The palm-centre rangefinder's reported point relative to the object centre (m): a hit lies
-/// on the object (under 0.15 m from its centre); a miss point is clamped to the workspace.
-pub const RANGE_LOCATION_RANGE: (f64, f64) = (-0.5, 0.5);
-/// Object aspect ratios: the slimmest object is far less than 1:100 in any view.
-pub const RATIO_RANGE: (f64, f64) = (0.0, 100.0);
+/// range_location X (m): a mean of the palm rangefinders' X offsets.
+pub const RANGE_LOCATION_X_RANGE: (f64, f64) =
+    (-PALM_RANGEFINDER_OFFSET_X, PALM_RANGEFINDER_OFFSET_X);
+/// range_location Y (m): a hit lies between the sites and the maximum range ahead of them; a
+/// miss reads [`RANGEFINDER_MAX_RANGE`].
+pub const RANGE_LOCATION_Y_RANGE: (f64, f64) = (0.0, RANGEFINDER_MAX_RANGE + PALM_RANGEFINDER_LIFT);
+/// range_location Z (m): a mean of the palm rangefinders' Z offsets.
+pub const RANGE_LOCATION_Z_RANGE: (f64, f64) =
+    (-PALM_RANGEFINDER_OFFSET_Z, PALM_RANGEFINDER_OFFSET_Z);
+/// Object silhouette over finger-triangle area: the largest silhouette of any object's bounding
+/// box (0.035 m², the large rounded bowl) over the smallest triangle the proximal link centres
+/// can span (9.0e-4 m²) is under 39; the smallest ratio is above 0.4.
+pub const RATIO_RANGE: (f64, f64) = (0.0, 50.0);
 
 const PALM: &str = "palm";
 const WORLD: &str = "world";
@@ -125,11 +151,11 @@ named_enum! {
         FingerPosProximal = "finger_pos_proximal",
         /// Centre of each finger's distal link, palm frame.
         FingerPosDistal = "finger_pos_distal",
-        /// Wrist (palm origin) position, world frame.
+        /// Wrist (palm origin) displacement from its start, starting palm frame.
         WristPos = "wrist_pos",
         /// Object centre, palm frame.
         ObjPos = "obj_pos",
-        /// Displacement of the hand's three slide joints, world frame.
+        /// The hand's three slide joints, world axes.
         HandSlides = "hand_slides",
         /// Proximal joint angle of each finger.
         JointProximal = "joint_proximal",
@@ -153,11 +179,11 @@ named_enum! {
         RangeDistal = "range_distal",
         /// Gravity direction in the palm frame.
         Gravity = "gravity",
-        /// Point reported by the palm-centre rangefinder, object frame.
+        /// Object position estimated from the five palm rangefinders, palm frame.
         RangeLocation = "range_location",
-        /// Object aspect ratio seen from the side.
+        /// Object silhouette seen along palm X over the finger triangle's area.
         ObjRatioSide = "obj_ratio_side",
-        /// Object aspect ratio seen from above.
+        /// Object silhouette seen along palm Z over the finger triangle's area.
         ObjRatioTop = "obj_ratio_top",
     }
 }
@@ -181,12 +207,18 @@ impl MetricGroup {
             MetricGroup::FingerPosDistal => {
                 "Centre of each finger's distal link in the palm frame."
             }
-            MetricGroup::WristPos => "Wrist (palm-frame origin) position in the world frame.",
+            MetricGroup::WristPos => {
+                "Wrist (palm-frame origin) displacement from its starting position, in the starting palm frame."
+            }
             MetricGroup::ObjPos => "Object centre in the palm frame.",
-            MetricGroup::HandSlides => "Displacement of the hand's x, y and z slide joints.",
-            MetricGroup::JointProximal => "Proximal joint angle of each finger.",
+            MetricGroup::HandSlides => {
+                "The hand's x, y and z slide joints (world axes), saturated at their limits."
+            }
+            MetricGroup::JointProximal => {
+                "Proximal joint angle of each finger, saturated at the joint limits."
+            }
             MetricGroup::JointDistal => {
-                "Distal joint angle of each finger (coupled to half the proximal angle)."
+                "Distal joint angle of each finger (coupled to half the proximal angle), saturated at the joint limits."
             }
             MetricGroup::ObjSize => "Full extents of the object's bounding box along its axes.",
             MetricGroup::FingerObjDistProximal => {
@@ -210,10 +242,14 @@ impl MetricGroup {
             }
             MetricGroup::Gravity => "Direction of gravity as a unit vector in the palm frame.",
             MetricGroup::RangeLocation => {
-                "Point reported by the palm-centre rangefinder, relative to the object centre in the object frame."
+                "Object position estimated from the palm rangefinders: the mean of their hit points in the palm frame, or (0, max range, 0) when none hits."
             }
-            MetricGroup::ObjRatioSide => "Object height over width, seen from the side.",
-            MetricGroup::ObjRatioTop => "Object depth over width, seen from above.",
+            MetricGroup::ObjRatioSide => {
+                "Object bounding-box silhouette seen along palm X (onto the palm Y-Z plane) over the area of the proximal-link triangle."
+            }
+            MetricGroup::ObjRatioTop => {
+                "Object bounding-box silhouette seen along palm Z (onto the palm X-Y plane) over the area of the proximal-link triangle."
+            }
         }
     }
 
@@ -333,45 +369,45 @@ use Unit::{Dimensionless, Metre, Radian, UnitVector};
 #[rustfmt::skip]
 static COLUMNS: [MetricColumn; COLUMN_COUNT] = [
     // finger_pos_proximal
-    column("finger_pos_proximal.f1_x", Metre, PALM, POSITION_RANGE, "Finger 1 proximal link centre, X."),
-    column("finger_pos_proximal.f1_y", Metre, PALM, POSITION_RANGE, "Finger 1 proximal link centre, Y."),
-    column("finger_pos_proximal.f1_z", Metre, PALM, POSITION_RANGE, "Finger 1 proximal link centre, Z."),
-    column("finger_pos_proximal.f2_x", Metre, PALM, POSITION_RANGE, "Finger 2 proximal link centre, X."),
-    column("finger_pos_proximal.f2_y", Metre, PALM, POSITION_RANGE, "Finger 2 proximal link centre, Y."),
-    column("finger_pos_proximal.f2_z", Metre, PALM, POSITION_RANGE, "Finger 2 proximal link centre, Z."),
-    column("finger_pos_proximal.f3_x", Metre, PALM, POSITION_RANGE, "Finger 3 proximal link centre, X."),
-    column("finger_pos_proximal.f3_y", Metre, PALM, POSITION_RANGE, "Finger 3 proximal link centre, Y."),
-    column("finger_pos_proximal.f3_z", Metre, PALM, POSITION_RANGE, "Finger 3 proximal link centre, Z."),
+    column("finger_pos_proximal.f1_x", Metre, PALM, FINGER_POSITION_RANGE, "Finger 1 proximal link centre, X."),
+    column("finger_pos_proximal.f1_y", Metre, PALM, FINGER_POSITION_RANGE, "Finger 1 proximal link centre, Y."),
+    column("finger_pos_proximal.f1_z", Metre, PALM, FINGER_POSITION_RANGE, "Finger 1 proximal link centre, Z."),
+    column("finger_pos_proximal.f2_x", Metre, PALM, FINGER_POSITION_RANGE, "Finger 2 proximal link centre, X."),
+    column("finger_pos_proximal.f2_y", Metre, PALM, FINGER_POSITION_RANGE, "Finger 2 proximal link centre, Y."),
+    column("finger_pos_proximal.f2_z", Metre, PALM, FINGER_POSITION_RANGE, "Finger 2 proximal link centre, Z."),
+    column("finger_pos_proximal.f3_x", Metre, PALM, FINGER_POSITION_RANGE, "Finger 3 proximal link centre, X."),
+    column("finger_pos_proximal.f3_y", Metre, PALM, FINGER_POSITION_RANGE, "Finger 3 proximal link centre, Y."),
+    column("finger_pos_proximal.f3_z", Metre, PALM, FINGER_POSITION_RANGE, "Finger 3 proximal link centre, Z."),
     // finger_pos_distal
-    column("finger_pos_distal.f1_x", Metre, PALM, POSITION_RANGE, "Finger 1 distal link centre, X."),
-    column("finger_pos_distal.f1_y", Metre, PALM, POSITION_RANGE, "Finger 1 distal link centre, Y."),
-    column("finger_pos_distal.f1_z", Metre, PALM, POSITION_RANGE, "Finger 1 distal link centre, Z."),
-    column("finger_pos_distal.f2_x", Metre, PALM, POSITION_RANGE, "Finger 2 distal link centre, X."),
-    column("finger_pos_distal.f2_y", Metre, PALM, POSITION_RANGE, "Finger 2 distal link centre, Y."),
-    column("finger_pos_distal.f2_z", Metre, PALM, POSITION_RANGE, "Finger 2 distal link centre, Z."),
-    column("finger_pos_distal.f3_x", Metre, PALM, POSITION_RANGE, "Finger 3 distal link centre, X."),
-    column("finger_pos_distal.f3_y", Metre, PALM, POSITION_RANGE, "Finger 3 distal link centre, Y."),
-    column("finger_pos_distal.f3_z", Metre, PALM, POSITION_RANGE, "Finger 3 distal link centre, Z."),
+    column("finger_pos_distal.f1_x", Metre, PALM, FINGER_POSITION_RANGE, "Finger 1 distal link centre, X."),
+    column("finger_pos_distal.f1_y", Metre, PALM, FINGER_POSITION_RANGE, "Finger 1 distal link centre, Y."),
+    column("finger_pos_distal.f1_z", Metre, PALM, FINGER_POSITION_RANGE, "Finger 1 distal link centre, Z."),
+    column("finger_pos_distal.f2_x", Metre, PALM, FINGER_POSITION_RANGE, "Finger 2 distal link centre, X."),
+    column("finger_pos_distal.f2_y", Metre, PALM, FINGER_POSITION_RANGE, "Finger 2 distal link centre, Y."),
+    column("finger_pos_distal.f2_z", Metre, PALM, FINGER_POSITION_RANGE, "Finger 2 distal link centre, Z."),
+    column("finger_pos_distal.f3_x", Metre, PALM, FINGER_POSITION_RANGE, "Finger 3 distal link centre, X."),
+    column("finger_pos_distal.f3_y", Metre, PALM, FINGER_POSITION_RANGE, "Finger 3 distal link centre, Y."),
+    column("finger_pos_distal.f3_z", Metre, PALM, FINGER_POSITION_RANGE, "Finger 3 distal link centre, Z."),
     // wrist_pos
-    column("wrist_pos.x", Metre, WORLD, WRIST_POSITION_RANGE, "Wrist position, world X."),
-    column("wrist_pos.y", Metre, WORLD, WRIST_POSITION_RANGE, "Wrist position, world Y."),
-    column("wrist_pos.z", Metre, WORLD, WRIST_POSITION_RANGE, "Wrist position, world Z (height above the table)."),
+    column("wrist_pos.x", Metre, PALM, WRIST_POSITION_RANGE, "Wrist displacement from its start, X of the starting palm frame."),
+    column("wrist_pos.y", Metre, PALM, WRIST_POSITION_RANGE, "Wrist displacement from its start, Y of the starting palm frame (along the approach)."),
+    column("wrist_pos.z", Metre, PALM, WRIST_POSITION_RANGE, "Wrist displacement from its start, Z of the starting palm frame."),
     // obj_pos
-    column("obj_pos.x", Metre, PALM, POSITION_RANGE, "Object centre, X."),
-    column("obj_pos.y", Metre, PALM, POSITION_RANGE, "Object centre, Y (distance ahead of the palm)."),
-    column("obj_pos.z", Metre, PALM, POSITION_RANGE, "Object centre, Z."),
+    column("obj_pos.x", Metre, PALM, OBJECT_POSITION_RANGE, "Object centre, X."),
+    column("obj_pos.y", Metre, PALM, OBJECT_POSITION_RANGE, "Object centre, Y (distance ahead of the palm)."),
+    column("obj_pos.z", Metre, PALM, OBJECT_POSITION_RANGE, "Object centre, Z."),
     // hand_slides
-    column("hand_slides.x", Metre, WORLD, HAND_SLIDE_XY_RANGE, "Hand slide joint along world X."),
-    column("hand_slides.y", Metre, WORLD, HAND_SLIDE_XY_RANGE, "Hand slide joint along world Y."),
-    column("hand_slides.z", Metre, WORLD, HAND_SLIDE_Z_RANGE, "Hand lift slide joint along world Z."),
+    column("hand_slides.x", Metre, WORLD, HAND_SLIDE_XY_RANGE, "Hand slide joint along world X, saturated at its limits."),
+    column("hand_slides.y", Metre, WORLD, HAND_SLIDE_XY_RANGE, "Hand slide joint along world Y, saturated at its limits."),
+    column("hand_slides.z", Metre, WORLD, HAND_SLIDE_Z_RANGE, "Hand lift slide joint along world Z, saturated at its limits."),
     // joint_proximal
-    column("joint_proximal.f1", Radian, JOINT, JOINT_PROXIMAL_RANGE, "Finger 1 proximal joint angle."),
-    column("joint_proximal.f2", Radian, JOINT, JOINT_PROXIMAL_RANGE, "Finger 2 proximal joint angle."),
-    column("joint_proximal.f3", Radian, JOINT, JOINT_PROXIMAL_RANGE, "Finger 3 proximal joint angle."),
+    column("joint_proximal.f1", Radian, JOINT, JOINT_RANGE, "Finger 1 proximal joint angle, saturated at the joint limits."),
+    column("joint_proximal.f2", Radian, JOINT, JOINT_RANGE, "Finger 2 proximal joint angle, saturated at the joint limits."),
+    column("joint_proximal.f3", Radian, JOINT, JOINT_RANGE, "Finger 3 proximal joint angle, saturated at the joint limits."),
     // joint_distal
-    column("joint_distal.f1", Radian, JOINT, JOINT_DISTAL_RANGE, "Finger 1 distal joint angle."),
-    column("joint_distal.f2", Radian, JOINT, JOINT_DISTAL_RANGE, "Finger 2 distal joint angle."),
-    column("joint_distal.f3", Radian, JOINT, JOINT_DISTAL_RANGE, "Finger 3 distal joint angle."),
+    column("joint_distal.f1", Radian, JOINT, JOINT_RANGE, "Finger 1 distal joint angle, saturated at the joint limits."),
+    column("joint_distal.f2", Radian, JOINT, JOINT_RANGE, "Finger 2 distal joint angle, saturated at the joint limits."),
+    column("joint_distal.f3", Radian, JOINT, JOINT_RANGE, "Finger 3 distal joint angle, saturated at the joint limits."),
     // obj_size
     column("obj_size.x", Metre, OBJECT, OBJECT_SIZE_RANGE, "Object extent along its X axis."),
     column("obj_size.y", Metre, OBJECT, OBJECT_SIZE_RANGE, "Object extent along its Y axis."),
@@ -418,10 +454,10 @@ static COLUMNS: [MetricColumn; COLUMN_COUNT] = [
     column("gravity.y", UnitVector, PALM, UNIT_VECTOR_RANGE, "Gravity direction, Y component."),
     column("gravity.z", UnitVector, PALM, UNIT_VECTOR_RANGE, "Gravity direction, Z component."),
     // range_location
-    column("range_location.x", Metre, OBJECT, RANGE_LOCATION_RANGE, "Palm-centre rangefinder point (hit, or ray end on a miss) relative to the object centre, X."),
-    column("range_location.y", Metre, OBJECT, RANGE_LOCATION_RANGE, "Palm-centre rangefinder point (hit, or ray end on a miss) relative to the object centre, Y."),
-    column("range_location.z", Metre, OBJECT, RANGE_LOCATION_RANGE, "Palm-centre rangefinder point (hit, or ray end on a miss) relative to the object centre, Z."),
+    column("range_location.x", Metre, PALM, RANGE_LOCATION_X_RANGE, "Mean X of the palm rangefinders' hit points (0 when none hits)."),
+    column("range_location.y", Metre, PALM, RANGE_LOCATION_Y_RANGE, "Mean Y of the palm rangefinders' hit points (the maximum range when none hits)."),
+    column("range_location.z", Metre, PALM, RANGE_LOCATION_Z_RANGE, "Mean Z of the palm rangefinders' hit points (0 when none hits)."),
     // obj_ratio_side, obj_ratio_top
-    column("obj_ratio_side.ratio", Dimensionless, OBJECT, RATIO_RANGE, "Object height (Z extent) over width (X extent)."),
-    column("obj_ratio_top.ratio", Dimensionless, OBJECT, RATIO_RANGE, "Object depth (Y extent) over width (X extent)."),
+    column("obj_ratio_side.ratio", Dimensionless, PALM, RATIO_RANGE, "Object bounding-box silhouette seen along palm X, over the proximal-link triangle's area."),
+    column("obj_ratio_top.ratio", Dimensionless, PALM, RATIO_RANGE, "Object bounding-box silhouette seen along palm Z, over the proximal-link triangle's area."),
 ];

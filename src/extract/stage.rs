@@ -1,0 +1,51 @@
+//! The extract stage for the cached engine: `episodes.parquet` of the simulate stage in,
+//! `metrics.parquet` out, for the groups and moment of the manifest's `[extract]` section.
+
+use anyhow::Context;
+
+use crate::engine::parquet_io::{read_parquet, write_parquet_atomic};
+use crate::engine::{Stage, StageContext, StageId, StageOutput};
+use crate::extract::table::{metrics_batch, metrics_schema};
+use crate::manifest::ExtractSection;
+
+/// The file the simulate stage writes and this stage reads.
+pub const EPISODES_FILE: &str = "episodes.parquet";
+/// The file this stage writes.
+pub const METRICS_FILE: &str = "metrics.parquet";
+
+/// The extract stage, configured by the manifest's `[extract]` section.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExtractStage {
+    pub section: ExtractSection,
+}
+
+impl ExtractStage {
+    pub fn new(section: ExtractSection) -> ExtractStage {
+        ExtractStage { section }
+    }
+}
+
+impl Stage for ExtractStage {
+    fn id(&self) -> StageId {
+        StageId::Extract
+    }
+
+    fn code_version(&self) -> u32 {
+        1
+    }
+
+    fn parameters(&self) -> serde_json::Value {
+        // A struct of names and enums always serialises.
+        serde_json::to_value(&self.section).unwrap_or_default()
+    }
+
+    fn run(&self, ctx: &StageContext) -> anyhow::Result<StageOutput> {
+        let input = ctx.input_file(StageId::Simulate, EPISODES_FILE)?;
+        let episodes = read_parquet(&input)?;
+        let metrics = metrics_batch(&episodes, &self.section.groups, self.section.moment)
+            .with_context(|| format!("computing metrics from {}", input.display()))?;
+        let schema = metrics_schema(&self.section.groups);
+        let rows = write_parquet_atomic(&ctx.output_file(METRICS_FILE), &schema, &[metrics])?;
+        Ok(StageOutput::new().with_file(METRICS_FILE, rows))
+    }
+}
