@@ -46,12 +46,13 @@ pub struct SimulateSection {
     #[serde(deserialize_with = "positive_seconds")]
     #[schemars(extend("exclusiveMinimum" = 0.0))]
     pub close_duration: f64,
-    /// Fraction of attempts whose fingers get random motion (at most `random_motion_speed`)
-    /// added while closing, in [0, 1] (default 0.2).
+    /// Fraction of attempts whose fingers, instead of closing, each move at a random speed in
+    /// or out (uniform in ±`random_motion_speed`) for the whole closing phase, in [0, 1]
+    /// (default 0.2, the paper's 20 %). The others close at random speeds from `closing_speed`.
     #[serde(deserialize_with = "fraction")]
     #[schemars(range(min = 0.0, max = 1.0))]
     pub random_motion_fraction: f64,
-    /// Finger closing speed in rad/s as `[min, max]`, drawn uniformly per attempt
+    /// Finger closing speed in rad/s as `[min, max]`, drawn uniformly per finger and attempt
     /// (default [0.3, 0.8]).
     #[serde(deserialize_with = "closing_speed")]
     pub closing_speed: [f64; 2],
@@ -67,8 +68,9 @@ pub struct SimulateSection {
     #[serde(deserialize_with = "positive_seconds")]
     #[schemars(extend("exclusiveMinimum" = 0.0))]
     pub lift_duration: f64,
-    /// Height in m above the table the object must reach for the grasp to count as a success
-    /// (default 0.195).
+    /// How far in m the object's centre must rise above where it rested for the grasp to count
+    /// as a success (default 0.195: the reference implementation's 0.195 m test of the paper's
+    /// "20 cm above the table"). Measured at the end of the lift, so a dropped object fails.
     #[serde(deserialize_with = "positive_metres")]
     #[schemars(extend("exclusiveMinimum" = 0.0))]
     pub success_height: f64,
