@@ -14,3 +14,5 @@ pub mod pipeline;
 pub mod scene;
 pub mod simulate;
 pub mod vocabulary;
+
+pub use graspx_forest as forest;

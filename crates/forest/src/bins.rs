@@ -1,0 +1,147 @@
+//! Quantisation: every feature is cut once, before any tree grows, into at most 256 bins at
+//! quantiles of its training values, so split search works on u8 bins and histograms instead
+//! of sorting f64 values at every node. The cut between bin `b` and `b + 1` is stored as an f64
+//! threshold (`x <= edges[b]` ⇔ bin ≤ b), which is what trees keep for prediction on raw values.
+
+use ndarray::ArrayView2;
+use rayon::prelude::*;
+
+/// Most bins per feature (a bin index fits in a u8).
+pub const MAX_BINS: usize = 256;
+
+/// The training records as bin indices, column-major, with each feature's cut points.
+pub(crate) struct BinnedData {
+    rows: usize,
+    bins: Vec<u8>,
+    edges: Vec<Vec<f64>>,
+}
+
+impl BinnedData {
+    /// Quantises finite `records` (checked by the caller), one feature per rayon task.
+    pub(crate) fn quantise(records: ArrayView2<f64>) -> BinnedData {
+        let rows = records.nrows();
+        let columns: Vec<(Vec<f64>, Vec<u8>)> = (0..records.ncols())
+            .into_par_iter()
+            .map(|feature| {
+                let column = records.column(feature);
+                let mut values: Vec<f64> = column.iter().copied().collect();
+                let edges = quantile_edges(&mut values);
+                let bins = column.iter().map(|&x| bin_of(&edges, x)).collect();
+                (edges, bins)
+            })
+            .collect();
+        let mut bins = Vec::with_capacity(rows * columns.len());
+        let mut edges = Vec::with_capacity(columns.len());
+        for (feature_edges, feature_bins) in columns {
+            bins.extend_from_slice(&feature_bins);
+            edges.push(feature_edges);
+        }
+        BinnedData { rows, bins, edges }
+    }
+
+    pub(crate) fn features(&self) -> usize {
+        self.edges.len()
+    }
+
+    /// The bins of one feature, indexed by row.
+    pub(crate) fn column(&self, feature: usize) -> &[u8] {
+        &self.bins[feature * self.rows..(feature + 1) * self.rows]
+    }
+
+    /// The raw-value threshold of the split "bin ≤ `bin`" of `feature`.
+    pub(crate) fn threshold(&self, feature: usize, bin: u8) -> f64 {
+        self.edges[feature][bin as usize]
+    }
+}
+
+/// The bin of `x`: how many cut points lie strictly below it.
+fn bin_of(edges: &[f64], x: f64) -> u8 {
+    edges.partition_point(|&edge| edge < x) as u8
+}
+
+/// Cut points (strictly increasing, at most 255) for a feature's values (sorted in place).
+/// With ≤ 256 distinct values every value gets its own bin, so the histogram split search is
+/// exact (the same partitions an exact tree considers); otherwise bins hold about equal row
+/// counts. Each cut lies midway between the last value of a bin and the first of the next.
+fn quantile_edges(values: &mut [f64]) -> Vec<f64> {
+    values.sort_unstable_by(f64::total_cmp);
+    let mut distinct: Vec<(f64, usize)> = Vec::new();
+    for &value in values.iter() {
+        match distinct.last_mut() {
+            Some((last, count)) if *last == value => *count += 1,
+            _ => distinct.push((value, 1)),
+        }
+    }
+    let mut edges = Vec::new();
+    if distinct.len() <= MAX_BINS {
+        for pair in distinct.windows(2) {
+            edges.push(midpoint(pair[0].0, pair[1].0));
+        }
+        return edges;
+    }
+    let total = values.len() as f64;
+    let mut cumulative = 0usize;
+    for i in 0..distinct.len() - 1 {
+        cumulative += distinct[i].1;
+        let bins_closed = edges.len() + 1;
+        if cumulative as f64 >= total * bins_closed as f64 / MAX_BINS as f64
+            && edges.len() < MAX_BINS - 1
+        {
+            edges.push(midpoint(distinct[i].0, distinct[i + 1].0));
+        }
+    }
+    edges
+}
+
+/// A cut between `low < high` with `low <= cut < high` (the midpoint, unless rounding lands it
+/// on `high`).
+fn midpoint(low: f64, high: f64) -> f64 {
+    let mid = low + (high - low) / 2.0;
+    if mid < high { mid } else { low }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ndarray::Array2;
+
+    #[test]
+    fn few_distinct_values_get_one_bin_each_and_thresholds_separate_them() {
+        let mut values = vec![3.0, 1.0, 2.0, 2.0, 1.0];
+        let edges = quantile_edges(&mut values);
+        assert_eq!(edges, vec![1.5, 2.5]);
+        assert_eq!(bin_of(&edges, 1.0), 0);
+        assert_eq!(bin_of(&edges, 2.0), 1);
+        assert_eq!(bin_of(&edges, 3.0), 2);
+        assert_eq!(bin_of(&edges, 1.5), 0, "x <= edge goes to the lower bin");
+    }
+
+    #[test]
+    fn many_values_fill_at_most_256_roughly_equal_bins() {
+        let records = Array2::from_shape_fn((10_000, 1), |(i, _)| ((i * 7919) % 10_000) as f64);
+        let binned = BinnedData::quantise(records.view());
+        assert_eq!(binned.edges[0].len(), MAX_BINS - 1);
+        let mut counts = [0usize; MAX_BINS];
+        for &bin in binned.column(0) {
+            counts[bin as usize] += 1;
+        }
+        assert!(counts.iter().all(|&c| (30..=50).contains(&c)), "{counts:?}");
+        for (row, &bin) in binned.column(0).iter().enumerate() {
+            let x = records[[row, 0]];
+            if bin > 0 {
+                assert!(x > binned.threshold(0, bin - 1));
+            }
+            if (bin as usize) < MAX_BINS - 1 {
+                assert!(x <= binned.threshold(0, bin));
+            }
+        }
+    }
+
+    #[test]
+    fn adjacent_floats_still_split() {
+        let low = 1.0f64;
+        let high = f64::from_bits(low.to_bits() + 1);
+        let cut = midpoint(low, high);
+        assert!(low <= cut && cut < high);
+    }
+}

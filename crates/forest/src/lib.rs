@@ -1,0 +1,36 @@
+//! graspx-forest: a random forest for binary classification on linfa datasets, built to
+//! train the paper's hundreds of 20-tree forests quickly and reproducibly.
+//!
+//! scikit-learn's `RandomForestClassifier` semantics (bootstrap per tree, a fresh random
+//! feature subset at every split, gini/entropy, depth and leaf limits, balanced class weights,
+//! probabilities = mean leaf class fraction, mean-impurity-decrease importances), made fast by
+//! quantising every feature once into ≤ 256 bins ([`bins`]) and searching splits on class
+//! histograms with the parent − sibling trick ([`tree`]). Every tree draws from its own
+//! ChaCha8 stream keyed by (seed, tree index), so a forest is identical whatever the thread
+//! count; trees train in the caller's current rayon pool.
+//!
+//! ```
+//! use graspx_forest::{Fit, RandomForestParams};
+//! use ndarray::{Array1, Array2};
+//! let records = Array2::from_shape_fn((200, 2), |(i, j)| ((i * (j + 3)) % 17) as f64);
+//! let targets = Array1::from_shape_fn(200, |i| records[[i, 0]] > 8.0);
+//! let forest = RandomForestParams::new().trees(5).seed(1)
+//!     .fit(&linfa::Dataset::new(records.clone(), targets))?;
+//! let p = forest.predict_proba(records.view());
+//! assert!(p.iter().all(|p| (0.0..=1.0).contains(p)));
+//! # Ok::<(), graspx_forest::ForestError>(())
+//! ```
+
+mod bins;
+mod error;
+mod forest;
+pub mod importance;
+pub mod metrics;
+mod params;
+mod tree;
+
+pub use error::ForestError;
+pub use forest::{FORMAT_VERSION, RandomForest};
+pub use importance::sum_by_group;
+pub use linfa::traits::{Fit, Predict, PredictInplace};
+pub use params::{ClassWeight, Criterion, MaxFeatures, RandomForestParams};
