@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use crate::cli::Failure;
-use crate::engine::{Outcome, ProgressFactory, RunOptions, StageId};
+use crate::engine::{Outcome, ProgressFactory, RunOptions, Shard, ShardOutcome, StageId};
 use crate::manifest::Manifest;
 use crate::pipeline;
 
@@ -27,23 +27,40 @@ pub struct RunArgs {
     /// Worker threads (default: one per core).
     #[arg(long, short = 'j', default_value_t = 0)]
     pub jobs: usize,
+    /// Compute only shard I of N of the simulate stage (`I/N`, 0-based), or `auto` to take
+    /// it from a Slurm job array or a Kubernetes Indexed Job; then stop. `graspx merge`
+    /// assembles the shards.
+    #[arg(long, value_name = "I/N|auto")]
+    pub shard: Option<String>,
 }
 
-fn load(path: &Path) -> Result<Manifest, Failure> {
+pub(crate) fn load(path: &Path) -> Result<Manifest, Failure> {
     Manifest::load(path).map_err(Failure::input)
 }
 
-fn current_dir() -> Result<PathBuf, Failure> {
+pub(crate) fn current_dir() -> Result<PathBuf, Failure> {
     Ok(std::env::current_dir()?)
 }
 
 pub fn run(args: &RunArgs) -> Result<(), Failure> {
     let manifest = load(&args.manifest)?;
+    if let Some(spec) = &args.shard {
+        if args.until.is_some() || !args.force.is_empty() {
+            return Err(Failure::input(anyhow::anyhow!(
+                "--shard runs only its part of the simulate stage; drop --until/--force"
+            )));
+        }
+        return run_shard(&manifest, spec, args.jobs);
+    }
+    run_all(&manifest, &RunOptions { until: args.until, force: args.force.clone(), jobs: args.jobs })
+}
+
+/// Runs the pipeline (what is stale) and prints what each stage did.
+pub fn run_all(manifest: &Manifest, options: &RunOptions) -> Result<(), Failure> {
     let started = Instant::now();
     let progress = ProgressFactory::from_env();
-    let pipeline = pipeline::pipeline(&manifest, &current_dir()?, progress)?;
-    let options = RunOptions { until: args.until, force: args.force.clone(), jobs: args.jobs };
-    let report = pipeline.run(&options)?;
+    let pipeline = pipeline::pipeline(manifest, &current_dir()?, progress)?;
+    let report = pipeline.run(options)?;
     for stage in &report.stages {
         let outcome = match stage.outcome {
             Outcome::Ran => format!("ran in {:.1} s", stage.wall_time_s),
@@ -58,6 +75,30 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
         started.elapsed().as_secs_f64(),
         pipeline.output_dir().display()
     );
+    Ok(())
+}
+
+fn run_shard(manifest: &Manifest, spec: &str, jobs: usize) -> Result<(), Failure> {
+    let shard = if spec == "auto" {
+        Shard::from_environment(|name| std::env::var(name).ok()).map_err(Failure::input)?
+    } else {
+        spec.parse::<Shard>().map_err(Failure::input)?
+    };
+    let pipeline = pipeline::pipeline(manifest, &current_dir()?, ProgressFactory::from_env())?;
+    match pipeline.run_shard(shard, jobs)? {
+        ShardOutcome::Computed(marker) => eprintln!(
+            "{}: shard {shard} done: {} chunks computed of its {} in {:.1} s on {}",
+            manifest.experiment.name,
+            marker.computed,
+            marker.chunks.len(),
+            marker.wall_time_s,
+            marker.host
+        ),
+        ShardOutcome::AlreadyMerged { stage } => eprintln!(
+            "{}: shard {shard}: nothing to do, the {stage} stage is already complete",
+            manifest.experiment.name
+        ),
+    }
     Ok(())
 }
 

@@ -6,6 +6,7 @@
 use std::path::PathBuf;
 
 use super::stage_id::StageId;
+use super::key::Key;
 
 /// Everything that can go wrong while keying, running, storing or publishing stages.
 #[derive(Debug, thiserror::Error)]
@@ -144,6 +145,50 @@ pub enum EngineError {
         total: u64,
         first: u64,
     },
+
+    #[error(
+        "shard {first} of the {stage} stage is missing (missing shards: {missing} of {count}); \
+         run `graspx run MANIFEST --shard {first}` (or resubmit that array task), then merge again"
+    )]
+    ShardsMissing {
+        stage: StageId,
+        count: u64,
+        missing: String,
+        first: super::shard::Shard,
+    },
+
+    #[error(
+        "shard {shard} of the {stage} stage was computed from a different manifest (stage key \
+         {found}, this manifest's is {expected}); re-run that shard with this manifest"
+    )]
+    ShardFromOtherManifest {
+        stage: StageId,
+        shard: super::shard::Shard,
+        found: Key,
+        expected: Key,
+    },
+
+    #[error(
+        "the {stage} stage has shards of two different splits ({first} and {second} shards); \
+         remove the chunks directory of one split and run its shards again"
+    )]
+    ShardCountsDiffer { stage: StageId, first: u64, second: u64 },
+
+    #[error("no stage in this pipeline works in chunks, so it cannot run as shards")]
+    NothingToShard,
+
+    #[error(
+        "nothing to merge: no finished shard of the {stage} stage in {}; run the shards first \
+         (`graspx run MANIFEST --shard I/N` for every I, or `graspx submit`)",
+        dir.display()
+    )]
+    NoShards { stage: StageId, dir: PathBuf },
+
+    #[error(
+        "shard runs need the stages before '{stage}' done; run `graspx run MANIFEST --until \
+         {missing}` once first"
+    )]
+    ShardInputsMissing { stage: StageId, missing: StageId },
 
     #[error("could not build a thread pool with {jobs} threads: {error}")]
     ThreadPool {

@@ -25,6 +25,18 @@ pub struct OutputLock {
 impl OutputLock {
     /// Takes the lock, creating `dir` if needed; fails at once if another run holds it.
     pub fn acquire(dir: &Path) -> Result<OutputLock, EngineError> {
+        OutputLock::take(dir, LockKind::Exclusive)
+    }
+
+    /// Takes the lock shared with other shard runs (which write disjoint chunks), so a full
+    /// run or a merge cannot start while shards are still writing on this machine. Advisory
+    /// locks on a network file system may not reach across nodes; the merge job's dependency
+    /// on the whole array is what orders them there.
+    pub fn acquire_shared(dir: &Path) -> Result<OutputLock, EngineError> {
+        OutputLock::take(dir, LockKind::Shared)
+    }
+
+    fn take(dir: &Path, kind: LockKind) -> Result<OutputLock, EngineError> {
         std::fs::create_dir_all(dir).map_err(|e| EngineError::io("create directory", dir, e))?;
         let path = dir.join(LOCK_FILE);
         let mut file = OpenOptions::new()
@@ -35,7 +47,11 @@ impl OutputLock {
             .open(&path)
             .map_err(|e| EngineError::io("open lock file", &path, e))?;
         // Called through the trait: std's inherent `File::try_lock` has another error type.
-        match FileExt::try_lock(&file) {
+        let attempt = match kind {
+            LockKind::Exclusive => FileExt::try_lock(&file),
+            LockKind::Shared => FileExt::try_lock_shared(&file),
+        };
+        match attempt {
             Ok(()) => {}
             Err(TryLockError::WouldBlock) => {
                 return Err(EngineError::Locked {
@@ -44,6 +60,10 @@ impl OutputLock {
                 });
             }
             Err(TryLockError::Error(e)) => return Err(EngineError::io("lock", &path, e)),
+        }
+        if kind == LockKind::Shared {
+            // Shard runs share the file; the pid is only written by an exclusive owner.
+            return Ok(OutputLock { dir: dir.to_path_buf(), _file: file });
         }
         file.set_len(0)
             .and_then(|()| file.seek(SeekFrom::Start(0)))
@@ -60,6 +80,12 @@ impl OutputLock {
     pub fn dir(&self) -> &Path {
         &self.dir
     }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum LockKind {
+    Exclusive,
+    Shared,
 }
 
 fn read_pid(file: &mut File) -> Option<u32> {

@@ -22,7 +22,8 @@ use super::publish::{
     sweep_output_temporaries,
 };
 use super::record::{RECORD_FILE, StageRecord};
-use super::stage::{Stage, StageContext, StageOutput};
+use super::shard::{Shard, ShardMarker, check_complete, markers_in};
+use super::stage::{Chunking, Stage, StageContext, StageOutput};
 use super::stage_id::StageId;
 use super::status::{StatusLine, stage_statuses};
 use super::store::{ArtifactStore, CACHE_DIR, remove_dir_if_present};
@@ -84,6 +85,15 @@ impl RunReport {
             .map(|s| s.stage)
             .collect()
     }
+}
+
+/// What `run_shard` did.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ShardOutcome {
+    /// The shard's chunks are written; the marker says which and how long it took.
+    Computed(ShardMarker),
+    /// The stage is already complete in the store (a merge ran); nothing to do.
+    AlreadyMerged { stage: StageId },
 }
 
 /// An ordered list of stages bound to an output directory.
@@ -223,6 +233,110 @@ impl Pipeline {
             });
         }
         Ok(report)
+    }
+
+    /// Runs shard `shard` of the pipeline's chunked stage: only the chunks the shard owns, into
+    /// the store's chunks directory for the stage's key, then the shard's marker. Nothing is
+    /// merged or published: `graspx merge` (or the next full run) does that once all shards
+    /// are in. Shards share the output directory, so they take the lock shared.
+    pub fn run_shard(&self, shard: Shard, jobs: usize) -> Result<ShardOutcome, EngineError> {
+        let plan = plan_keys(&self.stages);
+        let (position, chunked, chunking) = self.chunked_stage()?;
+        let planned = &plan[position];
+        let _lock = OutputLock::acquire_shared(&self.output_dir)?;
+        let store = ArtifactStore::new(&self.output_dir);
+        if store.fresh_record(planned.stage, planned.key).is_some() {
+            return Ok(ShardOutcome::AlreadyMerged { stage: planned.stage });
+        }
+        if let Some(missing) = plan[..position]
+            .iter()
+            .find(|earlier| store.fresh_record(earlier.stage, earlier.key).is_none())
+        {
+            return Err(EngineError::ShardInputsMissing {
+                stage: planned.stage,
+                missing: missing.stage,
+            });
+        }
+        let chunks_dir = store.chunks_dir(planned.stage, planned.key);
+        let chunks = chunking.chunk_set(&chunks_dir)?;
+        let owned = chunks.shard(shard.index, shard.count)?;
+        let pending: Vec<u64> = owned.iter().copied().filter(|&i| !chunks.is_done(i)).collect();
+        self.progress.note(&format!(
+            "{}: shard {shard}: {} of its {} chunks to compute ({})",
+            planned.stage,
+            pending.len(),
+            owned.len(),
+            planned.key.short()
+        ));
+        let ctx = StageContext {
+            stage: planned.stage,
+            key: planned.key,
+            inputs: planned
+                .inputs
+                .iter()
+                .map(|(s, k)| (*s, store.artifact_dir(*s, *k)))
+                .collect(),
+            output_dir: chunks_dir.clone(),
+            chunks_dir: chunks_dir.clone(),
+            output_root: self.output_dir.clone(),
+            jobs: 0,
+            progress: self.progress.clone(),
+        };
+        let pool = build_pool(jobs)?;
+        let ctx = StageContext { jobs: pool.current_num_threads(), ..ctx };
+        let started = Instant::now();
+        pool.install(|| chunked.run_chunks(&ctx, &pending))
+            .map_err(|error| EngineError::StageFailed { stage: planned.stage, error })?;
+        let marker = ShardMarker::new(
+            planned.stage,
+            planned.key,
+            shard,
+            owned,
+            pending.len() as u64,
+            started.elapsed().as_secs_f64(),
+        );
+        marker.write_into(&chunks_dir)?;
+        Ok(ShardOutcome::Computed(marker))
+    }
+
+    /// Checks that every shard of the chunked stage is in and made from this manifest; returns
+    /// the shard count, or `None` when the stage is already merged. Errors name what is missing.
+    pub fn check_shards(&self) -> Result<Option<u64>, EngineError> {
+        let plan = plan_keys(&self.stages);
+        let (position, _, _) = self.chunked_stage()?;
+        let planned = &plan[position];
+        let store = ArtifactStore::new(&self.output_dir);
+        if store.fresh_record(planned.stage, planned.key).is_some() {
+            return Ok(None);
+        }
+        let own_dir = store.chunks_dir(planned.stage, planned.key);
+        let markers = markers_in(&own_dir)?;
+        let mut elsewhere = Vec::new();
+        for dir in store.all_chunks_dirs(planned.stage)? {
+            if dir != own_dir {
+                elsewhere.extend(markers_in(&dir)?);
+            }
+        }
+        if markers.is_empty() {
+            if let Some(other) = elsewhere.first() {
+                return Err(EngineError::ShardFromOtherManifest {
+                    stage: planned.stage,
+                    shard: other.shard,
+                    found: other.key,
+                    expected: planned.key,
+                });
+            }
+            return Err(EngineError::NoShards { stage: planned.stage, dir: own_dir });
+        }
+        check_complete(planned.stage, planned.key, &markers, &elsewhere)
+    }
+
+    fn chunked_stage(&self) -> Result<(usize, &dyn Stage, Chunking), EngineError> {
+        self.stages
+            .iter()
+            .enumerate()
+            .find_map(|(at, stage)| stage.chunking().map(|c| (at, stage.as_ref(), c)))
+            .ok_or(EngineError::NothingToShard)
     }
 
     /// Fresh / stale (why) / missing for every stage, without running or locking.

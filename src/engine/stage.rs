@@ -5,6 +5,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use super::chunks::ChunkSet;
 use super::error::EngineError;
 use super::key::Key;
 use super::progress::{ProgressFactory, StageProgress};
@@ -23,6 +24,33 @@ pub trait Stage: Sync {
     /// Computes the stage: read `ctx.input_dir(..)`, write files into `ctx.output_dir()`.
     /// Runs inside a rayon pool of `ctx.jobs()` threads.
     fn run(&self, ctx: &StageContext) -> anyhow::Result<StageOutput>;
+
+    /// For a stage that works in chunks: how many items in chunks of what size (see
+    /// [`ChunkSet`]). Such a stage can also run as shards of a cluster job
+    /// ([`Self::run_chunks`]). `None`, the default: the stage only runs whole.
+    fn chunking(&self) -> Option<Chunking> {
+        None
+    }
+
+    /// Computes the chunks `indices` of a chunked stage into `ctx.chunks_dir()`, each written
+    /// as it finishes. Only called for a stage whose [`Self::chunk_set`] is `Some`.
+    fn run_chunks(&self, _ctx: &StageContext, _indices: &[u64]) -> anyhow::Result<()> {
+        anyhow::bail!("stage '{}' does not work in chunks", self.id())
+    }
+}
+
+/// The chunk layout of a chunked stage: `items` work items in chunks of `chunk_size`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Chunking {
+    pub items: u64,
+    pub chunk_size: u64,
+}
+
+impl Chunking {
+    /// The chunks of this layout stored in `dir` (normally `StageContext::chunks_dir()`).
+    pub fn chunk_set(self, dir: &Path) -> Result<ChunkSet, EngineError> {
+        ChunkSet::new(dir, self.items, self.chunk_size)
+    }
 }
 
 /// What a stage run sees: where to read, where to write, and how to report progress.
@@ -88,6 +116,11 @@ impl StageContext {
     /// Threads in the pool this stage runs in.
     pub fn jobs(&self) -> usize {
         self.jobs
+    }
+
+    /// A line for the user (above any progress bar; a log line when not on a terminal).
+    pub fn note(&self, text: &str) {
+        self.progress.note(text);
     }
 
     /// A progress bar labelled with this stage's name.

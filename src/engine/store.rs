@@ -55,6 +55,25 @@ impl ArtifactStore {
         self.stage_dir(stage).join(format!("{key}{CHUNKS_SUFFIX}"))
     }
 
+    /// Every chunks directory of `stage`, whatever its key (shards of other manifests included).
+    pub fn all_chunks_dirs(&self, stage: StageId) -> Result<Vec<PathBuf>, EngineError> {
+        let dir = self.stage_dir(stage);
+        let entries = match fs::read_dir(&dir) {
+            Ok(entries) => entries,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+            Err(e) => return Err(EngineError::io("list", &dir, e)),
+        };
+        let mut dirs = Vec::new();
+        for entry in entries {
+            let entry = entry.map_err(|e| EngineError::io("list", &dir, e))?;
+            if entry.file_name().to_string_lossy().ends_with(CHUNKS_SUFFIX) {
+                dirs.push(entry.path());
+            }
+        }
+        dirs.sort();
+        Ok(dirs)
+    }
+
     /// The record of a finished run of `stage` with `key`, if the store holds a readable one.
     /// An unreadable or mismatched record counts as absent, so the stage simply runs again.
     pub fn fresh_record(&self, stage: StageId, key: Key) -> Option<StageRecord> {

@@ -7,7 +7,7 @@
 use rayon::prelude::*;
 use serde_json::json;
 
-use crate::engine::{ChunkSet, Stage, StageContext, StageId, StageOutput};
+use crate::engine::{Chunking, Stage, StageContext, StageId, StageOutput};
 use crate::manifest::Manifest;
 use crate::manifest::SimulateSection;
 use crate::simulate::attempt::Protocol;
@@ -57,9 +57,9 @@ impl SimulateStage {
         }
     }
 
-    /// The chunks of this design inside `dir`.
-    pub fn chunks(&self, dir: &std::path::Path) -> Result<ChunkSet, crate::engine::EngineError> {
-        ChunkSet::new(dir, self.design().total_attempts(), self.section.chunk_size)
+    /// Attempts in chunks of `chunk_size`, by global attempt index.
+    fn layout(&self) -> Chunking {
+        Chunking { items: self.design().total_attempts(), chunk_size: self.section.chunk_size }
     }
 }
 
@@ -76,22 +76,26 @@ impl Stage for SimulateStage {
         json!({ "seed": self.seed, "simulate": self.section })
     }
 
-    fn run(&self, ctx: &StageContext) -> anyhow::Result<StageOutput> {
+    fn chunking(&self) -> Option<Chunking> {
+        Some(self.layout())
+    }
+
+    fn run_chunks(&self, ctx: &StageContext, indices: &[u64]) -> anyhow::Result<()> {
         let design = self.design();
-        let chunks = self.chunks(ctx.chunks_dir())?;
+        let chunks = self.layout().chunk_set(ctx.chunks_dir())?;
         let schema = table::schema(NQ, NV);
-        let pending = chunks.pending_chunks();
-        let progress = ctx.progress("attempts", design.total_attempts());
-        let done: u64 = (0..chunks.chunk_count())
-            .filter(|i| chunks.is_done(*i))
-            .map(|i| chunks.range(i).map(|r| r.end - r.start).unwrap_or(0))
-            .sum();
+        let pending: Vec<u64> = indices.iter().copied().filter(|&i| !chunks.is_done(i)).collect();
+        let attempts = |list: &[u64]| -> u64 {
+            list.iter().map(|&i| chunks.range(i).map(|r| r.end - r.start).unwrap_or(0)).sum()
+        };
+        let progress = ctx.progress("attempts", attempts(indices));
+        let done = attempts(indices) - attempts(&pending);
         progress.inc(done);
-        let resumed = chunks.chunk_count() - pending.len() as u64;
-        if resumed > 0 {
+        if pending.len() < indices.len() {
             progress.println(&format!(
-                "simulate: resuming: {resumed} of {} chunks ({done} attempts) already done",
-                chunks.chunk_count()
+                "simulate: resuming: {} of {} chunks ({done} attempts) already done",
+                indices.len() - pending.len(),
+                indices.len()
             ));
         }
         pending.par_iter().try_for_each(|&index| -> anyhow::Result<()> {
@@ -101,10 +105,18 @@ impl Stage for SimulateStage {
             Ok(())
         })?;
         progress.finish();
+        Ok(())
+    }
+
+    fn run(&self, ctx: &StageContext) -> anyhow::Result<StageOutput> {
+        let chunks = self.layout().chunk_set(ctx.chunks_dir())?;
+        let all: Vec<u64> = (0..chunks.chunk_count()).collect();
+        self.run_chunks(ctx, &all)?;
+        let schema = table::schema(NQ, NV);
         let rows = chunks.merge(&ctx.output_file(EPISODES_FILE), &schema)?;
         let summary = summarise(&ctx.output_file(EPISODES_FILE))?;
         if summary.unstable > 0 {
-            progress.println(&format!(
+            ctx.note(&format!(
                 "simulate: {} of {} attempts were unstable (flagged in the `unstable` column)",
                 summary.unstable, rows
             ));
