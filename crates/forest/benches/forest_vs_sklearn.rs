@@ -1,0 +1,367 @@
+//! Benchmark: graspx-forest against scikit-learn's `RandomForestClassifier(n_estimators=20,
+//! max_features="sqrt")` on the same data, in one run: fit and predict time, accuracy and AUC,
+//! on 1 and 2 threads, plus our single-row prediction latency.
+//!
+//! Data: a fixed-seed synthetic set (135 000 rows, 108 000 train / 27 000 test, a non-linear
+//! label with ~25 % positives) with 76 and with its first 12 features, and — when
+//! `results/smoke/metrics.parquet` exists — the smoke experiment's stable rows (label
+//! `success`, every Float64 metric). Rust writes each set once as .npy; the Python script
+//! (`sklearn_forest.py`, interpreter from `GRASPX_PYTHON` or `python3`) reads the same files.
+//! The table goes to stdout and `results/benchmarks/forest_vs_sklearn.md`.
+//!
+//! Run: `cargo bench -p graspx-forest --bench forest_vs_sklearn`.
+
+use std::fmt::Write as _;
+use std::fs::{self, File};
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+use arrow::array::{Array, AsArray};
+use arrow::datatypes::{DataType, Float64Type};
+use graspx_forest::metrics::{accuracy, roc_auc};
+use graspx_forest::{Fit, RandomForestParams};
+use linfa::Dataset;
+use ndarray::{Array1, Array2, ArrayView2, s};
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use rand::seq::SliceRandom;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+const SEED: u64 = 20_240_611;
+const TRAIN_ROWS: usize = 108_000;
+const TEST_ROWS: usize = 27_000;
+const THREADS: [usize; 2] = [1, 2];
+
+struct DataSet {
+    name: String,
+    train_x: Array2<f64>,
+    train_y: Array1<bool>,
+    test_x: Array2<f64>,
+    test_y: Array1<bool>,
+}
+
+struct Row {
+    data: String,
+    implementation: String,
+    threads: usize,
+    fit_s: f64,
+    predict_s: f64,
+    accuracy: f64,
+    auc: f64,
+}
+
+fn main() {
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let scratch = std::env::temp_dir().join("graspx-forest-bench");
+    fs::create_dir_all(&scratch).expect("scratch directory");
+
+    let (x, y) = synthetic(TRAIN_ROWS + TEST_ROWS, 76);
+    let mut sets = vec![split_in_order("synthetic, 76 features", &x, &y)];
+    sets.push(split_in_order("synthetic, 12 features", &x.slice(s![.., ..12]).to_owned(), &y));
+    let smoke = repo.join("results/smoke/metrics.parquet");
+    match smoke_metrics(&smoke) {
+        Some(set) => sets.push(set),
+        None => println!("smoke metrics: SKIPPED ({} not found or unreadable)", smoke.display()),
+    }
+
+    let python = std::env::var("GRASPX_PYTHON").unwrap_or_else(|_| "python3".into());
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/sklearn_forest.py");
+    let mut rows = Vec::new();
+    let mut notes = Vec::new();
+    let mut latency_line = String::new();
+    for (index, set) in sets.iter().enumerate() {
+        let positives = set.train_y.iter().filter(|&&t| t).count() as f64 / set.train_y.len() as f64;
+        println!(
+            "== {}: {} train / {} test rows, {} features, {:.1} % positive",
+            set.name,
+            set.train_x.nrows(),
+            set.test_x.nrows(),
+            set.train_x.ncols(),
+            100.0 * positives
+        );
+        for threads in THREADS {
+            let row = ours(set, threads);
+            print_row(&row);
+            rows.push(row);
+        }
+        if index == 0 {
+            latency_line = single_row_latency(set);
+            println!("{latency_line}");
+        }
+        let prefix = scratch.join(format!("set{index}"));
+        write_set(&prefix, set);
+        match sklearn(&python, &script, &prefix, &set.name) {
+            Ok((sk_rows, version)) => {
+                for row in sk_rows {
+                    print_row(&row);
+                    rows.push(row);
+                }
+                if !notes.iter().any(|n: &String| n.contains("scikit-learn")) {
+                    notes.push(format!("scikit-learn {version} via `{python}`"));
+                }
+            }
+            Err(reason) => {
+                let line = format!("scikit-learn on {}: SKIPPED ({reason})", set.name);
+                println!("{line}");
+                notes.push(line);
+            }
+        }
+    }
+    let markdown = report(&rows, &latency_line, &notes);
+    let out = repo.join("results/benchmarks/forest_vs_sklearn.md");
+    fs::create_dir_all(out.parent().unwrap()).expect("results/benchmarks");
+    fs::write(&out, &markdown).expect("write the benchmark table");
+    println!("\n{markdown}\nwrote {}", out.display());
+}
+
+/// 76 features: 6 informative (non-linear), the rest noise and noisy copies; label = top 25 %
+/// of a non-linear score plus noise.
+fn synthetic(rows: usize, features: usize) -> (Array2<f64>, Array1<bool>) {
+    let mut rng = ChaCha8Rng::seed_from_u64(SEED);
+    let mut x = Array2::zeros((rows, features));
+    for mut row in x.rows_mut() {
+        for j in 0..features {
+            row[j] = match j % 3 {
+                0 => rng.r#gen::<f64>() * 2.0 - 1.0,
+                1 => {
+                    let (u, v): (f64, f64) = (rng.r#gen(), rng.r#gen());
+                    (-2.0 * (1.0 - u).ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+                }
+                _ => (rng.r#gen::<f64>() * 20.0).round() / 10.0,
+            };
+        }
+        // Features 12+ include noisy copies of the informative ones (as correlated metrics).
+        for j in (12..features).step_by(7) {
+            row[j] = row[j % 6] + 0.3 * (rng.r#gen::<f64>() - 0.5);
+        }
+    }
+    let score: Vec<f64> = x
+        .rows()
+        .into_iter()
+        .map(|r| {
+            (3.0 * r[0]).sin() + r[1] * r[2] + r[3] * r[3] - r[4].abs() + 0.5 * r[5]
+                + 0.6 * (rng.r#gen::<f64>() - 0.5)
+        })
+        .collect();
+    let mut sorted = score.clone();
+    sorted.sort_by(f64::total_cmp);
+    let cut = sorted[(0.75 * rows as f64) as usize];
+    (x, score.iter().map(|&s| s > cut).collect())
+}
+
+fn split_in_order(name: &str, x: &Array2<f64>, y: &Array1<bool>) -> DataSet {
+    DataSet {
+        name: name.into(),
+        train_x: x.slice(s![..TRAIN_ROWS, ..]).to_owned(),
+        train_y: y.slice(s![..TRAIN_ROWS]).to_owned(),
+        test_x: x.slice(s![TRAIN_ROWS.., ..]).to_owned(),
+        test_y: y.slice(s![TRAIN_ROWS..]).to_owned(),
+    }
+}
+
+/// The smoke experiment's stable rows: every Float64 column, label `success`, a seeded 80/20
+/// split.
+fn smoke_metrics(path: &Path) -> Option<DataSet> {
+    let file = File::open(path).ok()?;
+    let reader = ParquetRecordBatchReaderBuilder::try_new(file).ok()?.build().ok()?;
+    let batches: Vec<_> = reader.collect::<Result<_, _>>().ok()?;
+    let schema = batches.first()?.schema();
+    let batch = arrow::compute::concat_batches(&schema, &batches).ok()?;
+    let bools = |name: &str| -> Option<Vec<bool>> {
+        let column = batch.column_by_name(name)?.as_boolean_opt()?.clone();
+        Some((0..column.len()).map(|i| column.value(i)).collect())
+    };
+    let success = bools("success")?;
+    let unstable = bools("unstable").unwrap_or_else(|| vec![false; success.len()]);
+    let metric_columns: Vec<usize> = schema
+        .fields()
+        .iter()
+        .enumerate()
+        .filter(|(_, f)| f.data_type() == &DataType::Float64)
+        .map(|(i, _)| i)
+        .collect();
+    let mut keep: Vec<usize> = (0..success.len()).filter(|&i| !unstable[i]).collect();
+    keep.shuffle(&mut ChaCha8Rng::seed_from_u64(SEED));
+    let x = Array2::from_shape_fn((keep.len(), metric_columns.len()), |(i, j)| {
+        batch.column(metric_columns[j]).as_primitive::<Float64Type>().value(keep[i])
+    });
+    if x.iter().any(|v| !v.is_finite()) || keep.len() < 10 {
+        return None;
+    }
+    let y: Array1<bool> = keep.iter().map(|&i| success[i]).collect();
+    let train = keep.len() * 4 / 5;
+    Some(DataSet {
+        name: format!("smoke metrics ({} columns)", metric_columns.len()),
+        train_x: x.slice(s![..train, ..]).to_owned(),
+        train_y: y.slice(s![..train]).to_owned(),
+        test_x: x.slice(s![train.., ..]).to_owned(),
+        test_y: y.slice(s![train..]).to_owned(),
+    })
+}
+
+fn ours(set: &DataSet, threads: usize) -> Row {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    pool.install(|| {
+        let params = RandomForestParams::new().trees(20).seed(SEED);
+        let data = linfa::DatasetBase::new(set.train_x.view(), set.train_y.view());
+        let start = Instant::now();
+        let forest = params.fit(&data).expect("fit");
+        let fit_s = start.elapsed().as_secs_f64();
+        let start = Instant::now();
+        let p = forest.predict_proba(set.test_x.view());
+        let predict_s = start.elapsed().as_secs_f64();
+        let (accuracy, auc) = scores(p.as_slice().unwrap(), set.test_y.as_slice().unwrap());
+        Row {
+            data: set.name.clone(),
+            implementation: "graspx-forest".into(),
+            threads,
+            fit_s,
+            predict_s,
+            accuracy,
+            auc,
+        }
+    })
+}
+
+fn scores(p: &[f64], truth: &[bool]) -> (f64, f64) {
+    let predicted: Vec<bool> = p.iter().map(|&p| p > 0.5).collect();
+    (accuracy(&predicted, truth), roc_auc(p, truth).expect("AUC"))
+}
+
+fn single_row_latency(set: &DataSet) -> String {
+    let forest = RandomForestParams::new()
+        .trees(20)
+        .seed(SEED)
+        .threads(Some(2))
+        .fit(&linfa::DatasetBase::new(set.train_x.view(), set.train_y.view()))
+        .expect("fit");
+    let rows: Vec<Vec<f64>> = set.test_x.rows().into_iter().take(20_000).map(|r| r.to_vec()).collect();
+    let mut sink = 0.0;
+    for row in &rows {
+        sink += forest.predict_proba_row(row); // warm-up
+    }
+    let repeats = 3;
+    let start = Instant::now();
+    for _ in 0..repeats {
+        for row in &rows {
+            sink += forest.predict_proba_row(std::hint::black_box(row));
+        }
+    }
+    let per_row = start.elapsed().as_secs_f64() / (repeats * rows.len()) as f64;
+    std::hint::black_box(sink);
+    format!(
+        "single-row predict_proba_row (20 trees, {} nodes, {}): {:.2} µs per row",
+        forest.node_count(),
+        set.name,
+        per_row * 1e6
+    )
+}
+
+fn print_row(row: &Row) {
+    println!(
+        "{:<28} {:<14} threads {}  fit {:>7.2} s  predict {:>6.3} s  accuracy {:.4}  AUC {:.4}",
+        row.data, row.implementation, row.threads, row.fit_s, row.predict_s, row.accuracy, row.auc
+    );
+}
+
+fn write_npy_f64(path: &Path, x: ArrayView2<f64>) {
+    let data: Vec<u8> = x.iter().flat_map(|v| v.to_le_bytes()).collect();
+    write_npy(path, "<f8", &format!("({}, {})", x.nrows(), x.ncols()), &data);
+}
+
+fn write_npy_bool(path: &Path, y: &Array1<bool>) {
+    let data: Vec<u8> = y.iter().map(|&b| b as u8).collect();
+    write_npy(path, "|u1", &format!("({},)", y.len()), &data);
+}
+
+/// NumPy .npy version 1.0: magic, header dict padded to a multiple of 64 bytes, raw C-order data.
+fn write_npy(path: &Path, dtype: &str, shape: &str, data: &[u8]) {
+    let mut header = format!("{{'descr': '{dtype}', 'fortran_order': False, 'shape': {shape}, }}");
+    let unpadded = 10 + header.len() + 1;
+    header.push_str(&" ".repeat((64 - unpadded % 64) % 64));
+    header.push('\n');
+    let mut file = File::create(path).expect("npy file");
+    file.write_all(b"\x93NUMPY\x01\x00").unwrap();
+    file.write_all(&(header.len() as u16).to_le_bytes()).unwrap();
+    file.write_all(header.as_bytes()).unwrap();
+    file.write_all(data).unwrap();
+}
+
+fn write_set(prefix: &Path, set: &DataSet) {
+    let p = |suffix: &str| PathBuf::from(format!("{}_{suffix}.npy", prefix.display()));
+    write_npy_f64(&p("train_x"), set.train_x.view());
+    write_npy_bool(&p("train_y"), &set.train_y);
+    write_npy_f64(&p("test_x"), set.test_x.view());
+    write_npy_bool(&p("test_y"), &set.test_y);
+}
+
+fn sklearn(python: &str, script: &Path, prefix: &Path, name: &str) -> Result<(Vec<Row>, String), String> {
+    let threads: Vec<String> = THREADS.iter().map(|t| t.to_string()).collect();
+    let output = Command::new(python)
+        .arg(script)
+        .arg(prefix)
+        .arg(SEED.to_string())
+        .arg(threads.join(","))
+        .output()
+        .map_err(|e| format!("cannot run {python}: {e}"))?;
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    if let Some(line) = stdout.lines().find(|l| l.starts_with("SKIPPED")) {
+        return Err(line.trim_start_matches("SKIPPED: ").to_owned());
+    }
+    if !output.status.success() {
+        return Err(format!("{python} failed: {}", String::from_utf8_lossy(&output.stderr)));
+    }
+    let mut rows = Vec::new();
+    let mut version = String::new();
+    for line in stdout.lines() {
+        let value: serde_json::Value = serde_json::from_str(line).map_err(|e| format!("{e}: {line}"))?;
+        let number = |key: &str| value[key].as_f64().unwrap_or(f64::NAN);
+        version = value["version"].as_str().unwrap_or("?").to_owned();
+        rows.push(Row {
+            data: name.to_owned(),
+            implementation: "scikit-learn".into(),
+            threads: number("threads") as usize,
+            fit_s: number("fit_s"),
+            predict_s: number("predict_s"),
+            accuracy: number("accuracy"),
+            auc: number("auc"),
+        });
+    }
+    Ok((rows, version))
+}
+
+fn report(rows: &[Row], latency: &str, notes: &[String]) -> String {
+    let mut md = String::new();
+    writeln!(md, "# graspx-forest vs scikit-learn RandomForestClassifier\n").unwrap();
+    writeln!(
+        md,
+        "20 trees, max_features = sqrt, gini, bootstrap, fully grown (both sides' defaults). \
+         Generated by `cargo bench -p graspx-forest --bench forest_vs_sklearn`; machine: {} \
+         logical CPUs (shared with other jobs while measured).\n",
+        std::thread::available_parallelism().map(|n| n.get()).unwrap_or(0)
+    )
+    .unwrap();
+    writeln!(md, "| data | implementation | threads | fit (s) | predict (s) | accuracy | AUC | fit speed-up |").unwrap();
+    writeln!(md, "|---|---|---:|---:|---:|---:|---:|---:|").unwrap();
+    for row in rows {
+        let speedup = rows
+            .iter()
+            .find(|r| r.data == row.data && r.threads == row.threads && r.implementation == "scikit-learn")
+            .filter(|_| row.implementation == "graspx-forest")
+            .map(|sk| format!("{:.1}×", sk.fit_s / row.fit_s))
+            .unwrap_or_default();
+        writeln!(
+            md,
+            "| {} | {} | {} | {:.2} | {:.3} | {:.4} | {:.4} | {} |",
+            row.data, row.implementation, row.threads, row.fit_s, row.predict_s, row.accuracy, row.auc, speedup
+        )
+        .unwrap();
+    }
+    writeln!(md, "\n{latency}\n").unwrap();
+    for note in notes {
+        writeln!(md, "- {note}").unwrap();
+    }
+    md
+}
