@@ -164,7 +164,12 @@ fn submit_slurm(args: &SlurmArgs) -> Result<(), Failure> {
     }
     let array_id = sbatch(&[array.as_os_str().to_owned()])?;
     eprintln!("submitted the simulate array as job {array_id}");
-    let mut merge_args = vec![format!("--dependency=afterok:{array_id}").into()];
+    // If a task fails, the merge can never start: let Slurm cancel it rather than keep it
+    // pending forever (and a `--wait` with it).
+    let mut merge_args = vec![
+        format!("--dependency=afterok:{array_id}").into(),
+        "--kill-on-invalid-dep=yes".into(),
+    ];
     if args.wait {
         merge_args.push("--wait".into());
     }
