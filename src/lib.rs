@@ -5,6 +5,7 @@
 //! Parquet artifacts. [`scene`] holds the MuJoCo model of the hand and objects; [`cli`] is the
 //! command line the `graspx` binary runs.
 
+pub mod classifier;
 pub mod cli;
 pub mod engine;
 pub mod extract;

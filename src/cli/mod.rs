@@ -3,7 +3,9 @@
 //! Exit codes: 0 success, 1 a run failed, 2 bad input (manifest, arguments, tables).
 
 mod experiment;
+mod predict;
 mod scene;
+mod train;
 
 use clap::{Parser, Subcommand};
 
@@ -30,6 +32,10 @@ pub enum Command {
     Schema,
     /// Write a MuJoCo scene (MJCF) to stdout.
     Scene(scene::SceneArgs),
+    /// Train a random forest on a CSV/Parquet table and save it as a model JSON.
+    Train(train::TrainArgs),
+    /// Score a CSV/Parquet table with a saved model: one probability per row.
+    Predict(predict::PredictArgs),
 }
 
 /// A failure with its exit code.
@@ -63,5 +69,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
             Ok(())
         }
         Command::Scene(args) => Ok(scene::run(&args)?),
+        Command::Train(args) => train::run(&args),
+        Command::Predict(args) => predict::run(&args),
     }
 }

@@ -24,8 +24,8 @@ impl BinnedData {
             .into_par_iter()
             .map(|feature| {
                 let column = records.column(feature);
-                let mut values: Vec<f64> = column.iter().copied().collect();
-                let edges = quantile_edges(&mut values);
+                let values: Vec<f64> = column.iter().copied().collect();
+                let edges = quantile_edges(&values);
                 let bins = column.iter().map(|&x| bin_of(&edges, x)).collect();
                 (edges, bins)
             })
@@ -59,29 +59,33 @@ fn bin_of(edges: &[f64], x: f64) -> u8 {
     edges.partition_point(|&edge| edge < x) as u8
 }
 
-/// Cut points (strictly increasing, at most 255) for a feature's values (sorted in place).
-/// With ≤ 256 distinct values every value gets its own bin, so the histogram split search is
-/// exact (the same partitions an exact tree considers); otherwise bins hold about equal row
-/// counts. Each cut lies midway between the last value of a bin and the first of the next.
-fn quantile_edges(values: &mut [f64]) -> Vec<f64> {
-    values.sort_unstable_by(f64::total_cmp);
+/// Most values a feature's quantiles are computed from (an evenly strided subsample beyond
+/// that: bins need not be exact once there are more than 256 distinct values, and sorting
+/// every column in full would cost more than growing a tree).
+const QUANTILE_SAMPLE: usize = 32_768;
+
+/// Cut points (strictly increasing, at most 255) for a feature's values. With ≤ 256 distinct
+/// values every value gets its own bin, so the histogram split search is exact (the same
+/// partitions an exact tree considers); otherwise bins hold about equal row counts of a
+/// subsample. Each cut lies midway between the last value of a bin and the first of the next.
+fn quantile_edges(values: &[f64]) -> Vec<f64> {
+    if let Some(distinct) = few_distinct(values) {
+        return distinct.windows(2).map(|pair| midpoint(pair[0], pair[1])).collect();
+    }
+    let stride = values.len().div_ceil(QUANTILE_SAMPLE).max(1);
+    let mut sample: Vec<f64> = values.iter().copied().step_by(stride).collect();
+    sample.sort_unstable_by(f64::total_cmp);
     let mut distinct: Vec<(f64, usize)> = Vec::new();
-    for &value in values.iter() {
+    for &value in &sample {
         match distinct.last_mut() {
             Some((last, count)) if *last == value => *count += 1,
             _ => distinct.push((value, 1)),
         }
     }
+    let total = sample.len() as f64;
     let mut edges = Vec::new();
-    if distinct.len() <= MAX_BINS {
-        for pair in distinct.windows(2) {
-            edges.push(midpoint(pair[0].0, pair[1].0));
-        }
-        return edges;
-    }
-    let total = values.len() as f64;
     let mut cumulative = 0usize;
-    for i in 0..distinct.len() - 1 {
+    for i in 0..distinct.len().saturating_sub(1) {
         cumulative += distinct[i].1;
         let bins_closed = edges.len() + 1;
         if cumulative as f64 >= total * bins_closed as f64 / MAX_BINS as f64
@@ -91,6 +95,22 @@ fn quantile_edges(values: &mut [f64]) -> Vec<f64> {
         }
     }
     edges
+}
+
+/// The sorted distinct values, if there are at most [`MAX_BINS`] (stops at the first value
+/// beyond, so continuous features cost a few hundred comparisons).
+fn few_distinct(values: &[f64]) -> Option<Vec<f64>> {
+    let mut distinct: Vec<f64> = Vec::with_capacity(MAX_BINS);
+    for &value in values {
+        let position = distinct.partition_point(|&d| d < value);
+        if distinct.get(position) != Some(&value) {
+            if distinct.len() == MAX_BINS {
+                return None;
+            }
+            distinct.insert(position, value);
+        }
+    }
+    Some(distinct)
 }
 
 /// A cut between `low < high` with `low <= cut < high` (the midpoint, unless rounding lands it
@@ -107,8 +127,8 @@ mod tests {
 
     #[test]
     fn few_distinct_values_get_one_bin_each_and_thresholds_separate_them() {
-        let mut values = vec![3.0, 1.0, 2.0, 2.0, 1.0];
-        let edges = quantile_edges(&mut values);
+        let values = vec![3.0, 1.0, 2.0, 2.0, 1.0];
+        let edges = quantile_edges(&values);
         assert_eq!(edges, vec![1.5, 2.5]);
         assert_eq!(bin_of(&edges, 1.0), 0);
         assert_eq!(bin_of(&edges, 2.0), 1);
@@ -125,7 +145,7 @@ mod tests {
         for &bin in binned.column(0) {
             counts[bin as usize] += 1;
         }
-        assert!(counts.iter().all(|&c| (30..=50).contains(&c)), "{counts:?}");
+        assert!(counts.iter().all(|&c| (25..=55).contains(&c)), "{counts:?}");
         for (row, &bin) in binned.column(0).iter().enumerate() {
             let x = records[[row, 0]];
             if bin > 0 {

@@ -194,14 +194,14 @@ struct Sibling<'s> {
 /// A tree being grown.
 struct Grower<'a> {
     data: &'a BinnedData,
-    labels: &'a [u8],
-    weight: &'a [f64],
     settings: &'a GrowSettings,
     rng: &'a mut ChaCha8Rng,
     rows: Vec<u32>,
+    /// Per position in `rows` (moved with it): the row's weight in its class's slot.
+    class_weight: Vec<[f64; 2]>,
     order: Vec<u32>,
     spare: Vec<Histogram>,
-    small: Vec<(u8, u8, f64)>,
+    small: Vec<(u8, [f64; 2])>,
     nodes: Vec<Node>,
     importances: Vec<f64>,
     root_weight: f64,
@@ -227,13 +227,21 @@ pub(crate) fn grow(
         root.rows += 1.0;
     }
     let end = sample.rows.len();
+    let class_weight = sample
+        .rows
+        .iter()
+        .map(|&row| {
+            let mut slots = [0.0; 2];
+            slots[labels[row as usize] as usize] = sample.weight[row as usize];
+            slots
+        })
+        .collect();
     let mut grower = Grower {
         data,
-        labels,
-        weight: &sample.weight,
         settings,
         rng,
         rows: sample.rows,
+        class_weight,
         order: (0..features as u32).collect(),
         spare: Vec::new(),
         small: Vec::new(),
@@ -341,10 +349,12 @@ impl Grower<'_> {
     fn partition(&mut self, start: usize, end: usize, feature: usize, bin: u8) -> usize {
         let column = self.data.column(feature);
         let rows = &mut self.rows[start..end];
+        let weights = &mut self.class_weight[start..end];
         let mut middle = 0;
         for i in 0..rows.len() {
             if column[rows[i] as usize] <= bin {
                 rows.swap(i, middle);
+                weights.swap(i, middle);
                 middle += 1;
             }
         }
@@ -469,10 +479,10 @@ impl Grower<'_> {
 
     fn fill(&self, histogram: &mut Histogram, start: usize, end: usize, feature: u32) {
         let column = self.data.column(feature as usize);
-        for &row in &self.rows[start..end] {
-            let row = row as usize;
-            let bin = &mut histogram[column[row] as usize];
-            bin[self.labels[row] as usize] += self.weight[row];
+        for (&row, weight) in self.rows[start..end].iter().zip(&self.class_weight[start..end]) {
+            let bin = &mut histogram[column[row as usize] as usize];
+            bin[0] += weight[0];
+            bin[1] += weight[1];
             bin[2] += 1.0;
         }
     }
@@ -495,9 +505,8 @@ impl Grower<'_> {
     fn scan_sorted(&mut self, start: usize, end: usize, feature: u32, stats: Stats) -> Option<Candidate> {
         let column = self.data.column(feature as usize);
         self.small.clear();
-        for &row in &self.rows[start..end] {
-            let row = row as usize;
-            self.small.push((column[row], self.labels[row], self.weight[row]));
+        for (&row, &weight) in self.rows[start..end].iter().zip(&self.class_weight[start..end]) {
+            self.small.push((column[row as usize], weight));
         }
         self.small.sort_unstable_by_key(|entry| entry.0);
         if self.small.first()?.0 == self.small.last()?.0 {
@@ -508,11 +517,8 @@ impl Grower<'_> {
         let mut left = Stats::default();
         let mut best: Option<(f64, u8, Stats)> = None;
         for i in 0..self.small.len() - 1 {
-            let (bin, label, weight) = self.small[i];
-            let mut entry = [0.0; 3];
-            entry[label as usize] = weight;
-            entry[2] = 1.0;
-            left.add(&entry);
+            let (bin, weight) = self.small[i];
+            left.add(&[weight[0], weight[1], 1.0]);
             if self.small[i + 1].0 == bin {
                 continue;
             }

@@ -1,0 +1,93 @@
+//! `graspx train`: fits the paper's random forest on a CSV/Parquet table and saves it, with its
+//! feature columns and label, as a model JSON that `graspx predict` reads.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use linfa::Dataset;
+use linfa::traits::Fit;
+
+use super::Failure;
+use crate::classifier::{ClassifierError, FeatureTable, TrainedClassifier, forest_params};
+use crate::manifest::{ClassifierSection, MaxFeatures};
+
+#[derive(Debug, clap::Args)]
+pub struct TrainArgs {
+    /// Training table (.csv with a header row, or .parquet).
+    #[arg(long, value_name = "TABLE")]
+    pub input: PathBuf,
+    /// The binary label column (true/false or 1/0), e.g. `success`.
+    #[arg(long, value_name = "COLUMN")]
+    pub label: String,
+    /// Feature columns, comma-separated (default: every Float64 column but the label).
+    #[arg(long, value_name = "A,B,…", value_delimiter = ',')]
+    pub features: Option<Vec<String>>,
+    /// Number of trees.
+    #[arg(long, default_value_t = 20)]
+    pub trees: usize,
+    /// Features per split: sqrt, log2, all, or a fraction in (0, 1].
+    #[arg(long, default_value = "sqrt", value_parser = parse_max_features)]
+    pub max_features: MaxFeatures,
+    /// Seed of the forest's random draws.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Training threads (default: all cores); the model does not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Where to write the model JSON.
+    #[arg(long, value_name = "MODEL")]
+    pub output: PathBuf,
+}
+
+/// Parses `--max-features` with the manifest's own rules (one parser for both).
+fn parse_max_features(text: &str) -> Result<MaxFeatures, String> {
+    let value = match text.parse::<f64>() {
+        Ok(number) => serde_json::Value::from(number),
+        Err(_) => serde_json::Value::from(text),
+    };
+    serde_json::from_value(value).map_err(|e| e.to_string())
+}
+
+pub fn run(args: &TrainArgs) -> Result<(), Failure> {
+    if args.trees == 0 {
+        return Err(Failure::input(anyhow::anyhow!("--trees must be at least 1")));
+    }
+    if args.threads == Some(0) {
+        return Err(Failure::input(anyhow::anyhow!("--threads must be at least 1")));
+    }
+    let table = FeatureTable::read(&args.input, args.features.as_deref(), Some(&args.label))
+        .map_err(Failure::input)?;
+    let section = ClassifierSection {
+        trees: args.trees,
+        max_features: args.max_features,
+        threads: args.threads,
+        ..ClassifierSection::default()
+    };
+    let rows = table.records.nrows();
+    let labels = table.labels.clone().unwrap_or_default();
+    let forest = forest_params(&section, args.seed)
+        .fit(&Dataset::new(table.records, labels))
+        .map_err(|source| {
+            Failure::input(ClassifierError::Forest {
+                path: args.input.clone(),
+                source,
+            })
+        })?;
+    let model = TrainedClassifier {
+        columns: table.columns,
+        label: args.label.clone(),
+        forest,
+    };
+    model
+        .save(&args.output)
+        .with_context(|| format!("saving the model to {}", args.output.display()))?;
+    eprintln!(
+        "trained {} trees on {} rows × {} features; wrote {}",
+        model.forest.tree_count(),
+        rows,
+        model.columns.len(),
+        args.output.display()
+    );
+    Ok(())
+}
+
