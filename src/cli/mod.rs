@@ -28,14 +28,22 @@ pub enum Command {
     Clean(experiment::ManifestArg),
     /// Check a manifest and print its full configuration with defaults filled in.
     Validate(experiment::ManifestArg),
-    /// Print the manifest's JSON Schema.
-    Schema,
+    /// Print the manifest's JSON Schema, or write the intermediates' Arrow schemas.
+    Schema(SchemaArgs),
     /// Write a MuJoCo scene (MJCF) to stdout.
     Scene(scene::SceneArgs),
     /// Train a random forest on a CSV/Parquet table and save it as a model JSON.
     Train(train::TrainArgs),
     /// Score a CSV/Parquet table with a saved model: one probability per row.
     Predict(predict::PredictArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct SchemaArgs {
+    /// Instead of printing the manifest's schema, write each intermediate artifact's Arrow
+    /// schema to DIR/<artifact>.arrow.json (the repository keeps them in `schemas/`).
+    #[arg(long, value_name = "DIR")]
+    pub artifacts: Option<std::path::PathBuf>,
 }
 
 /// A failure with its exit code.
@@ -64,8 +72,14 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Status(args) => experiment::status(&args),
         Command::Clean(args) => experiment::clean(&args),
         Command::Validate(args) => experiment::validate(&args),
-        Command::Schema => {
+        Command::Schema(SchemaArgs { artifacts: None }) => {
             print!("{}", crate::manifest::json_schema());
+            Ok(())
+        }
+        Command::Schema(SchemaArgs { artifacts: Some(dir) }) => {
+            for path in crate::pipeline::write_artifact_schemas(&dir)? {
+                eprintln!("wrote {}", path.display());
+            }
             Ok(())
         }
         Command::Scene(args) => Ok(scene::run(&args)?),

@@ -2,7 +2,14 @@
 //! choices behind them) followed by the registry's table, so the documentation cannot drift
 //! from the code. A test keeps the checked-in file equal to [`metrics_markdown`].
 
-use crate::extract::registry::markdown_table;
+use std::fmt::Write as _;
+
+use crate::extract::registry::{
+    ANGLE_RANGE, DISTANCE_RANGE, FINGER_POSITION_RANGE, HAND_SLIDE_XY_RANGE, HAND_SLIDE_Z_RANGE,
+    JOINT_RANGE, OBJECT_POSITION_RANGE, OBJECT_SIZE_RANGE, RANGE_LOCATION_X_RANGE,
+    RANGE_LOCATION_Y_RANGE, RANGE_LOCATION_Z_RANGE, RANGEFINDER_RANGE, RATIO_RANGE,
+    UNIT_VECTOR_RANGE, WRIST_POSITION_RANGE, format_bound, markdown_table,
+};
 
 /// Where the generated file lives, relative to the repository root.
 pub const METRICS_DOC_PATH: &str = "docs/metrics.md";
@@ -20,15 +27,26 @@ the study: `metrics.parquet`, one row per grasp attempt, in the episodes table's
 Identity and label columns come first, copied from `episodes.parquet`: `episode` (UInt64,
 global attempt index), `shape`, `size`, `orientation` (Utf8), `config_index` (UInt32),
 `success` (Boolean, the label), `unstable` (Boolean: the simulation produced non-finite values
-or MuJoCo warnings; such rows may hold non-finite metrics and should be filtered out) and
-`near_found` (Boolean: a distal link came within the near-contact distance; when it did not,
-the `near_contact` state is the closed state). Then one non-null Float64 column per metric
-value of the groups `[extract] groups` selects, in registry order, named `group.item` as in the
-table below.
+or MuJoCo warnings; such rows are kept, and the analysis stages drop and count them) and
+`near_found` (Boolean, see below). Then one non-null Float64 column per metric value of the
+groups `[extract] groups` selects (default: all 19, 75 values), in registry order, named
+`group.item` as in the table below. Each metric column carries its registry entry as Arrow field
+metadata (`group`, `unit`, `frame`, `min`, `max`, `description`), so the Parquet file explains
+itself in pyarrow, pandas, polars or DuckDB. `schemas/metrics.arrow.json` is the schema with all
+groups.
 
-`[extract] moment` picks the state: `after_closing` reads the `closed.*` columns of
-`episodes.parquet` (fingers closed, before the lift), `near_contact` the `near.*` columns (the
-first moment a distal link came within `simulate.near_contact_distance` of the object).
+`[extract] moment` picks the state:
+
+- `after_closing` (default) reads the `closed.*` columns of `episodes.parquet`: the fingers have
+  closed for `simulate.close_duration`, before the lift.
+- `near_contact` reads the `near.*` columns: the first simulation step at which a distal link
+  was within `simulate.near_contact_distance` (5 cm) of the object's surface. An attempt in
+  which no distal link ever came that close has no near-contact state; the simulate stage then
+  saves the closed state as `near.*`, and its row is kept (dropping it would drop mostly
+  failures and bias the label) with `near_found = false`, so the table never mixes moments
+  silently: filter on `near_found` to keep only true near-contact rows. The stage reports how
+  many such rows there are (`near_not_found` in its record, and a note during the run).
+  `near_found` is the same column for both moments; under `after_closing` it is informational.
 
 ## Frames and units
 
@@ -72,9 +90,11 @@ SI units throughout: m, rad; ratios are dimensionless.
 - `gravity`: the world's (0, 0, −1) in the palm frame, `R_palmᵀ (0, 0, −1)`: (0, 0, −1) for the
   normal side approach, (0, 1, 0) for the top-down approach (gravity along the approach).
 - `range_location`: the object position as the five palm rangefinders estimate it: each
-  reading under the maximum range gives a hit point in the palm frame, the sensor's site plus
-  the reading along +Y, and the metric is their mean; when none reads under the maximum range
-  it is (0, 0.5, 0), "nothing within range straight ahead".
+  reading under the maximum range (the threshold: a reading at the maximum is a miss) gives a
+  hit point in the palm frame, the sensor's site plus the reading along +Y, and the metric is
+  their mean; when none reads under the maximum range it is (0, 0.5, 0), "nothing within range
+  straight ahead", which is where the estimate tends as hits get farther. A hit on a finger or
+  the table counts like any other, since a time-of-flight sensor cannot tell them apart.
 - `obj_ratio_side`, `obj_ratio_top`: how large the object looks to the hand. The numerator is
   the orthographic silhouette area of the object's bounding box, rotated into the palm frame,
   seen along a palm axis: for a box of extents (a, b, c) along unit axes u₁, u₂, u₃ and a view
@@ -84,16 +104,104 @@ SI units throughout: m, rad; ratios are dimensionless.
   palm Z onto the palm X–Y plane, the plane the fingers close in. In the normal side approach
   (palm Z up) these are the side and top views of the object; they are fixed to the palm, as a
   hand-mounted camera's would be, so they turn with the hand. The denominator is the area of
-  the triangle spanned by the three proximal link centres, the hand's grasp aperture
-  (0.0009–0.0027 m² for the KG-3; floored at 1e-6 m² so a degenerate input stays finite).
+  the triangle spanned by the three proximal link centres in 3-D (not projected), the hand's
+  grasp aperture: it lies nearly parallel to the palm face and shrinks as the fingers close
+  (about 1e-3 m² for the KG-3; floored at 1e-6 m² so a degenerate input stays finite). Both
+  ratios share it, so they differ only in the view of the object.
 
-## Columns
+## Physical ranges
+
+Every column declares the range of values it can physically take; the noise stage clamps noisy
+values to it, and the tests check every value of the smoke experiment against it. A range is
+the tightest bound the geometry guarantees, not the span seen in one data set:
 
 "#;
+
+/// Why each range is what it is, with the registry's values filled in.
+fn range_reasons() -> String {
+    let bound = |(min, max): (f64, f64)| format!("[{}, {}]", format_bound(min), format_bound(max));
+    let mut text = String::new();
+    let reasons = [
+        (
+            "finger_pos_*",
+            FINGER_POSITION_RANGE,
+            "a link centre is at most the finger base's offset from the palm centre (0.047 m) plus the proximal length and half the distal length (0.0665 m) away",
+        ),
+        (
+            "wrist_pos",
+            WRIST_POSITION_RANGE,
+            "the slides move the wrist at most ‖(0.2, 0.2, 0.3)‖ = 0.41 m from its start",
+        ),
+        (
+            "obj_pos",
+            OBJECT_POSITION_RANGE,
+            "the object starts within 0.25 m of the palm, but a knocked object can roll to the far corner of the 1.2 m table before the closed state is saved",
+        ),
+        (
+            "hand_slides.x, .y",
+            HAND_SLIDE_XY_RANGE,
+            "the slide joints' limits; readings saturate there, as an axis does at its end stop",
+        ),
+        (
+            "hand_slides.z",
+            HAND_SLIDE_Z_RANGE,
+            "the lift slide's limits, saturated likewise",
+        ),
+        (
+            "joint_*",
+            JOINT_RANGE,
+            "the KG-3's finger joint limits, saturated at the hard stop (MuJoCo's soft limits let a joint pass them by a few mrad)",
+        ),
+        (
+            "obj_size",
+            OBJECT_SIZE_RANGE,
+            "the tallest object, the large tall bottle, is 0.27 m",
+        ),
+        (
+            "finger_obj_dist_*",
+            DISTANCE_RANGE,
+            "a distance, under the object-position bound plus the finger reach",
+        ),
+        ("align_*", ANGLE_RANGE, "acos returns [0, π]"),
+        (
+            "range_palm, range_proximal, range_distal",
+            RANGEFINDER_RANGE,
+            "a reading is never negative; a miss reads the maximum range",
+        ),
+        ("gravity", UNIT_VECTOR_RANGE, "components of a unit vector"),
+        (
+            "range_location.x",
+            RANGE_LOCATION_X_RANGE,
+            "a mean of the palm sensors' X offsets",
+        ),
+        (
+            "range_location.y",
+            RANGE_LOCATION_Y_RANGE,
+            "a hit lies between a site and the maximum range ahead of it (sites sit 0.5 mm in front of the palm face)",
+        ),
+        (
+            "range_location.z",
+            RANGE_LOCATION_Z_RANGE,
+            "a mean of the palm sensors' Z offsets",
+        ),
+        (
+            "obj_ratio_*",
+            RATIO_RANGE,
+            "no bounding-box silhouette of any object exceeds 0.035 m² (the large rounded bowl seen diagonally, 0.031 m²) and the proximal link centres never span less than 9e-4 m² (the links perpendicular to the approach), so a ratio stays under 39",
+        ),
+    ];
+    for (columns, range, reason) in reasons {
+        // Writing to a String cannot fail.
+        let _ = writeln!(text, "- `{columns}` {}: {reason}.", bound(range));
+    }
+    text.push_str("\n## Columns\n\n");
+    text
+}
 
 /// The whole of `docs/metrics.md`.
 pub fn metrics_markdown() -> String {
     let mut text = String::from(INTRODUCTION);
+    text.push_str(&range_reasons());
     text.push_str(&markdown_table());
     text
 }

@@ -337,7 +337,8 @@ pub fn markdown_table() -> String {
     table
 }
 
-fn format_bound(value: f64) -> String {
+/// A range bound as the docs print it: at most four decimals, no trailing zeros.
+pub fn format_bound(value: f64) -> String {
     let text = format!("{value:.4}");
     let text = text.trim_end_matches('0').trim_end_matches('.');
     if text == "-0" {

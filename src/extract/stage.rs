@@ -2,11 +2,13 @@
 //! `metrics.parquet` out, for the groups and moment of the manifest's `[extract]` section.
 
 use anyhow::Context;
+use serde_json::json;
 
 use crate::engine::parquet_io::{read_parquet, write_parquet_atomic};
 use crate::engine::{Stage, StageContext, StageId, StageOutput};
-use crate::extract::table::{metrics_batch, metrics_schema};
-use crate::manifest::ExtractSection;
+use crate::extract::table::{canonical_groups, metrics_batch, metrics_schema};
+use crate::manifest::{ExtractSection, Moment};
+use crate::simulate::table::bool_column;
 
 /// The file the simulate stage writes and this stage reads.
 pub const EPISODES_FILE: &str = "episodes.parquet";
@@ -46,6 +48,23 @@ impl Stage for ExtractStage {
             .with_context(|| format!("computing metrics from {}", input.display()))?;
         let schema = metrics_schema(&self.section.groups);
         let rows = write_parquet_atomic(&ctx.output_file(METRICS_FILE), &schema, &[metrics])?;
-        Ok(StageOutput::new().with_file(METRICS_FILE, rows))
+        let near_missing = bool_column(&episodes, "near_found")?.false_count();
+        if self.section.moment == Moment::NearContact && near_missing > 0 {
+            ctx.note(&format!(
+                "extract: {near_missing} of {rows} attempts never came within the near-contact \
+                 distance; their rows hold the closed state (near_found = false)"
+            ));
+        }
+        let groups = canonical_groups(&self.section.groups);
+        let columns: usize = groups.iter().map(|group| group.value_count()).sum();
+        Ok(StageOutput::new()
+            .with_file(METRICS_FILE, rows)
+            .with_extra(json!({
+                "rows": rows,
+                "moment": self.section.moment.name(),
+                "groups": groups.len(),
+                "metric_columns": columns,
+                "near_not_found": near_missing,
+            })))
     }
 }

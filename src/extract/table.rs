@@ -5,6 +5,7 @@
 //! the registry names them. Rows keep the episodes table's order; each row is computed on its own
 //! (in parallel with rayon), so the result does not depend on thread count.
 
+use std::collections::HashMap;
 use std::sync::Arc;
 
 use arrow::array::{Array, ArrayRef, Float64Array, RecordBatch};
@@ -12,7 +13,7 @@ use arrow::datatypes::{DataType, Field, Schema, SchemaRef};
 use rayon::prelude::*;
 
 use crate::extract::metrics::{self, RowContext};
-use crate::extract::registry::MetricGroup;
+use crate::extract::registry::{MetricColumn, MetricGroup};
 use crate::manifest::Moment;
 use crate::simulate::table::{self as episodes, TableError};
 
@@ -62,21 +63,32 @@ pub fn canonical_groups(groups: &[MetricGroup]) -> Vec<MetricGroup> {
 }
 
 /// The schema of `metrics.parquet` for `groups` (taken in registry order whatever order they
-/// are given in): identity columns, then one non-null Float64 per value.
+/// are given in): identity columns, then one non-null Float64 per value. Each metric field
+/// carries the registry's facts as Arrow field metadata (`group`, `unit`, `frame`, `min`, `max`,
+/// `description`), so a reader of the Parquet file alone (pyarrow, polars) sees them.
 pub fn metrics_schema(groups: &[MetricGroup]) -> SchemaRef {
     let mut fields: Vec<Field> = IDENTITY_COLUMNS
         .iter()
         .map(|(name, data_type)| Field::new(*name, data_type.clone(), false))
         .collect();
     for group in canonical_groups(groups) {
-        fields.extend(
-            group
-                .columns()
-                .iter()
-                .map(|column| Field::new(column.name, DataType::Float64, false)),
-        );
+        fields.extend(group.columns().iter().map(|column| {
+            Field::new(column.name, DataType::Float64, false)
+                .with_metadata(column_metadata(group, column))
+        }));
     }
     Arc::new(Schema::new(fields))
+}
+
+fn column_metadata(group: MetricGroup, column: &MetricColumn) -> HashMap<String, String> {
+    HashMap::from([
+        ("group".to_owned(), group.name().to_owned()),
+        ("unit".to_owned(), column.unit.symbol().to_owned()),
+        ("frame".to_owned(), column.frame.to_owned()),
+        ("min".to_owned(), column.range.0.to_string()),
+        ("max".to_owned(), column.range.1.to_string()),
+        ("description".to_owned(), column.description.to_owned()),
+    ])
 }
 
 fn identity_column(
