@@ -21,7 +21,9 @@ pub enum ClassifierError {
         /// ` (did you mean `x`?)` or the list of available columns.
         hint: String,
     },
-    #[error("{path}: column `{column}` is {data_type}, not numeric; select numeric metric columns only")]
+    #[error(
+        "{path}: column `{column}` is {data_type}, not numeric; select numeric metric columns only"
+    )]
     NotNumeric {
         path: PathBuf,
         column: String,
@@ -40,21 +42,27 @@ pub enum ClassifierError {
         column: String,
         row: usize,
     },
-    #[error("{path}: column `{column}`, row {row} is {value}; the classifier needs finite values (drop or impute the row)")]
+    #[error(
+        "{path}: column `{column}`, row {row} is {value}; the classifier needs finite values (drop or impute the row)"
+    )]
     NonFinite {
         path: PathBuf,
         column: String,
         row: usize,
         value: f64,
     },
-    #[error("{path}: label column `{column}`, row {row} is `{value}`; labels must be true/false or 1/0")]
+    #[error(
+        "{path}: label column `{column}`, row {row} is `{value}`; labels must be true/false or 1/0"
+    )]
     NonBinaryLabel {
         path: PathBuf,
         column: String,
         row: usize,
         value: String,
     },
-    #[error("{path}: no numeric (Float64) feature columns besides the label; name them with --features")]
+    #[error(
+        "{path}: no numeric (Float64) feature columns besides the label; name them with --features"
+    )]
     NoFeatureColumns { path: PathBuf },
     #[error("{path}: label column `{column}` cannot also be a feature")]
     LabelIsFeature { path: PathBuf, column: String },

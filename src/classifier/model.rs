@@ -36,11 +36,10 @@ impl TrainedClassifier {
             path: path.to_path_buf(),
             reason,
         };
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| ClassifierError::Read {
-                path: path.to_path_buf(),
-                reason: e.to_string(),
-            })?;
+        let text = std::fs::read_to_string(path).map_err(|e| ClassifierError::Read {
+            path: path.to_path_buf(),
+            reason: e.to_string(),
+        })?;
         let model: TrainedClassifier =
             serde_json::from_str(&text).map_err(|e| model_error(e.to_string()))?;
         if model.columns.len() != model.forest.features() {

@@ -141,7 +141,11 @@ fn find_column<'b>(
 }
 
 /// A numeric (or numeric-text, e.g. CSV with `NaN`) column as finite f64 values.
-fn numeric_values(path: &Path, column: &str, array: &ArrayRef) -> Result<Vec<f64>, ClassifierError> {
+fn numeric_values(
+    path: &Path,
+    column: &str,
+    array: &ArrayRef,
+) -> Result<Vec<f64>, ClassifierError> {
     let empty = |row: usize| ClassifierError::Empty {
         path: path.to_path_buf(),
         column: column.to_owned(),
@@ -156,12 +160,16 @@ fn numeric_values(path: &Path, column: &str, array: &ArrayRef) -> Result<Vec<f64
                     return Err(empty(row));
                 }
                 let value = text.value(row).trim();
-                values.push(value.parse::<f64>().map_err(|_| ClassifierError::NotANumber {
-                    path: path.to_path_buf(),
-                    column: column.to_owned(),
-                    row: row + 1,
-                    value: value.to_owned(),
-                })?);
+                values.push(
+                    value
+                        .parse::<f64>()
+                        .map_err(|_| ClassifierError::NotANumber {
+                            path: path.to_path_buf(),
+                            column: column.to_owned(),
+                            row: row + 1,
+                            value: value.to_owned(),
+                        })?,
+                );
             }
             values
         }
@@ -227,7 +235,12 @@ fn label_values(path: &Path, column: &str, array: &ArrayRef) -> Result<Vec<bool>
                 path: path.to_path_buf(),
                 reason: e.to_string(),
             })?;
-            for (row, &value) in floats.as_primitive::<Float64Type>().values().iter().enumerate() {
+            for (row, &value) in floats
+                .as_primitive::<Float64Type>()
+                .values()
+                .iter()
+                .enumerate()
+            {
                 labels.push(match value {
                     1.0 => true,
                     0.0 => false,

@@ -50,10 +50,14 @@ fn parse_max_features(text: &str) -> Result<MaxFeatures, String> {
 
 pub fn run(args: &TrainArgs) -> Result<(), Failure> {
     if args.trees == 0 {
-        return Err(Failure::input(anyhow::anyhow!("--trees must be at least 1")));
+        return Err(Failure::input(anyhow::anyhow!(
+            "--trees must be at least 1"
+        )));
     }
     if args.threads == Some(0) {
-        return Err(Failure::input(anyhow::anyhow!("--threads must be at least 1")));
+        return Err(Failure::input(anyhow::anyhow!(
+            "--threads must be at least 1"
+        )));
     }
     let table = FeatureTable::read(&args.input, args.features.as_deref(), Some(&args.label))
         .map_err(Failure::input)?;
@@ -90,4 +94,3 @@ pub fn run(args: &TrainArgs) -> Result<(), Failure> {
     );
     Ok(())
 }
-

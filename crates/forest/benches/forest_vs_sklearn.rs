@@ -18,11 +18,10 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
-use arrow::array::{Array, AsArray};
+use arrow::array::AsArray;
 use arrow::datatypes::{DataType, Float64Type};
 use graspx_forest::metrics::{accuracy, roc_auc};
 use graspx_forest::{Fit, RandomForestParams};
-use linfa::Dataset;
 use ndarray::{Array1, Array2, ArrayView2, s};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use rand::seq::SliceRandom;
@@ -59,11 +58,18 @@ fn main() {
 
     let (x, y) = synthetic(TRAIN_ROWS + TEST_ROWS, 76);
     let mut sets = vec![split_in_order("synthetic, 76 features", &x, &y)];
-    sets.push(split_in_order("synthetic, 12 features", &x.slice(s![.., ..12]).to_owned(), &y));
+    sets.push(split_in_order(
+        "synthetic, 12 features",
+        &x.slice(s![.., ..12]).to_owned(),
+        &y,
+    ));
     let smoke = repo.join("results/smoke/metrics.parquet");
     match smoke_metrics(&smoke) {
         Some(set) => sets.push(set),
-        None => println!("smoke metrics: SKIPPED ({} not found or unreadable)", smoke.display()),
+        None => println!(
+            "smoke metrics: SKIPPED ({} not found or unreadable)",
+            smoke.display()
+        ),
     }
 
     let python = std::env::var("GRASPX_PYTHON").unwrap_or_else(|_| "python3".into());
@@ -72,7 +78,8 @@ fn main() {
     let mut notes = Vec::new();
     let mut latency_line = String::new();
     for (index, set) in sets.iter().enumerate() {
-        let positives = set.train_y.iter().filter(|&&t| t).count() as f64 / set.train_y.len() as f64;
+        let positives =
+            set.train_y.iter().filter(|&&t| t).count() as f64 / set.train_y.len() as f64;
         println!(
             "== {}: {} train / {} test rows, {} features, {:.1} % positive",
             set.name,
@@ -141,7 +148,8 @@ fn synthetic(rows: usize, features: usize) -> (Array2<f64>, Array1<bool>) {
         .rows()
         .into_iter()
         .map(|r| {
-            (3.0 * r[0]).sin() + r[1] * r[2] + r[3] * r[3] - r[4].abs() + 0.5 * r[5]
+            (3.0 * r[0]).sin() + r[1] * r[2] + r[3] * r[3] - r[4].abs()
+                + 0.5 * r[5]
                 + 0.6 * (rng.r#gen::<f64>() - 0.5)
         })
         .collect();
@@ -165,7 +173,10 @@ fn split_in_order(name: &str, x: &Array2<f64>, y: &Array1<bool>) -> DataSet {
 /// split.
 fn smoke_metrics(path: &Path) -> Option<DataSet> {
     let file = File::open(path).ok()?;
-    let reader = ParquetRecordBatchReaderBuilder::try_new(file).ok()?.build().ok()?;
+    let reader = ParquetRecordBatchReaderBuilder::try_new(file)
+        .ok()?
+        .build()
+        .ok()?;
     let batches: Vec<_> = reader.collect::<Result<_, _>>().ok()?;
     let schema = batches.first()?.schema();
     let batch = arrow::compute::concat_batches(&schema, &batches).ok()?;
@@ -185,7 +196,10 @@ fn smoke_metrics(path: &Path) -> Option<DataSet> {
     let mut keep: Vec<usize> = (0..success.len()).filter(|&i| !unstable[i]).collect();
     keep.shuffle(&mut ChaCha8Rng::seed_from_u64(SEED));
     let x = Array2::from_shape_fn((keep.len(), metric_columns.len()), |(i, j)| {
-        batch.column(metric_columns[j]).as_primitive::<Float64Type>().value(keep[i])
+        batch
+            .column(metric_columns[j])
+            .as_primitive::<Float64Type>()
+            .value(keep[i])
     });
     if x.iter().any(|v| !v.is_finite()) || keep.len() < 10 {
         return None;
@@ -202,7 +216,10 @@ fn smoke_metrics(path: &Path) -> Option<DataSet> {
 }
 
 fn ours(set: &DataSet, threads: usize) -> Row {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
     pool.install(|| {
         let params = RandomForestParams::new().trees(20).seed(SEED);
         let data = linfa::DatasetBase::new(set.train_x.view(), set.train_y.view());
@@ -235,9 +252,18 @@ fn single_row_latency(set: &DataSet) -> String {
         .trees(20)
         .seed(SEED)
         .threads(Some(2))
-        .fit(&linfa::DatasetBase::new(set.train_x.view(), set.train_y.view()))
+        .fit(&linfa::DatasetBase::new(
+            set.train_x.view(),
+            set.train_y.view(),
+        ))
         .expect("fit");
-    let rows: Vec<Vec<f64>> = set.test_x.rows().into_iter().take(20_000).map(|r| r.to_vec()).collect();
+    let rows: Vec<Vec<f64>> = set
+        .test_x
+        .rows()
+        .into_iter()
+        .take(20_000)
+        .map(|r| r.to_vec())
+        .collect();
     let mut sink = 0.0;
     for row in &rows {
         sink += forest.predict_proba_row(row); // warm-up
@@ -268,7 +294,12 @@ fn print_row(row: &Row) {
 
 fn write_npy_f64(path: &Path, x: ArrayView2<f64>) {
     let data: Vec<u8> = x.iter().flat_map(|v| v.to_le_bytes()).collect();
-    write_npy(path, "<f8", &format!("({}, {})", x.nrows(), x.ncols()), &data);
+    write_npy(
+        path,
+        "<f8",
+        &format!("({}, {})", x.nrows(), x.ncols()),
+        &data,
+    );
 }
 
 fn write_npy_bool(path: &Path, y: &Array1<bool>) {
@@ -284,7 +315,8 @@ fn write_npy(path: &Path, dtype: &str, shape: &str, data: &[u8]) {
     header.push('\n');
     let mut file = File::create(path).expect("npy file");
     file.write_all(b"\x93NUMPY\x01\x00").unwrap();
-    file.write_all(&(header.len() as u16).to_le_bytes()).unwrap();
+    file.write_all(&(header.len() as u16).to_le_bytes())
+        .unwrap();
     file.write_all(header.as_bytes()).unwrap();
     file.write_all(data).unwrap();
 }
@@ -297,7 +329,12 @@ fn write_set(prefix: &Path, set: &DataSet) {
     write_npy_bool(&p("test_y"), &set.test_y);
 }
 
-fn sklearn(python: &str, script: &Path, prefix: &Path, name: &str) -> Result<(Vec<Row>, String), String> {
+fn sklearn(
+    python: &str,
+    script: &Path,
+    prefix: &Path,
+    name: &str,
+) -> Result<(Vec<Row>, String), String> {
     let threads: Vec<String> = THREADS.iter().map(|t| t.to_string()).collect();
     let output = Command::new(python)
         .arg(script)
@@ -311,12 +348,16 @@ fn sklearn(python: &str, script: &Path, prefix: &Path, name: &str) -> Result<(Ve
         return Err(line.trim_start_matches("SKIPPED: ").to_owned());
     }
     if !output.status.success() {
-        return Err(format!("{python} failed: {}", String::from_utf8_lossy(&output.stderr)));
+        return Err(format!(
+            "{python} failed: {}",
+            String::from_utf8_lossy(&output.stderr)
+        ));
     }
     let mut rows = Vec::new();
     let mut version = String::new();
     for line in stdout.lines() {
-        let value: serde_json::Value = serde_json::from_str(line).map_err(|e| format!("{e}: {line}"))?;
+        let value: serde_json::Value =
+            serde_json::from_str(line).map_err(|e| format!("{e}: {line}"))?;
         let number = |key: &str| value[key].as_f64().unwrap_or(f64::NAN);
         version = value["version"].as_str().unwrap_or("?").to_owned();
         rows.push(Row {
@@ -334,13 +375,19 @@ fn sklearn(python: &str, script: &Path, prefix: &Path, name: &str) -> Result<(Ve
 
 fn report(rows: &[Row], latency: &str, notes: &[String]) -> String {
     let mut md = String::new();
-    writeln!(md, "# graspx-forest vs scikit-learn RandomForestClassifier\n").unwrap();
+    writeln!(
+        md,
+        "# graspx-forest vs scikit-learn RandomForestClassifier\n"
+    )
+    .unwrap();
     writeln!(
         md,
         "20 trees, max_features = sqrt, gini, bootstrap, fully grown (both sides' defaults). \
          Generated by `cargo bench -p graspx-forest --bench forest_vs_sklearn`; machine: {} \
          logical CPUs (shared with other jobs while measured).\n",
-        std::thread::available_parallelism().map(|n| n.get()).unwrap_or(0)
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(0)
     )
     .unwrap();
     writeln!(md, "| data | implementation | threads | fit (s) | predict (s) | accuracy | AUC | fit speed-up |").unwrap();
@@ -348,14 +395,23 @@ fn report(rows: &[Row], latency: &str, notes: &[String]) -> String {
     for row in rows {
         let speedup = rows
             .iter()
-            .find(|r| r.data == row.data && r.threads == row.threads && r.implementation == "scikit-learn")
+            .find(|r| {
+                r.data == row.data && r.threads == row.threads && r.implementation == "scikit-learn"
+            })
             .filter(|_| row.implementation == "graspx-forest")
             .map(|sk| format!("{:.1}×", sk.fit_s / row.fit_s))
             .unwrap_or_default();
         writeln!(
             md,
             "| {} | {} | {} | {:.2} | {:.3} | {:.4} | {:.4} | {} |",
-            row.data, row.implementation, row.threads, row.fit_s, row.predict_s, row.accuracy, row.auc, speedup
+            row.data,
+            row.implementation,
+            row.threads,
+            row.fit_s,
+            row.predict_s,
+            row.accuracy,
+            row.auc,
+            speedup
         )
         .unwrap();
     }

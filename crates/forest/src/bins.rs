@@ -70,7 +70,10 @@ const QUANTILE_SAMPLE: usize = 32_768;
 /// subsample. Each cut lies midway between the last value of a bin and the first of the next.
 fn quantile_edges(values: &[f64]) -> Vec<f64> {
     if let Some(distinct) = few_distinct(values) {
-        return distinct.windows(2).map(|pair| midpoint(pair[0], pair[1])).collect();
+        return distinct
+            .windows(2)
+            .map(|pair| midpoint(pair[0], pair[1]))
+            .collect();
     }
     let stride = values.len().div_ceil(QUANTILE_SAMPLE).max(1);
     let mut sample: Vec<f64> = values.iter().copied().step_by(stride).collect();

@@ -6,7 +6,9 @@ use thiserror::Error;
 /// Why the forest refused its input.
 #[derive(Debug, Error)]
 pub enum ForestError {
-    #[error("the training records have no rows; give the forest at least one example of each class")]
+    #[error(
+        "the training records have no rows; give the forest at least one example of each class"
+    )]
     NoRows,
     #[error("the records have no feature columns; select at least one metric")]
     NoFeatures,
@@ -14,7 +16,11 @@ pub enum ForestError {
         "record at row {row}, column {column} is {value}; the forest needs finite values \
          (drop or impute that row)"
     )]
-    NonFinite { row: usize, column: usize, value: f64 },
+    NonFinite {
+        row: usize,
+        column: usize,
+        value: f64,
+    },
     #[error("{what}: {left} against {right}; they must have the same length")]
     LengthMismatch {
         what: &'static str,
@@ -41,7 +47,9 @@ pub enum ForestError {
     FormatVersion { found: u32, expected: u32 },
     #[error("the model is corrupt: {reason}")]
     CorruptModel { reason: String },
-    #[error("AUC is undefined with {positives} positive and {negatives} negative labels; both classes are needed")]
+    #[error(
+        "AUC is undefined with {positives} positive and {negatives} negative labels; both classes are needed"
+    )]
     AucUndefined { positives: usize, negatives: usize },
     #[error("score at index {index} is {value}; scores must be finite")]
     NonFiniteScore { index: usize, value: f64 },

@@ -58,7 +58,11 @@ pub fn roc_auc(scores: &[f64], labels: &[bool]) -> Result<f64, ForestError> {
 /// # Panics
 /// If the lengths differ (a programming error: both come from the same test split).
 pub fn accuracy(predicted: &[bool], truth: &[bool]) -> f64 {
-    assert_eq!(predicted.len(), truth.len(), "accuracy: one prediction per label");
+    assert_eq!(
+        predicted.len(),
+        truth.len(),
+        "accuracy: one prediction per label"
+    );
     if truth.is_empty() {
         return 0.0;
     }
@@ -97,7 +101,8 @@ impl ConfusionCounts {
     }
 
     pub fn accuracy(&self) -> f64 {
-        let total = self.true_positive + self.false_positive + self.true_negative + self.false_negative;
+        let total =
+            self.true_positive + self.false_positive + self.true_negative + self.false_negative;
         if total == 0 {
             0.0
         } else {
@@ -106,7 +111,10 @@ impl ConfusionCounts {
     }
 
     /// linfa's confusion matrix of the same predictions (precision, recall, F1, MCC).
-    pub fn to_linfa(predicted: &[bool], truth: &[bool]) -> Result<ConfusionMatrix<bool>, ForestError> {
+    pub fn to_linfa(
+        predicted: &[bool],
+        truth: &[bool],
+    ) -> Result<ConfusionMatrix<bool>, ForestError> {
         let predicted = Array1::from(predicted.to_vec());
         let truth = Array1::from(truth.to_vec());
         Ok(predicted.confusion_matrix(&truth)?)
@@ -124,7 +132,13 @@ mod tests {
             for (j, &sj) in scores.iter().enumerate() {
                 if labels[i] && !labels[j] {
                     pairs += 1.0;
-                    wins += if si > sj { 1.0 } else if si == sj { 0.5 } else { 0.0 };
+                    wins += if si > sj {
+                        1.0
+                    } else if si == sj {
+                        0.5
+                    } else {
+                        0.0
+                    };
                 }
             }
         }
@@ -136,7 +150,10 @@ mod tests {
         let scores = [0.1, 0.4, 0.35, 0.8, 0.4, 0.4, 0.1, 0.9, 0.35];
         let labels = [false, false, true, true, true, false, true, true, false];
         let auc = roc_auc(&scores, &labels).unwrap();
-        assert!((auc - pairwise_auc(&scores, &labels)).abs() < 1e-12, "{auc}");
+        assert!(
+            (auc - pairwise_auc(&scores, &labels)).abs() < 1e-12,
+            "{auc}"
+        );
     }
 
     #[test]
@@ -161,7 +178,12 @@ mod tests {
         let truth = [true, false, false, true, true];
         let counts = ConfusionCounts::tally(&predicted, &truth).unwrap();
         assert_eq!(
-            (counts.true_positive, counts.false_positive, counts.true_negative, counts.false_negative),
+            (
+                counts.true_positive,
+                counts.false_positive,
+                counts.true_negative,
+                counts.false_negative
+            ),
             (2, 1, 1, 1)
         );
         let linfa = ConfusionCounts::to_linfa(&predicted, &truth).unwrap();

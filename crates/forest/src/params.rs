@@ -190,7 +190,10 @@ impl RandomForestParams {
         if self.min_samples_split < 2 {
             return invalid(
                 "min_samples_split",
-                format!("{} < 2; a split needs at least 2 rows", self.min_samples_split),
+                format!(
+                    "{} < 2; a split needs at least 2 rows",
+                    self.min_samples_split
+                ),
             );
         }
         if self.min_samples_leaf < 1 {
@@ -199,10 +202,13 @@ impl RandomForestParams {
         if self.max_depth == Some(0) {
             return invalid("max_depth", "must be at least 1 (or None)".into());
         }
-        if let MaxFeatures::Fraction(fraction) = self.max_features {
-            if !(fraction > 0.0 && fraction <= 1.0) {
-                return invalid("max_features", format!("fraction {fraction} is not in (0, 1]"));
-            }
+        if let MaxFeatures::Fraction(fraction) = self.max_features
+            && !(fraction > 0.0 && fraction <= 1.0)
+        {
+            return invalid(
+                "max_features",
+                format!("fraction {fraction} is not in (0, 1]"),
+            );
         }
         if !(self.min_impurity_decrease.is_finite() && self.min_impurity_decrease >= 0.0) {
             return invalid(
@@ -211,7 +217,10 @@ impl RandomForestParams {
             );
         }
         if self.threads == Some(0) {
-            return invalid("threads", "must be at least 1 (or None for the current pool)".into());
+            return invalid(
+                "threads",
+                "must be at least 1 (or None for the current pool)".into(),
+            );
         }
         Ok(())
     }
@@ -233,7 +242,10 @@ mod tests {
 
     #[test]
     fn out_of_range_settings_are_named() {
-        let err = RandomForestParams::new().min_samples_split(1).validate().unwrap_err();
+        let err = RandomForestParams::new()
+            .min_samples_split(1)
+            .validate()
+            .unwrap_err();
         assert!(err.to_string().contains("min_samples_split"), "{err}");
         let err = RandomForestParams::new()
             .max_features(MaxFeatures::Fraction(1.5))

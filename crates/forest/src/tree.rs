@@ -147,7 +147,13 @@ fn weighted_impurity(criterion: Criterion, stats: Stats) -> f64 {
             total - (a * a + b * b) / total
         }
         Criterion::Entropy => {
-            let term = |w: f64| if w > 0.0 { -w * (w / total).log2() } else { 0.0 };
+            let term = |w: f64| {
+                if w > 0.0 {
+                    -w * (w / total).log2()
+                } else {
+                    0.0
+                }
+            };
             term(stats.negative) + term(stats.positive)
         }
     }
@@ -290,8 +296,11 @@ impl Grower<'_> {
                 continue;
             };
             let feature = split.feature as usize;
-            self.nodes
-                .push(Node(split.feature, 0, self.data.threshold(feature, split.bin)));
+            self.nodes.push(Node(
+                split.feature,
+                0,
+                self.data.threshold(feature, split.bin),
+            ));
             self.importances[feature] += split.decrease;
             let middle = self.partition(node.start, node.end, feature, split.bin);
             let mut left = Pending {
@@ -407,10 +416,10 @@ impl Grower<'_> {
                 continue;
             };
             non_constant += 1;
-            if let Some((score, bin, left)) = candidate.best {
-                if best.is_none_or(|(best_score, ..)| score < best_score) {
-                    best = Some((score, feature, bin, left));
-                }
+            if let Some((score, bin, left)) = candidate.best
+                && best.is_none_or(|(best_score, ..)| score < best_score)
+            {
+                best = Some((score, feature, bin, left));
             }
         }
         let (score, feature, bin, left) = best?;
@@ -479,7 +488,10 @@ impl Grower<'_> {
 
     fn fill(&self, histogram: &mut Histogram, start: usize, end: usize, feature: u32) {
         let column = self.data.column(feature as usize);
-        for (&row, weight) in self.rows[start..end].iter().zip(&self.class_weight[start..end]) {
+        for (&row, weight) in self.rows[start..end]
+            .iter()
+            .zip(&self.class_weight[start..end])
+        {
             let bin = &mut histogram[column[row as usize] as usize];
             bin[0] += weight[0];
             bin[1] += weight[1];
@@ -502,10 +514,19 @@ impl Grower<'_> {
     }
 
     /// Split search for a small node: its rows sorted by bin.
-    fn scan_sorted(&mut self, start: usize, end: usize, feature: u32, stats: Stats) -> Option<Candidate> {
+    fn scan_sorted(
+        &mut self,
+        start: usize,
+        end: usize,
+        feature: u32,
+        stats: Stats,
+    ) -> Option<Candidate> {
         let column = self.data.column(feature as usize);
         self.small.clear();
-        for (&row, &weight) in self.rows[start..end].iter().zip(&self.class_weight[start..end]) {
+        for (&row, &weight) in self.rows[start..end]
+            .iter()
+            .zip(&self.class_weight[start..end])
+        {
             self.small.push((column[row as usize], weight));
         }
         self.small.sort_unstable_by_key(|entry| entry.0);

@@ -5,13 +5,17 @@ mod common;
 
 use graspx_forest::metrics::{accuracy, roc_auc};
 use graspx_forest::{
-    ClassWeight, Criterion, Fit, ForestError, MaxFeatures, Predict, RandomForest, RandomForestParams,
+    ClassWeight, Criterion, Fit, ForestError, MaxFeatures, Predict, RandomForest,
+    RandomForestParams,
 };
 use linfa::Dataset;
 use ndarray::{Array1, Array2, array};
 
 fn pool(threads: usize) -> rayon::ThreadPool {
-    rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap()
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
 }
 
 #[test]
@@ -24,7 +28,10 @@ fn probabilities_are_identical_whatever_the_thread_count() {
         .map(|&threads| {
             pool(threads).install(|| {
                 let forest = params.fit(&data).unwrap();
-                (forest.predict_proba(x.view()), forest.feature_importances().to_vec())
+                (
+                    forest.predict_proba(x.view()),
+                    forest.feature_importances().to_vec(),
+                )
             })
         })
         .collect();
@@ -33,7 +40,11 @@ fn probabilities_are_identical_whatever_the_thread_count() {
     let own_pool = params.clone().threads(Some(3)).fit(&data).unwrap();
     assert_eq!(own_pool.predict_proba(x.view()), runs[0].0);
     let other_seed = params.seed(100).fit(&data).unwrap();
-    assert_ne!(other_seed.predict_proba(x.view()), runs[0].0, "the seed matters");
+    assert_ne!(
+        other_seed.predict_proba(x.view()),
+        runs[0].0,
+        "the seed matters"
+    );
 }
 
 #[test]
@@ -50,7 +61,10 @@ fn separable_data_is_learned_perfectly() {
         assert_eq!(predicted, y, "{criterion:?}");
         let importances = forest.feature_importances();
         assert!((importances.iter().sum::<f64>() - 1.0).abs() < 1e-9);
-        assert!(importances[1] > importances[0] && importances[1] > importances[2], "{importances:?}");
+        assert!(
+            importances[1] > importances[0] && importances[1] > importances[2],
+            "{importances:?}"
+        );
     }
 }
 
@@ -76,7 +90,10 @@ fn probabilities_lie_in_unit_interval_and_pure_leaves_give_labels() {
         .unwrap();
     let p = forest.predict_proba(x.view());
     assert!(p.iter().all(|p| (0.0..=1.0).contains(p)));
-    assert!(p.iter().any(|&p| p > 0.0 && p < 1.0), "depth-limited leaves are mixed");
+    assert!(
+        p.iter().any(|&p| p > 0.0 && p < 1.0),
+        "depth-limited leaves are mixed"
+    );
     let labels: Array1<bool> = forest.predict(&x);
     assert_eq!(labels, p.mapv(|p| p > 0.5));
     for i in 0..20 {
@@ -88,7 +105,10 @@ fn probabilities_lie_in_unit_interval_and_pure_leaves_give_labels() {
 #[test]
 fn held_out_quality_is_reasonable() {
     let (x, y) = common::synthetic(6_000, 8, 0, 5);
-    let (train_x, test_x) = (x.slice(ndarray::s![..4_000, ..]), x.slice(ndarray::s![4_000.., ..]));
+    let (train_x, test_x) = (
+        x.slice(ndarray::s![..4_000, ..]),
+        x.slice(ndarray::s![4_000.., ..]),
+    );
     let (train_y, test_y) = (y.slice(ndarray::s![..4_000]), y.slice(ndarray::s![4_000..]));
     let forest = RandomForestParams::new()
         .seed(1)
@@ -113,13 +133,25 @@ fn serialised_model_round_trips() {
     let json = forest.to_json().unwrap();
     let loaded = RandomForest::from_json(&json).unwrap();
     assert_eq!(loaded, forest);
-    assert_eq!(loaded.predict_proba(x.view()), forest.predict_proba(x.view()));
+    assert_eq!(
+        loaded.predict_proba(x.view()),
+        forest.predict_proba(x.view())
+    );
     let via_serde: RandomForest = serde_json::from_str(&json).unwrap();
     assert_eq!(via_serde, forest);
 
     let other_version = json.replacen("\"format_version\":1", "\"format_version\":99", 1);
     let err = RandomForest::from_json(&other_version).unwrap_err();
-    assert!(matches!(err, ForestError::FormatVersion { found: 99, expected: 1 }), "{err}");
+    assert!(
+        matches!(
+            err,
+            ForestError::FormatVersion {
+                found: 99,
+                expected: 1
+            }
+        ),
+        "{err}"
+    );
     assert!(err.to_string().contains("retrain"), "{err}");
     let err = serde_json::from_str::<RandomForest>(&other_version).unwrap_err();
     assert!(err.to_string().contains("version 99"), "{err}");
@@ -133,22 +165,55 @@ fn bad_input_is_refused_with_a_clear_error() {
 
     let mut nan_x = good_x.clone();
     nan_x[[2, 1]] = f64::NAN;
-    let err = params.fit(&Dataset::new(nan_x, good_y.clone())).unwrap_err();
-    assert!(matches!(err, ForestError::NonFinite { row: 2, column: 1, .. }), "{err}");
+    let err = params
+        .fit(&Dataset::new(nan_x, good_y.clone()))
+        .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            ForestError::NonFinite {
+                row: 2,
+                column: 1,
+                ..
+            }
+        ),
+        "{err}"
+    );
     assert!(err.to_string().contains("row 2, column 1"), "{err}");
 
     let mut inf_x = good_x.clone();
     inf_x[[0, 0]] = f64::INFINITY;
     assert!(matches!(
         params.fit(&Dataset::new(inf_x, good_y.clone())),
-        Err(ForestError::NonFinite { row: 0, column: 0, .. })
+        Err(ForestError::NonFinite {
+            row: 0,
+            column: 0,
+            ..
+        })
     ));
 
-    let err = params.fit_records(good_x.view(), array![true, false].view()).unwrap_err();
-    assert!(matches!(err, ForestError::LengthMismatch { left: 3, right: 2, .. }), "{err}");
+    let err = params
+        .fit_records(good_x.view(), array![true, false].view())
+        .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            ForestError::LengthMismatch {
+                left: 3,
+                right: 2,
+                ..
+            }
+        ),
+        "{err}"
+    );
 
-    let err = params.fit(&Dataset::new(good_x.clone(), array![true, true, true])).unwrap_err();
-    assert!(matches!(err, ForestError::SingleClass { label: true }), "{err}");
+    let err = params
+        .fit(&Dataset::new(good_x.clone(), array![true, true, true]))
+        .unwrap_err();
+    assert!(
+        matches!(err, ForestError::SingleClass { label: true }),
+        "{err}"
+    );
 
     let empty = Array2::<f64>::zeros((0, 2));
     assert!(matches!(
@@ -161,16 +226,40 @@ fn bad_input_is_refused_with_a_clear_error() {
         Err(ForestError::NoFeatures)
     ));
 
-    let err = params.fit(&Dataset::new(good_x.clone(), array![0usize, 2, 1])).unwrap_err();
-    assert!(matches!(err, ForestError::NonBinaryTarget { row: 1, value: 2 }), "{err}");
-    let from_usize = params.fit(&Dataset::new(good_x.clone(), array![1usize, 0, 1])).unwrap();
-    let from_bool = params.fit(&Dataset::new(good_x.clone(), good_y.clone())).unwrap();
+    let err = params
+        .fit(&Dataset::new(good_x.clone(), array![0usize, 2, 1]))
+        .unwrap_err();
+    assert!(
+        matches!(err, ForestError::NonBinaryTarget { row: 1, value: 2 }),
+        "{err}"
+    );
+    let from_usize = params
+        .fit(&Dataset::new(good_x.clone(), array![1usize, 0, 1]))
+        .unwrap();
+    let from_bool = params
+        .fit(&Dataset::new(good_x.clone(), good_y.clone()))
+        .unwrap();
     assert_eq!(from_usize, from_bool);
 
-    let err = from_bool.try_predict_proba(Array2::zeros((2, 3)).view()).unwrap_err();
-    assert!(matches!(err, ForestError::FeatureCount { expected: 2, found: 3 }), "{err}");
+    let err = from_bool
+        .try_predict_proba(Array2::zeros((2, 3)).view())
+        .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            ForestError::FeatureCount {
+                expected: 2,
+                found: 3
+            }
+        ),
+        "{err}"
+    );
     assert!(from_bool.try_predict_proba_row(&[1.0]).is_err());
 
-    let err = params.clone().trees(0).fit(&Dataset::new(good_x, good_y)).unwrap_err();
+    let err = params
+        .clone()
+        .trees(0)
+        .fit(&Dataset::new(good_x, good_y))
+        .unwrap_err();
     assert!(err.to_string().contains("trees"), "{err}");
 }

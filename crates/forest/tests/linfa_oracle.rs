@@ -51,7 +51,11 @@ fn compare(
         .min_weight_leaf(min_leaf as f32)
         .fit(&Dataset::new(x.clone(), y.clone()))
         .unwrap();
-    let sets = if probe_too { vec![&x, &probe] } else { vec![&x] };
+    let sets = if probe_too {
+        vec![&x, &probe]
+    } else {
+        vec![&x]
+    };
     for points in sets {
         let expected: Array1<bool> = oracle.predict(points);
         let p = ours.predict_proba(points.view());
