@@ -12,7 +12,6 @@ use arrow::datatypes::SchemaRef;
 use crate::engine::atomic::write_file_atomic;
 use crate::engine::parquet_io::schema_to_json;
 use crate::engine::{EngineError, Pipeline, ProgressFactory, Stage};
-use crate::evaluate::EvaluateStage;
 use crate::extract::registry::MetricGroup;
 use crate::extract::stage::ExtractStage;
 use crate::manifest::Manifest;
@@ -24,7 +23,6 @@ pub fn stages(manifest: &Manifest) -> Vec<Box<dyn Stage>> {
     vec![
         Box::new(SimulateStage::new(manifest)),
         Box::new(ExtractStage::new(manifest.extract.clone())),
-        Box::new(EvaluateStage::new(manifest)),
     ]
 }
 
