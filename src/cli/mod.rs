@@ -72,16 +72,18 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Status(args) => experiment::status(&args),
         Command::Clean(args) => experiment::clean(&args),
         Command::Validate(args) => experiment::validate(&args),
-        Command::Schema(SchemaArgs { artifacts: None }) => {
-            print!("{}", crate::manifest::json_schema());
-            Ok(())
-        }
-        Command::Schema(SchemaArgs { artifacts: Some(dir) }) => {
-            for path in crate::pipeline::write_artifact_schemas(&dir)? {
-                eprintln!("wrote {}", path.display());
+        Command::Schema(args) => match args.artifacts {
+            None => {
+                print!("{}", crate::manifest::json_schema());
+                Ok(())
             }
-            Ok(())
-        }
+            Some(dir) => {
+                for path in crate::pipeline::write_artifact_schemas(&dir)? {
+                    eprintln!("wrote {}", path.display());
+                }
+                Ok(())
+            }
+        },
         Command::Scene(args) => Ok(scene::run(&args)?),
         Command::Train(args) => train::run(&args),
         Command::Predict(args) => predict::run(&args),
