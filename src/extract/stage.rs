@@ -32,8 +32,9 @@ impl Stage for ExtractStage {
         StageId::Extract
     }
 
+    /// 2: metric columns carry the registry's field metadata.
     fn code_version(&self) -> u32 {
-        1
+        2
     }
 
     fn parameters(&self) -> serde_json::Value {
