@@ -56,6 +56,7 @@ fn main() {
     let scratch = std::env::temp_dir().join("graspx-forest-bench");
     fs::create_dir_all(&scratch).expect("scratch directory");
 
+    let load_at_start = load_average();
     let (x, y) = synthetic(TRAIN_ROWS + TEST_ROWS, 76);
     let mut sets = vec![split_in_order("synthetic, 76 features", &x, &y)];
     sets.push(split_in_order(
@@ -116,6 +117,10 @@ fn main() {
             }
         }
     }
+    notes.push(format!(
+        "load average (1, 5, 15 min) at start: {load_at_start}; at end: {}",
+        load_average()
+    ));
     let markdown = report(&rows, &latency_line, &notes);
     let out = repo.join("results/benchmarks/forest_vs_sklearn.md");
     fs::create_dir_all(out.parent().unwrap()).expect("results/benchmarks");
@@ -283,6 +288,18 @@ fn single_row_latency(set: &DataSet) -> String {
         set.name,
         per_row * 1e6
     )
+}
+
+/// The machine's load average (Linux), since timings on a shared machine depend on it.
+fn load_average() -> String {
+    fs::read_to_string("/proc/loadavg")
+        .map(|text| {
+            text.split_whitespace()
+                .take(3)
+                .collect::<Vec<_>>()
+                .join(", ")
+        })
+        .unwrap_or_else(|_| "unknown".into())
 }
 
 fn print_row(row: &Row) {
