@@ -7,12 +7,15 @@
 
 pub mod classifier;
 pub mod cli;
+pub mod dataset;
 pub mod engine;
 pub mod extract;
 pub mod geometry;
 pub mod manifest;
+pub mod noise;
 pub mod pipeline;
 pub mod scene;
+pub mod select;
 pub mod simulate;
 pub mod vocabulary;
 

@@ -15,14 +15,18 @@ use crate::engine::{EngineError, Pipeline, ProgressFactory, Stage};
 use crate::extract::registry::MetricGroup;
 use crate::extract::stage::ExtractStage;
 use crate::manifest::Manifest;
+use crate::noise::NoiseStage;
+use crate::select::SelectStage;
 use crate::simulate::stage::SimulateStage;
-use crate::{extract, simulate};
+use crate::{extract, noise, select, simulate};
 
 /// The stages of `manifest`, in pipeline order.
 pub fn stages(manifest: &Manifest) -> Vec<Box<dyn Stage>> {
     vec![
         Box::new(SimulateStage::new(manifest)),
         Box::new(ExtractStage::new(manifest.extract.clone())),
+        Box::new(SelectStage::new(manifest)),
+        Box::new(NoiseStage::new(manifest)),
     ]
 }
 
@@ -39,6 +43,20 @@ pub fn artifact_schemas() -> Vec<(&'static str, SchemaRef)> {
             "metrics.arrow.json",
             extract::table::metrics_schema(&MetricGroup::ALL),
         ),
+        (
+            "selection.arrow.json",
+            select::artifacts::selection_schema(),
+        ),
+        ("repeats.arrow.json", select::artifacts::repeats_schema()),
+        (
+            "feature_sets.arrow.json",
+            select::artifacts::feature_sets_schema(),
+        ),
+        (
+            "importances.arrow.json",
+            select::artifacts::importances_schema(),
+        ),
+        ("noise.arrow.json", noise::artifacts::noise_schema()),
     ]
 }
 

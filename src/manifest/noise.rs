@@ -1,6 +1,8 @@
 //! `[noise]`: the noise-robustness experiment. Each metric value m becomes
-//! m' = m + U(−0.5, 0.5) · v · p, where v is the width of the column's physical range (see the
-//! metric registry) and p the noise level; classifiers are scored at each level.
+//! m' = m + U(−0.5, 0.5) · v · p (the paper's Equation 3), where v is the metric's range of
+//! variation (max − min) in the training split and p the noise level; noisy values are clamped
+//! to the column's physical range from the metric registry. Classifiers are scored at each
+//! level.
 
 use std::collections::BTreeMap;
 
@@ -25,8 +27,8 @@ named_enum! {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct NoiseSection {
-    /// Highest noise level p, as a fraction of each column's range width, in [0, 1]
-    /// (default 0.30).
+    /// Highest noise level p, as a fraction of each metric's range (max − min) in the training
+    /// split, in [0, 1] (default 0.30).
     #[serde(deserialize_with = "level")]
     #[schemars(range(min = 0.0, max = 1.0))]
     pub max_level: f64,

@@ -38,7 +38,10 @@ pub struct SelectSection {
     #[serde(deserialize_with = "auc_gain")]
     #[schemars(range(min = 0.0, max = 1.0))]
     pub forward_min_gain: f64,
-    /// Train/test splits averaged per candidate group set (default 15).
+    /// How many times the kept set of every backward iteration and the forward-selection
+    /// result are re-trained, each time on a fresh seeded train/test split with a fresh forest
+    /// seed, for their mean ± sd (default 15, as the paper). The search itself scores every
+    /// candidate once, on the split of repeat 0.
     #[serde(deserialize_with = "repeats")]
     #[schemars(range(min = 1))]
     pub repeats: usize,

@@ -1,0 +1,61 @@
+//! Why the metrics table could not be turned into a feature matrix, or a model into a score.
+
+use std::path::PathBuf;
+
+use crate::extract::registry::MetricGroup;
+
+/// An analysis input problem, naming the file, column or row and how to fix it.
+#[derive(Debug, thiserror::Error)]
+pub enum DatasetError {
+    #[error(
+        "{path}: column {column:?} is missing (re-run `graspx run` so extract rewrites metrics.parquet)"
+    )]
+    MissingColumn { path: PathBuf, column: String },
+    #[error("{path}: column {column:?} has type {found}, expected {expected}")]
+    WrongType {
+        path: PathBuf,
+        column: String,
+        found: String,
+        expected: String,
+    },
+    #[error(
+        "{path}: column {column:?} row {row} (episode {episode}) is {value}; metrics must be finite numbers"
+    )]
+    NotFinite {
+        path: PathBuf,
+        column: String,
+        row: usize,
+        episode: u64,
+        value: String,
+    },
+    #[error("{path}: column {column:?} row {row} is null; metrics must be present in every row")]
+    Null {
+        path: PathBuf,
+        column: String,
+        row: usize,
+    },
+    #[error(
+        "{path}: metric group {group} is not in the table (add it to [extract] groups in the manifest)"
+    )]
+    MissingGroup { path: PathBuf, group: MetricGroup },
+    #[error(
+        "{path}: no stable attempts are left ({unstable} unstable rows dropped); simulate more attempts"
+    )]
+    NoRows { path: PathBuf, unstable: usize },
+    #[error(
+        "the {part} split holds only {class} attempts ({rows} rows); the classifier needs both outcomes (simulate more attempts or change [select] test_fraction)"
+    )]
+    OneClass {
+        part: &'static str,
+        class: &'static str,
+        rows: usize,
+    },
+    #[error("could not read {path}: {source}")]
+    Read {
+        path: PathBuf,
+        #[source]
+        source: crate::engine::EngineError,
+    },
+    #[error("random forest: {0}")]
+    Forest(#[from] crate::forest::ForestError),
+}

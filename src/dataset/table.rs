@@ -1,0 +1,205 @@
+//! `metrics.parquet` as the analysis stages use it: one contiguous feature matrix of the
+//! registry's metric columns, the success labels, and each row's (shape, size) stratum, with
+//! unstable attempts dropped (and counted) once, here, for every analysis stage.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use arrow::array::{Array, BooleanArray, Float64Array, RecordBatch, StringArray, UInt64Array};
+use ndarray::{Array1, Array2, ArrayView2};
+
+use super::error::DatasetError;
+use crate::engine::parquet_io::read_parquet;
+use crate::extract::registry::{self, MetricColumn, MetricGroup};
+
+/// The stable attempts of a metrics table, ready for training.
+#[derive(Debug, Clone)]
+pub struct MetricsTable {
+    /// Where the table came from, for messages.
+    pub path: PathBuf,
+    /// The registry columns present, in table (registry) order; column `j` of `features`.
+    pub columns: Vec<&'static MetricColumn>,
+    /// Rows × columns, row-major.
+    pub features: Array2<f64>,
+    /// `success` per row (positive = success).
+    pub labels: Vec<bool>,
+    /// `episode` per row, for messages.
+    pub episodes: Vec<u64>,
+    /// Index into `strata_names` per row: the row's (shape, size).
+    pub strata: Vec<u32>,
+    /// The distinct `(shape, size)` pairs, sorted.
+    pub strata_names: Vec<(String, String)>,
+    /// Rows dropped because their episode was unstable.
+    pub unstable_dropped: usize,
+}
+
+impl MetricsTable {
+    /// Reads `metrics.parquet` at `path`.
+    pub fn read(path: &Path) -> Result<MetricsTable, DatasetError> {
+        let batch = read_parquet(path).map_err(|source| DatasetError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        MetricsTable::from_batch(&batch, path)
+    }
+
+    /// The table of a metrics batch (`path` only labels messages).
+    pub fn from_batch(batch: &RecordBatch, path: &Path) -> Result<MetricsTable, DatasetError> {
+        let columns = Columns { batch, path };
+        let unstable = columns.typed::<BooleanArray>("unstable", "Boolean")?;
+        let success = columns.typed::<BooleanArray>("success", "Boolean")?;
+        let episode = columns.typed::<UInt64Array>("episode", "UInt64")?;
+        let shape = columns.typed::<StringArray>("shape", "Utf8")?;
+        let size = columns.typed::<StringArray>("size", "Utf8")?;
+        for (name, array) in [
+            ("unstable", unstable as &dyn Array),
+            ("success", success),
+            ("episode", episode),
+            ("shape", shape),
+            ("size", size),
+        ] {
+            columns.no_nulls(name, array)?;
+        }
+        let kept: Vec<usize> = (0..batch.num_rows())
+            .filter(|&row| !unstable.value(row))
+            .collect();
+        let unstable_dropped = batch.num_rows() - kept.len();
+        if kept.is_empty() {
+            return Err(DatasetError::NoRows {
+                path: path.to_path_buf(),
+                unstable: unstable_dropped,
+            });
+        }
+
+        let metric_columns: Vec<&'static MetricColumn> = registry::all_columns()
+            .iter()
+            .filter(|column| batch.column_by_name(column.name).is_some())
+            .collect();
+        let mut features = Array2::<f64>::zeros((kept.len(), metric_columns.len()));
+        for (j, column) in metric_columns.iter().enumerate() {
+            let values = columns.typed::<Float64Array>(column.name, "Float64")?;
+            columns.no_nulls(column.name, values)?;
+            for (i, &row) in kept.iter().enumerate() {
+                let value = values.value(row);
+                if !value.is_finite() {
+                    return Err(DatasetError::NotFinite {
+                        path: path.to_path_buf(),
+                        column: column.name.to_owned(),
+                        row,
+                        episode: episode.value(row),
+                        value: value.to_string(),
+                    });
+                }
+                features[[i, j]] = value;
+            }
+        }
+
+        let mut stratum_of: BTreeMap<(String, String), u32> = BTreeMap::new();
+        for &row in &kept {
+            stratum_of.insert((shape.value(row).to_owned(), size.value(row).to_owned()), 0);
+        }
+        for (index, value) in stratum_of.values_mut().enumerate() {
+            *value = index as u32;
+        }
+        let strata = kept
+            .iter()
+            .map(|&row| stratum_of[&(shape.value(row).to_owned(), size.value(row).to_owned())])
+            .collect();
+        Ok(MetricsTable {
+            path: path.to_path_buf(),
+            columns: metric_columns,
+            features,
+            labels: kept.iter().map(|&row| success.value(row)).collect(),
+            episodes: kept.iter().map(|&row| episode.value(row)).collect(),
+            strata,
+            strata_names: stratum_of.into_keys().collect(),
+            unstable_dropped,
+        })
+    }
+
+    pub fn rows(&self) -> usize {
+        self.labels.len()
+    }
+
+    /// The groups whose every column is in the table, in registry order.
+    pub fn groups(&self) -> Vec<MetricGroup> {
+        MetricGroup::ALL
+            .into_iter()
+            .filter(|group| self.column_indices(&[*group]).is_ok())
+            .collect()
+    }
+
+    /// The feature-matrix column indices of `groups`' columns, in registry order whatever
+    /// order the groups are given in.
+    pub fn column_indices(&self, groups: &[MetricGroup]) -> Result<Vec<usize>, DatasetError> {
+        let mut indices = Vec::new();
+        for group in MetricGroup::ALL.into_iter().filter(|g| groups.contains(g)) {
+            for wanted in group.columns() {
+                let index = self
+                    .columns
+                    .iter()
+                    .position(|column| column.name == wanted.name)
+                    .ok_or_else(|| DatasetError::MissingGroup {
+                        path: self.path.clone(),
+                        group,
+                    })?;
+                indices.push(index);
+            }
+        }
+        Ok(indices)
+    }
+
+    /// A contiguous copy of the cells at `rows` × `columns` (the per-model training matrix).
+    pub fn gather(&self, rows: &[usize], columns: &[usize]) -> Array2<f64> {
+        gather(self.features.view(), rows, columns)
+    }
+
+    /// The labels of `rows`.
+    pub fn labels_of(&self, rows: &[usize]) -> Array1<bool> {
+        rows.iter().map(|&row| self.labels[row]).collect()
+    }
+}
+
+/// A contiguous copy of `matrix`'s cells at `rows` × `columns`.
+pub fn gather(matrix: ArrayView2<f64>, rows: &[usize], columns: &[usize]) -> Array2<f64> {
+    Array2::from_shape_fn((rows.len(), columns.len()), |(i, j)| {
+        matrix[[rows[i], columns[j]]]
+    })
+}
+
+struct Columns<'a> {
+    batch: &'a RecordBatch,
+    path: &'a Path,
+}
+
+impl<'a> Columns<'a> {
+    fn typed<T: Array + 'static>(&self, name: &str, expected: &str) -> Result<&'a T, DatasetError> {
+        let array = self
+            .batch
+            .column_by_name(name)
+            .ok_or_else(|| DatasetError::MissingColumn {
+                path: self.path.to_path_buf(),
+                column: name.to_owned(),
+            })?;
+        array
+            .as_any()
+            .downcast_ref::<T>()
+            .ok_or_else(|| DatasetError::WrongType {
+                path: self.path.to_path_buf(),
+                column: name.to_owned(),
+                found: array.data_type().to_string(),
+                expected: expected.to_owned(),
+            })
+    }
+
+    fn no_nulls(&self, name: &str, array: &dyn Array) -> Result<(), DatasetError> {
+        match (0..array.len()).find(|&row| array.is_null(row)) {
+            Some(row) => Err(DatasetError::Null {
+                path: self.path.to_path_buf(),
+                column: name.to_owned(),
+                row,
+            }),
+            None => Ok(()),
+        }
+    }
+}

@@ -1,0 +1,328 @@
+//! The noise stage on the engine: for every feature set, noise level p and repeat, a forest
+//! scored on Equation 3 noisy data — trained on noisy data too (`train_and_test`, one forest
+//! per level) or trained clean once per repeat and tested at every level (`test_only`).
+//!
+//! Repeat r has its own seeded split; v (each metric's range) comes from that split's training
+//! rows; each column's noise stream is keyed by (part, repeat, level, column), so the same
+//! column gets the same noise in every feature set and mode, and nothing depends on `--jobs`.
+
+use anyhow::Context;
+use rayon::prelude::*;
+use serde_json::json;
+
+use super::artifacts::{NOISE_FILE, NoiseRow, noise_batch, noise_schema};
+use crate::classifier::forest_params;
+use crate::dataset::model::{classifier_parameters, fit_and_score, score};
+use crate::dataset::score::always_failure_accuracy;
+use crate::dataset::{
+    MetricsTable, Perturbation, Score, Split, column_spans, keyed_rng, keyed_seed, stratified_split,
+};
+use crate::engine::parquet_io::write_parquet_atomic;
+use crate::engine::{Stage, StageContext, StageId, StageOutput, StageProgress};
+use crate::extract::stage::METRICS_FILE;
+use crate::manifest::{ClassifierSection, Manifest, NoiseMode, NoiseSection, SelectSection};
+use crate::select::artifacts::{
+    FEATURE_SETS_FILE, NamedSet, join_groups, metric_count, read_feature_sets,
+};
+
+/// The noise stage of one experiment.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NoiseStage {
+    pub seed: u64,
+    pub noise: NoiseSection,
+    /// The split settings (`test_fraction`, `stratify`) come from `[select]`.
+    pub select: SelectSection,
+    pub classifier: ClassifierSection,
+}
+
+/// What one repeat shares across feature sets and modes.
+struct Repeat {
+    split: Split,
+    test_labels: Vec<bool>,
+    /// v of every table column over this repeat's training rows.
+    spans: Vec<f64>,
+    baseline: f64,
+}
+
+/// A feature set resolved against the table.
+struct ResolvedSet {
+    set: NamedSet,
+    columns: Vec<usize>,
+}
+
+impl NoiseStage {
+    pub fn new(manifest: &Manifest) -> NoiseStage {
+        NoiseStage {
+            seed: manifest.experiment.seed,
+            noise: manifest.noise.clone(),
+            select: manifest.select.clone(),
+            classifier: manifest.classifier.clone(),
+        }
+    }
+
+    fn repeat(&self, table: &MetricsTable, repeat: usize) -> Repeat {
+        let split = stratified_split(
+            &table.strata,
+            &table.labels,
+            self.select.test_fraction,
+            self.select.stratify,
+            &mut keyed_rng(self.seed, &[&"noise", &"split", &repeat]),
+        );
+        let test_labels: Vec<bool> = split.test.iter().map(|&row| table.labels[row]).collect();
+        Repeat {
+            spans: column_spans(table.features.view(), &split.train),
+            baseline: always_failure_accuracy(&test_labels),
+            test_labels,
+            split,
+        }
+    }
+
+    /// `rows` × the set's columns of `table`, with level `levels[level]` noise; `part` names
+    /// the noise stream ("train" or "test").
+    fn noisy(
+        &self,
+        table: &MetricsTable,
+        set: &ResolvedSet,
+        repeat: (usize, &Repeat),
+        rows: &[usize],
+        part: &str,
+        level: usize,
+    ) -> ndarray::Array2<f64> {
+        let (index, shared) = repeat;
+        let mut matrix = table.gather(rows, &set.columns);
+        let perturbation = Perturbation {
+            level: self.noise.levels()[level],
+            spans: set.columns.iter().map(|&c| shared.spans[c]).collect(),
+            bounds: set
+                .columns
+                .iter()
+                .map(|&c| table.columns[c].range)
+                .collect(),
+        };
+        let seeds: Vec<u64> = set
+            .columns
+            .iter()
+            .map(|&c| {
+                keyed_seed(
+                    self.seed,
+                    &[&"noise", &part, &index, &level, &table.columns[c].name],
+                )
+            })
+            .collect();
+        perturbation.apply(matrix.view_mut(), &seeds);
+        matrix
+    }
+
+    fn row(
+        &self,
+        mode: NoiseMode,
+        set: &ResolvedSet,
+        level: usize,
+        repeat: (usize, &Repeat),
+        score: Score,
+    ) -> NoiseRow {
+        NoiseRow {
+            mode: mode.name(),
+            feature_set: set.set.name.clone(),
+            groups: join_groups(&set.set.groups),
+            metric_count: metric_count(&set.set.groups),
+            level: self.noise.levels()[level],
+            repeat: repeat.0 as u32,
+            accuracy: score.accuracy,
+            auc: score.auc,
+            baseline_accuracy: repeat.1.baseline,
+        }
+    }
+
+    /// `train_and_test`: one forest per level, trained and tested on noisy data.
+    fn train_and_test(
+        &self,
+        table: &MetricsTable,
+        set: &ResolvedSet,
+        level: usize,
+        repeat: (usize, &Repeat),
+        progress: &StageProgress,
+    ) -> anyhow::Result<NoiseRow> {
+        let shared = repeat.1;
+        let train = self.noisy(table, set, repeat, &shared.split.train, "train", level);
+        let test = self.noisy(table, set, repeat, &shared.split.test, "test", level);
+        let seed = keyed_seed(
+            self.seed,
+            &[
+                &"noise",
+                &"forest",
+                &NoiseMode::TrainAndTest.name(),
+                &set.set.name,
+                &level,
+                &repeat.0,
+            ],
+        );
+        let model = fit_and_score(
+            &forest_params(&self.classifier, seed),
+            train,
+            table.labels_of(&shared.split.train),
+            test.view(),
+            &shared.test_labels,
+        )?;
+        progress.inc(1);
+        Ok(self.row(NoiseMode::TrainAndTest, set, level, repeat, model.score))
+    }
+
+    /// `test_only`: one clean forest per repeat, tested at every level.
+    fn test_only(
+        &self,
+        table: &MetricsTable,
+        set: &ResolvedSet,
+        repeat: (usize, &Repeat),
+        progress: &StageProgress,
+    ) -> anyhow::Result<Vec<NoiseRow>> {
+        let shared = repeat.1;
+        let seed = keyed_seed(
+            self.seed,
+            &[
+                &"noise",
+                &"forest",
+                &NoiseMode::TestOnly.name(),
+                &set.set.name,
+                &repeat.0,
+            ],
+        );
+        let clean_test = table.gather(&shared.split.test, &set.columns);
+        let model = fit_and_score(
+            &forest_params(&self.classifier, seed),
+            table.gather(&shared.split.train, &set.columns),
+            table.labels_of(&shared.split.train),
+            clean_test.view(),
+            &shared.test_labels,
+        )?;
+        progress.inc(1);
+        (0..self.noise.levels().len())
+            .map(|level| {
+                let test = self.noisy(table, set, repeat, &shared.split.test, "test", level);
+                let scored = score(&model.forest, test.view(), &shared.test_labels)?;
+                Ok(self.row(NoiseMode::TestOnly, set, level, repeat, scored))
+            })
+            .collect()
+    }
+
+    /// The sets to test: the selection's (if `include_selected`), then the manifest's.
+    fn feature_sets(
+        &self,
+        ctx: &StageContext,
+        table: &MetricsTable,
+    ) -> anyhow::Result<Vec<ResolvedSet>> {
+        let mut sets = Vec::new();
+        if self.noise.include_selected {
+            let path = ctx.input_file(StageId::Select, FEATURE_SETS_FILE)?;
+            sets.extend(read_feature_sets(&path)?);
+        }
+        sets.extend(
+            self.noise
+                .feature_sets
+                .iter()
+                .map(|(name, groups)| NamedSet {
+                    name: name.clone(),
+                    groups: groups.clone(),
+                }),
+        );
+        sets.into_iter()
+            .map(|set| {
+                let columns = table.column_indices(&set.groups).with_context(|| {
+                    format!(
+                        "feature set {:?} ([noise.feature_sets] or feature_sets.parquet)",
+                        set.name
+                    )
+                })?;
+                Ok(ResolvedSet { set, columns })
+            })
+            .collect()
+    }
+}
+
+impl Stage for NoiseStage {
+    fn id(&self) -> StageId {
+        StageId::Noise
+    }
+
+    fn code_version(&self) -> u32 {
+        1
+    }
+
+    fn parameters(&self) -> serde_json::Value {
+        json!({
+            "seed": self.seed,
+            "noise": self.noise,
+            "split": { "test_fraction": self.select.test_fraction, "stratify": self.select.stratify },
+            "classifier": classifier_parameters(&self.classifier),
+        })
+    }
+
+    fn run(&self, ctx: &StageContext) -> anyhow::Result<StageOutput> {
+        let table = MetricsTable::read(&ctx.input_file(StageId::Extract, METRICS_FILE)?)?;
+        let sets = self.feature_sets(ctx, &table)?;
+        let repeats: Vec<Repeat> = (0..self.noise.repeats)
+            .map(|r| self.repeat(&table, r))
+            .collect();
+        let levels = self.noise.levels().len();
+        let repeat_count = repeats.len();
+        let modes = &self.noise.modes;
+        let per_mode = |mode: &NoiseMode| match mode {
+            NoiseMode::TrainAndTest => sets.len() * levels * repeats.len(),
+            NoiseMode::TestOnly => sets.len() * repeats.len(),
+        };
+        let progress = ctx.progress("models", modes.iter().map(per_mode).sum::<usize>() as u64);
+
+        let mut rows: Vec<NoiseRow> = Vec::new();
+        for mode in modes {
+            match mode {
+                NoiseMode::TrainAndTest => {
+                    let jobs: Vec<(usize, usize, usize)> = (0..sets.len())
+                        .flat_map(|s| {
+                            (0..levels).flat_map(move |l| (0..repeat_count).map(move |r| (s, l, r)))
+                        })
+                        .collect();
+                    let scored: Vec<NoiseRow> = jobs
+                        .par_iter()
+                        .map(|&(s, l, r)| {
+                            self.train_and_test(&table, &sets[s], l, (r, &repeats[r]), &progress)
+                        })
+                        .collect::<anyhow::Result<_>>()?;
+                    rows.extend(scored);
+                }
+                NoiseMode::TestOnly => {
+                    let jobs: Vec<(usize, usize)> = (0..sets.len())
+                        .flat_map(|s| (0..repeat_count).map(move |r| (s, r)))
+                        .collect();
+                    let by_repeat: Vec<Vec<NoiseRow>> = jobs
+                        .par_iter()
+                        .map(|&(s, r)| {
+                            self.test_only(&table, &sets[s], (r, &repeats[r]), &progress)
+                        })
+                        .collect::<anyhow::Result<_>>()?;
+                    // Rows by (set, level, repeat), as train_and_test's are.
+                    for one_set in by_repeat.chunks(repeat_count) {
+                        for level in 0..levels {
+                            rows.extend(one_set.iter().map(|repeat| repeat[level].clone()));
+                        }
+                    }
+                }
+            }
+        }
+        let forests = progress.position();
+        progress.finish();
+        let written = write_parquet_atomic(
+            &ctx.output_file(NOISE_FILE),
+            &noise_schema(),
+            &[noise_batch(&rows)?],
+        )?;
+        Ok(StageOutput::new()
+            .with_file(NOISE_FILE, written)
+            .with_extra(json!({
+                "rows": table.rows(),
+                "unstable_dropped": table.unstable_dropped,
+                "forests": forests,
+                "feature_sets": sets.iter().map(|s| s.set.name.clone()).collect::<Vec<_>>(),
+                "levels": self.noise.levels(),
+            })))
+    }
+}

@@ -1,0 +1,418 @@
+//! The select stage on the engine: `metrics.parquet` in; the search, its repeats, the named
+//! feature sets, importances and each run's final model out.
+//!
+//! Every forest's seed is keyed by what it is (run, direction, iteration, candidate, repeat),
+//! and repeat r's split by r alone, so the tables are the same at any `--jobs`. The search
+//! uses repeat 0's split.
+
+use std::collections::BTreeMap;
+
+use anyhow::Context;
+use rayon::prelude::*;
+use serde_json::json;
+
+use super::artifacts::{self, FeatureSetRow, ImportanceRow, RepeatRow, SelectionRow, join_groups};
+use super::search::{Direction, Probe, SearchResult, backward_elimination, forward_selection};
+use crate::classifier::{TrainedClassifier, forest_params};
+use crate::dataset::model::classifier_parameters;
+use crate::dataset::{FittedModel, MetricsTable, Score, Split, keyed_rng, keyed_seed};
+use crate::engine::parquet_io::write_parquet_atomic;
+use crate::engine::{Stage, StageContext, StageId, StageOutput, StageProgress};
+use crate::extract::registry::MetricGroup;
+use crate::extract::stage::METRICS_FILE;
+use crate::extract::table::canonical_groups;
+use crate::forest::RandomForest;
+use crate::manifest::{ClassifierSection, Manifest, SelectRun, SelectSection};
+
+/// The label every model predicts.
+pub const LABEL: &str = "success";
+/// Groups in the `reduced` set: the paper's 3 groups (12 metrics).
+const REDUCED_GROUPS: usize = 3;
+/// Groups the forward selection starts from: the elimination's last two.
+const FORWARD_SEED_GROUPS: usize = 2;
+/// The `eliminated_first` set: the first groups the elimination removed.
+const ELIMINATED_FIRST_GROUPS: usize = 3;
+
+/// The select stage of one experiment.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SelectStage {
+    pub seed: u64,
+    pub select: SelectSection,
+    pub classifier: ClassifierSection,
+}
+
+impl SelectStage {
+    pub fn new(manifest: &Manifest) -> SelectStage {
+        SelectStage {
+            seed: manifest.experiment.seed,
+            select: manifest.select.clone(),
+            classifier: manifest.classifier.clone(),
+        }
+    }
+
+    /// The groups `run` starts from, given the groups the table holds.
+    pub fn start_groups(&self, run: SelectRun, extracted: &[MetricGroup]) -> Vec<MetricGroup> {
+        match run {
+            SelectRun::AllGroups => extracted.to_vec(),
+            SelectRun::WithoutRangefinders => extracted
+                .iter()
+                .copied()
+                .filter(|group| !self.select.rangefinder_groups.contains(group))
+                .collect(),
+        }
+    }
+
+    /// Repeat `repeat`'s train/test split.
+    pub fn split(&self, table: &MetricsTable, repeat: usize) -> Split {
+        crate::dataset::stratified_split(
+            &table.strata,
+            &table.labels,
+            self.select.test_fraction,
+            self.select.stratify,
+            &mut keyed_rng(self.seed, &[&"select", &"split", &repeat]),
+        )
+    }
+
+    fn train(
+        &self,
+        table: &MetricsTable,
+        split: &Split,
+        groups: &[MetricGroup],
+        seed: u64,
+    ) -> anyhow::Result<FittedModel> {
+        let columns = table.column_indices(groups)?;
+        let params = forest_params(&self.classifier, seed);
+        Ok(crate::dataset::model::fit_on_split(
+            table, split, &columns, &params,
+        )?)
+    }
+
+    fn select_run(
+        &self,
+        table: &MetricsTable,
+        splits: &[Split],
+        run: SelectRun,
+        start: &[MetricGroup],
+        progress: &StageProgress,
+    ) -> anyhow::Result<RunResult> {
+        let search_score = |probe: &Probe| -> anyhow::Result<Score> {
+            let candidate = probe.candidate.map_or("start", |group| group.name());
+            let seed = keyed_seed(
+                self.seed,
+                &[
+                    &"select",
+                    &"search",
+                    &run.name(),
+                    &probe.direction,
+                    &probe.iteration,
+                    &candidate,
+                ],
+            );
+            let model = self.train(table, &splits[0], &probe.groups, seed)?;
+            progress.inc(1);
+            Ok(model.score)
+        };
+        let backward = backward_elimination(start, &search_score)?;
+        let path: Vec<&super::search::Trial> = backward.path().collect();
+        let seed_size = start.len().min(FORWARD_SEED_GROUPS);
+        let forward_seed = path
+            .iter()
+            .find(|trial| trial.probe.groups.len() == seed_size)
+            .context("the elimination path always reaches its two-group set")?;
+        let forward = forward_selection(
+            &forward_seed.probe.groups,
+            forward_seed.score,
+            start,
+            self.select.forward_min_gain,
+            &search_score,
+        )?;
+        let forward_last = forward
+            .last()
+            .context("forward selection keeps at least its seed")?;
+
+        // The sets re-trained for mean ± sd: every elimination step and the forward result.
+        let mut sets: Vec<&Probe> = path.iter().map(|trial| &trial.probe).collect();
+        sets.push(&forward_last.probe);
+        let forward_set = sets.len() - 1;
+        let jobs: Vec<(usize, usize)> = (0..sets.len())
+            .flat_map(|set| (0..self.select.repeats).map(move |repeat| (set, repeat)))
+            .collect();
+        let repeats: Vec<(usize, usize, FittedModel)> = jobs
+            .par_iter()
+            .map(|&(set, repeat)| -> anyhow::Result<_> {
+                let probe = sets[set];
+                let seed = keyed_seed(
+                    self.seed,
+                    &[
+                        &"select",
+                        &"repeat",
+                        &run.name(),
+                        &probe.direction,
+                        &probe.iteration,
+                        &repeat,
+                    ],
+                );
+                let model = self.train(table, &splits[repeat], &probe.groups, seed)?;
+                progress.inc(1);
+                Ok((set, repeat, model))
+            })
+            .collect::<anyhow::Result<_>>()?;
+
+        let reduced_size = start.len().min(REDUCED_GROUPS);
+        let reduced_set = sets
+            .iter()
+            .position(|probe| {
+                probe.direction == Direction::Backward && probe.groups.len() == reduced_size
+            })
+            .context("the elimination path always reaches its three-group set")?;
+        let importances = |set: usize, role: &'static str| -> Vec<ImportanceRow> {
+            // A forest's importances follow its columns: the set's groups in registry order.
+            let columns = canonical_groups(&sets[set].groups)
+                .into_iter()
+                .flat_map(|group| group.columns().iter().map(move |column| (group, column)));
+            let models: Vec<&FittedModel> = repeats
+                .iter()
+                .filter(|(s, _, _)| *s == set)
+                .map(|(_, _, model)| model)
+                .collect();
+            columns
+                .enumerate()
+                .map(|(index, (group, column))| ImportanceRow {
+                    run: run.name().to_owned(),
+                    role,
+                    column: column.name,
+                    group,
+                    importance: mean(
+                        models
+                            .iter()
+                            .map(|model| model.forest.feature_importances()[index]),
+                    ),
+                })
+                .collect()
+        };
+        let mut importance_rows = importances(reduced_set, "reduced");
+        importance_rows.extend(importances(forward_set, "forward"));
+
+        let removed: Vec<MetricGroup> = path
+            .iter()
+            .filter_map(|trial| trial.probe.candidate)
+            .collect();
+        let mut feature_sets = vec![
+            set_row(run, "all", &path[0].probe.groups),
+            set_row(run, "reduced", &sets[reduced_set].groups),
+            set_row(run, "forward", &forward_last.probe.groups),
+        ];
+        if !removed.is_empty() {
+            let first: Vec<MetricGroup> = removed
+                .iter()
+                .copied()
+                .take(ELIMINATED_FIRST_GROUPS)
+                .collect();
+            feature_sets.push(set_row(run, "eliminated_first", &first));
+        }
+
+        let repeat_rows = repeats
+            .iter()
+            .map(|(set, repeat, model)| RepeatRow {
+                run: run.name().to_owned(),
+                direction: sets[*set].direction.name().to_owned(),
+                iteration: sets[*set].iteration,
+                groups: sets[*set].groups.clone(),
+                repeat: *repeat as u32,
+                score: model.score,
+            })
+            .collect();
+        let final_model = repeats
+            .iter()
+            .find(|(set, repeat, _)| *set == forward_set && *repeat == 0)
+            .map(|(_, _, model)| model.forest.clone())
+            .context("repeat 0 of the forward set is always trained")?;
+        let final_columns = table
+            .column_indices(&forward_last.probe.groups)?
+            .iter()
+            .map(|&column| table.columns[column].name.to_owned())
+            .collect();
+        let selection_rows = [&backward, &forward]
+            .into_iter()
+            .flat_map(|search| selection_rows(run, search))
+            .collect();
+        Ok(RunResult {
+            run,
+            selection: selection_rows,
+            repeats: repeat_rows,
+            feature_sets,
+            importances: importance_rows,
+            model: final_model,
+            model_columns: final_columns,
+            summary: json!({
+                "start": join_groups(start),
+                "reduced": join_groups(&sets[reduced_set].groups),
+                "forward": join_groups(&forward_last.probe.groups),
+                "reduced_mean_accuracy": mean(repeats.iter().filter(|(s, _, _)| *s == reduced_set).map(|(_, _, m)| m.score.accuracy)),
+                "forward_mean_accuracy": mean(repeats.iter().filter(|(s, _, _)| *s == forward_set).map(|(_, _, m)| m.score.accuracy)),
+            }),
+        })
+    }
+
+    /// Forests trained for a run starting with `groups` groups, if forward selection stops
+    /// after its first iteration (the usual case; the bar's total is an estimate).
+    fn expected_models(&self, groups: usize) -> u64 {
+        let search = groups * (groups + 1) / 2;
+        let forward = groups.saturating_sub(FORWARD_SEED_GROUPS);
+        let repeated = (groups + 1) * self.select.repeats;
+        (search + forward + repeated) as u64
+    }
+}
+
+struct RunResult {
+    run: SelectRun,
+    selection: Vec<SelectionRow>,
+    repeats: Vec<RepeatRow>,
+    feature_sets: Vec<FeatureSetRow>,
+    importances: Vec<ImportanceRow>,
+    model: RandomForest,
+    model_columns: Vec<String>,
+    summary: serde_json::Value,
+}
+
+fn set_row(run: SelectRun, role: &'static str, groups: &[MetricGroup]) -> FeatureSetRow {
+    FeatureSetRow {
+        run: run.name().to_owned(),
+        role,
+        groups: groups.to_vec(),
+    }
+}
+
+fn selection_rows(run: SelectRun, search: &SearchResult) -> Vec<SelectionRow> {
+    search
+        .trials
+        .iter()
+        .map(|trial| SelectionRow {
+            run: run.name().to_owned(),
+            direction: trial.probe.direction.name().to_owned(),
+            iteration: trial.probe.iteration,
+            candidate: trial.probe.candidate,
+            groups: trial.probe.groups.clone(),
+            auc: trial.score.auc,
+            accuracy: trial.score.accuracy,
+            kept: trial.kept,
+        })
+        .collect()
+}
+
+fn mean(values: impl Iterator<Item = f64>) -> f64 {
+    let (sum, count) = values.fold((0.0, 0usize), |(sum, count), v| (sum + v, count + 1));
+    sum / count.max(1) as f64
+}
+
+impl Stage for SelectStage {
+    fn id(&self) -> StageId {
+        StageId::Select
+    }
+
+    fn code_version(&self) -> u32 {
+        1
+    }
+
+    fn parameters(&self) -> serde_json::Value {
+        json!({
+            "seed": self.seed,
+            "select": self.select,
+            "classifier": classifier_parameters(&self.classifier),
+        })
+    }
+
+    fn run(&self, ctx: &StageContext) -> anyhow::Result<StageOutput> {
+        let input = ctx.input_file(StageId::Extract, METRICS_FILE)?;
+        let table = MetricsTable::read(&input)?;
+        let extracted = table.groups();
+        let runs: Vec<(SelectRun, Vec<MetricGroup>)> = self
+            .select
+            .runs
+            .iter()
+            .map(|&run| {
+                let start = self.start_groups(run, &extracted);
+                if start.is_empty() {
+                    anyhow::bail!(
+                        "select run {} has no groups to select from: {} holds only {} (extract more groups in [extract] or change [select] rangefinder_groups)",
+                        run.name(),
+                        input.display(),
+                        join_groups(&extracted)
+                    );
+                }
+                Ok((run, start))
+            })
+            .collect::<anyhow::Result<_>>()?;
+        let splits: Vec<Split> = (0..self.select.repeats)
+            .map(|repeat| self.split(&table, repeat))
+            .collect();
+        let expected = runs
+            .iter()
+            .map(|(_, start)| self.expected_models(start.len()))
+            .sum();
+        let progress = ctx.progress("models", expected);
+        let results: Vec<RunResult> = runs
+            .par_iter()
+            .map(|(run, start)| self.select_run(&table, &splits, *run, start, &progress))
+            .collect::<anyhow::Result<_>>()?;
+        let trained = progress.position();
+        progress.finish();
+
+        let mut output = StageOutput::new();
+        let selection: Vec<SelectionRow> =
+            results.iter().flat_map(|r| r.selection.clone()).collect();
+        let repeats: Vec<RepeatRow> = results.iter().flat_map(|r| r.repeats.clone()).collect();
+        let sets: Vec<FeatureSetRow> = results
+            .iter()
+            .flat_map(|r| r.feature_sets.clone())
+            .collect();
+        let importances: Vec<ImportanceRow> =
+            results.iter().flat_map(|r| r.importances.clone()).collect();
+        let tables = [
+            (
+                artifacts::SELECTION_FILE,
+                artifacts::selection_schema(),
+                artifacts::selection_batch(&selection)?,
+            ),
+            (
+                artifacts::REPEATS_FILE,
+                artifacts::repeats_schema(),
+                artifacts::repeats_batch(&repeats)?,
+            ),
+            (
+                artifacts::FEATURE_SETS_FILE,
+                artifacts::feature_sets_schema(),
+                artifacts::feature_sets_batch(&sets)?,
+            ),
+            (
+                artifacts::IMPORTANCES_FILE,
+                artifacts::importances_schema(),
+                artifacts::importances_batch(&importances)?,
+            ),
+        ];
+        for (file, schema, batch) in tables {
+            let rows = write_parquet_atomic(&ctx.output_file(file), &schema, &[batch])?;
+            output = output.with_file(file, rows);
+        }
+        let mut summaries = BTreeMap::new();
+        for result in &results {
+            let file = artifacts::model_file(result.run.name());
+            let classifier = TrainedClassifier {
+                columns: result.model_columns.clone(),
+                label: LABEL.to_owned(),
+                forest: result.model.clone(),
+            };
+            classifier
+                .save(&ctx.output_file(&file))
+                .with_context(|| format!("saving the {} model", result.run.name()))?;
+            output = output.with_file(&file, 1);
+            summaries.insert(result.run.name(), result.summary.clone());
+        }
+        Ok(output.with_extra(json!({
+            "rows": table.rows(),
+            "unstable_dropped": table.unstable_dropped,
+            "forests": trained,
+            "runs": summaries,
+        })))
+    }
+}

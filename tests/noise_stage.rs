@@ -1,0 +1,181 @@
+//! The noise stage through the engine on a synthetic table: accuracy falls with the noise
+//! level while the always-failure baseline stays put, and changing `[noise]` re-runs only it.
+
+mod dataset_synthetic;
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use arrow::array::{Array, Float64Array, StringArray, UInt32Array};
+use graspx::engine::parquet_io::read_parquet;
+use graspx::engine::{Pipeline, ProgressFactory, RunOptions, RunReport, Stage, StageId};
+use graspx::manifest::Manifest;
+use graspx::noise::NoiseStage;
+use graspx::select::SelectStage;
+
+const MANIFEST: &str = r#"
+[experiment]
+name = "noise"
+seed = 3
+output = "out"
+
+[select]
+repeats = 1
+runs = ["without_rangefinders"]
+
+[noise]
+max_level = 0.4
+step = 0.2
+repeats = 3
+feature_sets = { informative = ["obj_pos", "obj_size"] }
+
+[classifier]
+trees = 10
+"#;
+
+fn run(dir: &Path, text: &str) -> RunReport {
+    let manifest = Manifest::from_str(text, "noise.toml").unwrap();
+    let stages: Vec<Box<dyn Stage>> = vec![
+        Box::new(dataset_synthetic::SyntheticExtract { rows: 600, seed: 4 }),
+        Box::new(SelectStage::new(&manifest)),
+        Box::new(NoiseStage::new(&manifest)),
+    ];
+    Pipeline::new(stages, dir.join("out"))
+        .unwrap()
+        .with_progress(ProgressFactory::silent())
+        .run(&RunOptions {
+            until: None,
+            force: vec![],
+            jobs: 2,
+        })
+        .unwrap()
+}
+
+struct Row {
+    mode: String,
+    set: String,
+    level: f64,
+    repeat: u32,
+    accuracy: f64,
+    baseline: f64,
+}
+
+fn rows(out: &Path) -> Vec<Row> {
+    let batch = read_parquet(&out.join("noise.parquet")).unwrap();
+    let text = |name| {
+        batch
+            .column_by_name(name)
+            .unwrap()
+            .as_any()
+            .downcast_ref::<StringArray>()
+            .unwrap()
+            .clone()
+    };
+    let float = |name| {
+        batch
+            .column_by_name(name)
+            .unwrap()
+            .as_any()
+            .downcast_ref::<Float64Array>()
+            .unwrap()
+            .clone()
+    };
+    let (mode, set) = (text("mode"), text("feature_set"));
+    let (level, accuracy, baseline) = (
+        float("level"),
+        float("accuracy"),
+        float("baseline_accuracy"),
+    );
+    let repeat = batch
+        .column_by_name("repeat")
+        .unwrap()
+        .as_any()
+        .downcast_ref::<UInt32Array>()
+        .unwrap()
+        .clone();
+    (0..batch.num_rows())
+        .map(|i| Row {
+            mode: mode.value(i).to_owned(),
+            set: set.value(i).to_owned(),
+            level: level.value(i),
+            repeat: repeat.value(i),
+            accuracy: accuracy.value(i),
+            baseline: baseline.value(i),
+        })
+        .collect()
+}
+
+#[test]
+fn accuracy_falls_with_noise_while_the_baseline_stays_constant() {
+    let dir = tempfile::tempdir().unwrap();
+    run(dir.path(), MANIFEST);
+    let rows = rows(&dir.path().join("out"));
+    // 4 selected sets + 1 named, 3 levels, 3 repeats, 2 modes.
+    assert_eq!(rows.len(), 5 * 3 * 3 * 2);
+    for mode in ["train_and_test", "test_only"] {
+        let mean = |level: f64| {
+            let at: Vec<f64> = rows
+                .iter()
+                .filter(|r| {
+                    r.mode == mode && r.set == "informative" && (r.level - level).abs() < 1e-9
+                })
+                .map(|r| r.accuracy)
+                .collect();
+            at.iter().sum::<f64>() / at.len() as f64
+        };
+        let (clean, mid, noisy) = (mean(0.0), mean(0.2), mean(0.4));
+        assert!(clean > 0.9, "{mode}: clean accuracy {clean}");
+        assert!(
+            mid < clean && noisy < mid,
+            "{mode}: {clean} -> {mid} -> {noisy}"
+        );
+        assert!(
+            clean - noisy > 0.05,
+            "{mode}: noise barely mattered ({clean} -> {noisy})"
+        );
+    }
+    let mut baselines: BTreeMap<u32, Vec<f64>> = BTreeMap::new();
+    for row in &rows {
+        baselines.entry(row.repeat).or_default().push(row.baseline);
+    }
+    for (repeat, values) in baselines {
+        assert!(
+            values.iter().all(|&v| v == values[0]),
+            "repeat {repeat}: baseline varies"
+        );
+        assert!(
+            values[0] > 0.3 && values[0] < 0.7,
+            "the synthetic label is about balanced"
+        );
+    }
+}
+
+#[test]
+fn changing_noise_reruns_only_noise_and_select_reruns_both() {
+    let dir = tempfile::tempdir().unwrap();
+    assert_eq!(
+        run(dir.path(), MANIFEST).ran(),
+        vec![StageId::Extract, StageId::Select, StageId::Noise]
+    );
+    assert!(
+        run(dir.path(), MANIFEST).ran().is_empty(),
+        "an unchanged manifest is all cached"
+    );
+    let noise_changed = MANIFEST.replace("max_level = 0.4", "max_level = 0.2");
+    assert_eq!(run(dir.path(), &noise_changed).ran(), vec![StageId::Noise]);
+    let levels: Vec<f64> = rows(&dir.path().join("out"))
+        .iter()
+        .map(|r| r.level)
+        .collect();
+    assert!(levels.iter().all(|&l| l <= 0.2 + 1e-9));
+    let select_changed = noise_changed.replace("repeats = 1", "repeats = 2");
+    assert_eq!(
+        run(dir.path(), &select_changed).ran(),
+        vec![StageId::Select, StageId::Noise]
+    );
+    let classifier_changed = select_changed.replace("trees = 10", "trees = 10\nthreads = 1");
+    assert!(
+        run(dir.path(), &classifier_changed).ran().is_empty(),
+        "threads never change results"
+    );
+}
