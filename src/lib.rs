@@ -9,6 +9,7 @@ pub mod classifier;
 pub mod cli;
 pub mod dataset;
 pub mod engine;
+pub mod evaluate;
 pub mod extract;
 pub mod geometry;
 pub mod manifest;

@@ -12,6 +12,7 @@ use arrow::datatypes::SchemaRef;
 use crate::engine::atomic::write_file_atomic;
 use crate::engine::parquet_io::schema_to_json;
 use crate::engine::{EngineError, Pipeline, ProgressFactory, Stage};
+use crate::evaluate::EvaluateStage;
 use crate::extract::registry::MetricGroup;
 use crate::extract::stage::ExtractStage;
 use crate::manifest::Manifest;
@@ -27,6 +28,7 @@ pub fn stages(manifest: &Manifest) -> Vec<Box<dyn Stage>> {
         Box::new(ExtractStage::new(manifest.extract.clone())),
         Box::new(SelectStage::new(manifest)),
         Box::new(NoiseStage::new(manifest)),
+        Box::new(EvaluateStage::new(manifest)),
     ]
 }
 

@@ -39,7 +39,22 @@ pub struct EvaluateSection {
     #[serde(deserialize_with = "precision")]
     #[schemars(range(min = 0, max = 12))]
     pub snapshot_precision: u32,
+    /// The feature set whose classifiers Figure 7 trains at every noise level (noise on the
+    /// training data, `train_and_test`) and scores on `external_dataset`: a name from the
+    /// select stage's feature sets (`<run>.<role>`) or from `[noise.feature_sets]`
+    /// (default "without_rangefinders.forward", the paper's real-robot model).
+    #[serde(deserialize_with = "feature_set_name")]
+    pub external_feature_set: String,
+    /// The select stage's feature set (`<run>.<role>`) of Table III's confusion matrix and of
+    /// the report's headline accuracy under 10 % noise (default
+    /// "without_rangefinders.forward", the paper's 21-metric model). When the default names a
+    /// run that was not selected, the first forward set is used and the report says so.
+    #[serde(deserialize_with = "feature_set_name")]
+    pub reference_feature_set: String,
 }
+
+/// The default of `external_feature_set` and `reference_feature_set`.
+pub const DEFAULT_EVALUATE_FEATURE_SET: &str = "without_rangefinders.forward";
 
 impl Default for EvaluateSection {
     fn default() -> Self {
@@ -47,6 +62,8 @@ impl Default for EvaluateSection {
             external_dataset: None,
             plot_formats: PlotFormat::ALL.to_vec(),
             snapshot_precision: 4,
+            external_feature_set: DEFAULT_EVALUATE_FEATURE_SET.to_owned(),
+            reference_feature_set: DEFAULT_EVALUATE_FEATURE_SET.to_owned(),
         }
     }
 }
@@ -57,4 +74,24 @@ fn dataset_path<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<Pat
 
 fn precision<'de, D: Deserializer<'de>>(deserializer: D) -> Result<u32, D::Error> {
     checks::integer_in(deserializer, 0, 12)
+}
+
+/// A feature-set name: one or two dot-separated parts of `[a-z0-9_-]`.
+fn feature_set_name<'de, D: Deserializer<'de>>(deserializer: D) -> Result<String, D::Error> {
+    let text = String::deserialize(deserializer)?;
+    let part_ok = |part: &str| {
+        !part.is_empty()
+            && part
+                .chars()
+                .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_' || c == '-')
+    };
+    let parts: Vec<&str> = text.split('.').collect();
+    if parts.len() <= 2 && parts.iter().all(|part| part_ok(part)) {
+        Ok(text)
+    } else {
+        Err(checks::problem(
+            "invalid feature set name",
+            "\"<run>.<role>\" (e.g. \"without_rangefinders.forward\") or a [noise.feature_sets] name: lowercase letters, digits, '_' and '-'",
+        ))
+    }
 }

@@ -30,7 +30,7 @@ use toml::de::DeTable;
 
 pub use classifier::{ClassWeight, ClassifierSection, Criterion, MaxFeatures};
 pub use error::{Diagnostic, ErrorKind, ManifestError};
-pub use evaluate::{EvaluateSection, PlotFormat};
+pub use evaluate::{DEFAULT_EVALUATE_FEATURE_SET, EvaluateSection, PlotFormat};
 pub use experiment::ExperimentSection;
 pub use extract::{ExtractSection, Moment};
 pub use noise::{NoiseMode, NoiseSection};

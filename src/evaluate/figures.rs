@@ -1,0 +1,234 @@
+//! The paper's figures as [`Figure`] specifications built from summarised rows: Figure 5
+//! (AUC and accuracy during backward elimination), Figure 6 (accuracy under noise, one panel
+//! per noise mode) and Figure 7 (accuracy on an external dataset of classifiers trained at
+//! each noise level).
+
+use super::plot::{Figure, Panel, RefLine, Series};
+use super::stats::MeanSd;
+use super::tables::{NoisePoint, RepeatedSet, mode_label, run_label};
+
+/// The groups-remaining mark of Figure 5: the paper's 3-group, 12-metric models.
+pub const MARKED_GROUP_COUNT: f64 = 3.0;
+
+const ACCURACY_AXIS: &str = "Accuracy (%)";
+const NOISE_AXIS: &str = "Noise level p (% of each metric's training range)";
+const BASELINE_LABEL: &str = "always predict failure";
+
+/// Figure 5: AUC (left) and accuracy (right) of the kept set at each backward iteration, one
+/// curve per selection run, error bars = sd over repeats.
+pub fn figure_5(sets: &[RepeatedSet]) -> Figure {
+    let backward: Vec<&RepeatedSet> = sets.iter().filter(|s| s.direction == "backward").collect();
+    let mut runs: Vec<&str> = Vec::new();
+    for set in &backward {
+        if !runs.contains(&set.run.as_str()) {
+            runs.push(&set.run);
+        }
+    }
+    let series = |value: fn(&RepeatedSet) -> MeanSd| -> Vec<Series> {
+        runs.iter()
+            .map(|run| Series {
+                label: run_label(run),
+                points: backward
+                    .iter()
+                    .filter(|s| s.run == *run)
+                    .map(|s| (f64::from(s.group_count), value(s)))
+                    .collect(),
+            })
+            .collect()
+    };
+    let panel = |title: &str, y_label: &str, series: Vec<Series>| Panel {
+        title: title.to_owned(),
+        x_label: "Feature groups remaining".to_owned(),
+        y_label: y_label.to_owned(),
+        x_reversed: true,
+        x_integer: true,
+        series,
+        horizontal: Vec::new(),
+        vertical: vec![RefLine {
+            label: "3 groups (the paper's 12-metric models)".to_owned(),
+            value: MARKED_GROUP_COUNT,
+        }],
+    };
+    Figure {
+        stem: "figure_5".to_owned(),
+        title: "Figure 5: backward elimination of feature groups".to_owned(),
+        panels: vec![
+            panel("AUC", "AUC (area under the ROC curve)", series(|s| s.auc)),
+            panel(
+                "Accuracy",
+                ACCURACY_AXIS,
+                series(|s| s.accuracy.scaled(100.0)),
+            ),
+        ],
+    }
+}
+
+/// Legend label of a feature set: its name and size.
+fn set_label(name: &str, metric_count: u32) -> String {
+    format!("{name} ({metric_count} metrics)")
+}
+
+/// Figure 6: accuracy against noise level, one panel per noise mode (in `modes` order), one
+/// curve per feature set, and the always-failure baseline (mean over the mode's test splits).
+pub fn figure_6(points: &[NoisePoint], modes: &[&str]) -> Figure {
+    let panels = modes
+        .iter()
+        .filter(|mode| points.iter().any(|p| p.mode == **mode))
+        .map(|mode| {
+            let of_mode: Vec<&NoisePoint> = points.iter().filter(|p| p.mode == *mode).collect();
+            let mut series: Vec<Series> = Vec::new();
+            for point in &of_mode {
+                let label = set_label(&point.feature_set, point.metric_count);
+                let xy = (point.level * 100.0, point.accuracy.scaled(100.0));
+                match series.iter_mut().find(|s| s.label == label) {
+                    Some(existing) => existing.points.push(xy),
+                    None => series.push(Series {
+                        label,
+                        points: vec![xy],
+                    }),
+                }
+            }
+            let baseline =
+                MeanSd::of(of_mode.iter().map(|p| p.baseline.mean)).map_or(Vec::new(), |b| {
+                    vec![RefLine {
+                        label: BASELINE_LABEL.to_owned(),
+                        value: b.mean * 100.0,
+                    }]
+                });
+            Panel {
+                title: format!("Noise on {}", mode_label(mode)),
+                x_label: NOISE_AXIS.to_owned(),
+                y_label: ACCURACY_AXIS.to_owned(),
+                x_reversed: false,
+                x_integer: false,
+                series,
+                horizontal: baseline,
+                vertical: Vec::new(),
+            }
+        })
+        .collect();
+    Figure {
+        stem: "figure_6".to_owned(),
+        title: "Figure 6: accuracy under noise (Equation 3)".to_owned(),
+        panels,
+    }
+}
+
+/// Accuracy on the external dataset of the classifiers trained at one noise level.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExternalPoint {
+    pub level: f64,
+    pub accuracy: MeanSd,
+}
+
+/// Figure 7: accuracy on the external dataset against the training noise level, with the
+/// dataset's always-failure accuracy.
+pub fn figure_7(
+    feature_set: &str,
+    metric_count: u32,
+    points: &[ExternalPoint],
+    baseline: f64,
+    dataset: &str,
+) -> Figure {
+    Figure {
+        stem: "figure_7".to_owned(),
+        title: format!("Figure 7: accuracy on {dataset}"),
+        panels: vec![Panel {
+            title: "Classifiers trained with noise on their training data".to_owned(),
+            x_label: "Training noise level p (% of each metric's training range)".to_owned(),
+            y_label: "Accuracy on the external dataset (%)".to_owned(),
+            x_reversed: false,
+            x_integer: false,
+            series: vec![Series {
+                label: set_label(feature_set, metric_count),
+                points: points
+                    .iter()
+                    .map(|p| (p.level * 100.0, p.accuracy.scaled(100.0)))
+                    .collect(),
+            }],
+            horizontal: vec![RefLine {
+                label: BASELINE_LABEL.to_owned(),
+                value: baseline * 100.0,
+            }],
+            vertical: Vec::new(),
+        }],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn set(run: &str, direction: &str, group_count: u32, accuracy: f64) -> RepeatedSet {
+        let summary = |mean| MeanSd {
+            mean,
+            sd: 0.01,
+            n: 3,
+        };
+        RepeatedSet {
+            run: run.into(),
+            direction: direction.into(),
+            iteration: 10 - group_count,
+            groups: "a".into(),
+            group_count,
+            metric_count: group_count * 3,
+            auc: summary(accuracy + 0.02),
+            accuracy: summary(accuracy),
+        }
+    }
+
+    #[test]
+    fn figure_5_has_one_curve_per_run_without_forward_sets_and_marks_three_groups() {
+        let sets = vec![
+            set("all_groups", "backward", 3, 0.9),
+            set("all_groups", "backward", 2, 0.8),
+            set("all_groups", "forward", 3, 0.95),
+            set("without_rangefinders", "backward", 3, 0.85),
+        ];
+        let figure = figure_5(&sets);
+        assert_eq!(figure.panels.len(), 2);
+        let accuracy = &figure.panels[1];
+        assert_eq!(accuracy.series.len(), 2);
+        assert_eq!(accuracy.series[0].points.len(), 2);
+        assert!((accuracy.series[0].points[1].1.mean - 80.0).abs() < 1e-9);
+        assert_eq!(accuracy.vertical[0].value, 3.0);
+        assert!(accuracy.x_reversed);
+    }
+
+    #[test]
+    fn figure_6_has_a_panel_per_mode_and_the_mean_baseline() {
+        let point = |mode: &str, set: &str, level: f64, baseline: f64| NoisePoint {
+            mode: mode.into(),
+            feature_set: set.into(),
+            metric_count: 12,
+            level,
+            accuracy: MeanSd {
+                mean: 0.9,
+                sd: 0.01,
+                n: 2,
+            },
+            auc: MeanSd {
+                mean: 0.95,
+                sd: 0.01,
+                n: 2,
+            },
+            baseline: MeanSd {
+                mean: baseline,
+                sd: 0.0,
+                n: 2,
+            },
+        };
+        let points = vec![
+            point("train_and_test", "x", 0.0, 0.7),
+            point("train_and_test", "x", 0.05, 0.8),
+            point("train_and_test", "y", 0.0, 0.75),
+            point("test_only", "x", 0.0, 0.7),
+        ];
+        let figure = figure_6(&points, &["train_and_test", "test_only"]);
+        assert_eq!(figure.panels.len(), 2);
+        assert_eq!(figure.panels[0].series.len(), 2);
+        assert_eq!(figure.panels[0].series[0].points[1].0, 5.0);
+        assert!((figure.panels[0].horizontal[0].value - 75.0).abs() < 1e-9);
+        assert_eq!(figure.panels[0].series[0].label, "x (12 metrics)");
+    }
+}

@@ -1,0 +1,361 @@
+//! Typed rows of the artifacts evaluate reads (`selection.parquet`, `repeats.parquet`,
+//! `feature_sets.parquet`, `importances.parquet`, `noise.parquet`; schemas in the helpers'
+//! contract), parsed from Arrow batches so that the table and figure builders never see
+//! column names or null handling. Errors name the file, the column and the row.
+
+use arrow::array::{
+    Array, BooleanArray, Float64Array, RecordBatch, StringArray, UInt32Array, UInt64Array,
+};
+use arrow::datatypes::DataType;
+
+/// A problem with an input artifact.
+#[derive(Debug, thiserror::Error)]
+pub enum InputError {
+    #[error(
+        "{file}: column `{column}` is missing (found: {found}); re-run the stage that writes it (`graspx run --force select`)"
+    )]
+    MissingColumn {
+        file: String,
+        column: String,
+        found: String,
+    },
+    #[error(
+        "{file}: column `{column}` is {found}, expected {expected}; the file is from an incompatible graspx version, re-run with --force"
+    )]
+    WrongType {
+        file: String,
+        column: String,
+        expected: DataType,
+        found: DataType,
+    },
+    #[error("{file}: column `{column}` is empty (null) in row {row}; it must always have a value")]
+    Null {
+        file: String,
+        column: String,
+        row: usize,
+    },
+}
+
+/// One forest of the selection search (`selection.parquet`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SelectionRow {
+    pub run: String,
+    pub direction: String,
+    pub iteration: u32,
+    /// The group removed (backward) or added (forward); `None` for the start set.
+    pub candidate: Option<String>,
+    pub groups: String,
+    pub group_count: u32,
+    pub metric_count: u32,
+    pub auc: f64,
+    pub accuracy: f64,
+    pub kept: bool,
+}
+
+/// One re-trained repeat of a kept set (`repeats.parquet`); positive = success.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RepeatRow {
+    pub run: String,
+    pub direction: String,
+    pub iteration: u32,
+    pub groups: String,
+    pub group_count: u32,
+    pub metric_count: u32,
+    pub repeat: u32,
+    pub auc: f64,
+    pub accuracy: f64,
+    pub tp: u64,
+    pub fp: u64,
+    pub tn: u64,
+    pub false_negatives: u64,
+}
+
+/// A named group set the selection found (`feature_sets.parquet`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FeatureSetRow {
+    /// `<run>.<role>`.
+    pub name: String,
+    pub run: String,
+    pub role: String,
+    pub groups: String,
+    pub group_count: u32,
+    pub metric_count: u32,
+}
+
+/// Mean impurity decrease of one column in one set (`importances.parquet`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImportanceRow {
+    pub run: String,
+    pub role: String,
+    pub column: String,
+    pub group: String,
+    pub importance: f64,
+}
+
+/// One noise repeat of one feature set at one level (`noise.parquet`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct NoiseRow {
+    pub mode: String,
+    pub feature_set: String,
+    pub groups: String,
+    pub metric_count: u32,
+    /// Noise level p as a fraction of each column's range width.
+    pub level: f64,
+    pub repeat: u32,
+    pub accuracy: f64,
+    pub auc: f64,
+    /// Accuracy of always predicting failure on the repeat's test split.
+    pub baseline_accuracy: f64,
+}
+
+/// Typed, located access to the columns of one batch.
+struct Columns<'a> {
+    file: &'a str,
+    batch: &'a RecordBatch,
+}
+
+impl<'a> Columns<'a> {
+    fn array<T: Array + 'static>(
+        &self,
+        column: &str,
+        expected: DataType,
+    ) -> Result<&'a T, InputError> {
+        let array = self
+            .batch
+            .column_by_name(column)
+            .ok_or_else(|| InputError::MissingColumn {
+                file: self.file.to_owned(),
+                column: column.to_owned(),
+                found: self
+                    .batch
+                    .schema()
+                    .fields()
+                    .iter()
+                    .map(|f| f.name().as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })?;
+        array
+            .as_any()
+            .downcast_ref::<T>()
+            .ok_or_else(|| InputError::WrongType {
+                file: self.file.to_owned(),
+                column: column.to_owned(),
+                expected,
+                found: array.data_type().clone(),
+            })
+    }
+
+    fn null(&self, column: &str, row: usize) -> InputError {
+        InputError::Null {
+            file: self.file.to_owned(),
+            column: column.to_owned(),
+            row,
+        }
+    }
+
+    fn text(
+        &self,
+        column: &str,
+    ) -> Result<impl Fn(usize) -> Result<String, InputError> + '_, InputError> {
+        let array: &StringArray = self.array(column, DataType::Utf8)?;
+        let column = column.to_owned();
+        Ok(move |row| {
+            if array.is_null(row) {
+                Err(self.null(&column, row))
+            } else {
+                Ok(array.value(row).to_owned())
+            }
+        })
+    }
+
+    fn optional_text(
+        &self,
+        column: &str,
+    ) -> Result<impl Fn(usize) -> Option<String> + '_, InputError> {
+        let array: &StringArray = self.array(column, DataType::Utf8)?;
+        Ok(move |row| (!array.is_null(row)).then(|| array.value(row).to_owned()))
+    }
+}
+
+/// Defines a typed getter for a primitive column (value or located null error).
+macro_rules! primitive_getter {
+    ($name:ident, $array:ty, $data_type:expr, $value:ty) => {
+        impl<'a> Columns<'a> {
+            fn $name(
+                &self,
+                column: &str,
+            ) -> Result<impl Fn(usize) -> Result<$value, InputError> + '_, InputError> {
+                let array: &$array = self.array(column, $data_type)?;
+                let column = column.to_owned();
+                Ok(move |row| {
+                    if array.is_null(row) {
+                        Err(self.null(&column, row))
+                    } else {
+                        Ok(array.value(row))
+                    }
+                })
+            }
+        }
+    };
+}
+
+primitive_getter!(real, Float64Array, DataType::Float64, f64);
+primitive_getter!(count32, UInt32Array, DataType::UInt32, u32);
+primitive_getter!(count64, UInt64Array, DataType::UInt64, u64);
+primitive_getter!(flag, BooleanArray, DataType::Boolean, bool);
+
+/// Rows of `selection.parquet` (`file` labels errors).
+pub fn selection_rows(file: &str, batch: &RecordBatch) -> Result<Vec<SelectionRow>, InputError> {
+    let c = Columns { file, batch };
+    let (run, direction, iteration, candidate) = (
+        c.text("run")?,
+        c.text("direction")?,
+        c.count32("iteration")?,
+        c.optional_text("candidate")?,
+    );
+    let (groups, group_count, metric_count) = (
+        c.text("groups")?,
+        c.count32("group_count")?,
+        c.count32("metric_count")?,
+    );
+    let (auc, accuracy, kept) = (c.real("auc")?, c.real("accuracy")?, c.flag("kept")?);
+    (0..batch.num_rows())
+        .map(|row| {
+            Ok(SelectionRow {
+                run: run(row)?,
+                direction: direction(row)?,
+                iteration: iteration(row)?,
+                candidate: candidate(row),
+                groups: groups(row)?,
+                group_count: group_count(row)?,
+                metric_count: metric_count(row)?,
+                auc: auc(row)?,
+                accuracy: accuracy(row)?,
+                kept: kept(row)?,
+            })
+        })
+        .collect()
+}
+
+/// Rows of `repeats.parquet`.
+pub fn repeat_rows(file: &str, batch: &RecordBatch) -> Result<Vec<RepeatRow>, InputError> {
+    let c = Columns { file, batch };
+    let (run, direction, iteration, groups) = (
+        c.text("run")?,
+        c.text("direction")?,
+        c.count32("iteration")?,
+        c.text("groups")?,
+    );
+    let (group_count, metric_count, repeat) = (
+        c.count32("group_count")?,
+        c.count32("metric_count")?,
+        c.count32("repeat")?,
+    );
+    let (auc, accuracy) = (c.real("auc")?, c.real("accuracy")?);
+    let (tp, fp, tn, false_negatives) = (
+        c.count64("tp")?,
+        c.count64("fp")?,
+        c.count64("tn")?,
+        c.count64("fn")?,
+    );
+    (0..batch.num_rows())
+        .map(|row| {
+            Ok(RepeatRow {
+                run: run(row)?,
+                direction: direction(row)?,
+                iteration: iteration(row)?,
+                groups: groups(row)?,
+                group_count: group_count(row)?,
+                metric_count: metric_count(row)?,
+                repeat: repeat(row)?,
+                auc: auc(row)?,
+                accuracy: accuracy(row)?,
+                tp: tp(row)?,
+                fp: fp(row)?,
+                tn: tn(row)?,
+                false_negatives: false_negatives(row)?,
+            })
+        })
+        .collect()
+}
+
+/// Rows of `feature_sets.parquet`.
+pub fn feature_set_rows(file: &str, batch: &RecordBatch) -> Result<Vec<FeatureSetRow>, InputError> {
+    let c = Columns { file, batch };
+    let (name, run, role, groups) = (
+        c.text("name")?,
+        c.text("run")?,
+        c.text("role")?,
+        c.text("groups")?,
+    );
+    let (group_count, metric_count) = (c.count32("group_count")?, c.count32("metric_count")?);
+    (0..batch.num_rows())
+        .map(|row| {
+            Ok(FeatureSetRow {
+                name: name(row)?,
+                run: run(row)?,
+                role: role(row)?,
+                groups: groups(row)?,
+                group_count: group_count(row)?,
+                metric_count: metric_count(row)?,
+            })
+        })
+        .collect()
+}
+
+/// Rows of `importances.parquet`.
+pub fn importance_rows(file: &str, batch: &RecordBatch) -> Result<Vec<ImportanceRow>, InputError> {
+    let c = Columns { file, batch };
+    let (run, role, column, group, importance) = (
+        c.text("run")?,
+        c.text("role")?,
+        c.text("column")?,
+        c.text("group")?,
+        c.real("importance")?,
+    );
+    (0..batch.num_rows())
+        .map(|row| {
+            Ok(ImportanceRow {
+                run: run(row)?,
+                role: role(row)?,
+                column: column(row)?,
+                group: group(row)?,
+                importance: importance(row)?,
+            })
+        })
+        .collect()
+}
+
+/// Rows of `noise.parquet`.
+pub fn noise_rows(file: &str, batch: &RecordBatch) -> Result<Vec<NoiseRow>, InputError> {
+    let c = Columns { file, batch };
+    let (mode, feature_set, groups, metric_count) = (
+        c.text("mode")?,
+        c.text("feature_set")?,
+        c.text("groups")?,
+        c.count32("metric_count")?,
+    );
+    let (level, repeat, accuracy, auc, baseline) = (
+        c.real("level")?,
+        c.count32("repeat")?,
+        c.real("accuracy")?,
+        c.real("auc")?,
+        c.real("baseline_accuracy")?,
+    );
+    (0..batch.num_rows())
+        .map(|row| {
+            Ok(NoiseRow {
+                mode: mode(row)?,
+                feature_set: feature_set(row)?,
+                groups: groups(row)?,
+                metric_count: metric_count(row)?,
+                level: level(row)?,
+                repeat: repeat(row)?,
+                accuracy: accuracy(row)?,
+                auc: auc(row)?,
+                baseline_accuracy: baseline(row)?,
+            })
+        })
+        .collect()
+}

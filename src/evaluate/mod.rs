@@ -1,0 +1,23 @@
+//! The `evaluate` stage: turns the artifacts of `select` and `noise` into the paper's tables
+//! (II, III, feature importances), figures (5, 6, 7), a `report.md` that sets our numbers
+//! beside the paper's, and a machine-readable `summary.json`.
+//!
+//! Builders take parsed rows ([`inputs`]), never files, so every table and figure can be
+//! tested on in-memory data; only [`stage`] (and [`external`], which reads the external
+//! dataset) touches the file system.
+
+pub mod assemble;
+pub mod external;
+pub mod figures;
+pub mod fonts;
+pub mod inputs;
+pub mod paper;
+pub mod plot;
+pub mod report;
+pub mod stage;
+pub mod stats;
+pub mod summary;
+pub mod table;
+pub mod tables;
+
+pub use stage::EvaluateStage;

@@ -1,0 +1,208 @@
+//! `report.md`: every table and figure of an experiment in one Markdown page, with the
+//! configuration it ran and the wall time of each stage, our numbers beside the paper's.
+//!
+//! The wall times sit between [`TIMINGS_BEGIN`] and [`TIMINGS_END`], the only part of the
+//! published results that differs between two runs of the same manifest; the reproducibility
+//! check removes that block before hashing.
+
+use std::fmt::Write as _;
+
+use super::assemble::Evaluation;
+use super::plot::Figure;
+use super::table::Table;
+use crate::manifest::PlotFormat;
+
+/// Opens the block of wall times.
+pub const TIMINGS_BEGIN: &str = "<!-- timings:begin (differs between runs) -->";
+/// Closes the block of wall times.
+pub const TIMINGS_END: &str = "<!-- timings:end -->";
+
+/// What the report shows besides the evaluation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReportContext<'a> {
+    pub experiment: &'a str,
+    pub description: &'a str,
+    /// Setting → value (the manifest summary).
+    pub configuration: Table,
+    /// Stage → wall time (see [`TIMINGS_BEGIN`]).
+    pub timings: Table,
+    pub plot_formats: &'a [PlotFormat],
+}
+
+/// Captions under the figures, by stem.
+fn caption(stem: &str) -> &'static str {
+    match stem {
+        "figure_5" => {
+            "AUC and accuracy of the best set at each backward-elimination iteration (mean ± sd over repeats). The dashed line marks 3 groups remaining, the paper's 12-metric models. Paper: 96.7 ± 0.1 % with and 96.2 ± 0.1 % without rangefinders at 3 groups."
+        }
+        "figure_6" => {
+            "Accuracy against the noise level p of Equation 3, noise on training and test data (left) and on test data only (right); mean ± sd over repeats. The dashed line is the accuracy of always predicting failure. Paper: all classifiers trained with noise beat that line up to 25 % noise; about 90 % at 10 %."
+        }
+        "figure_7" => {
+            "Accuracy on the external dataset of classifiers trained with noise of level p on their training data (mean ± sd over repeats). Paper: best 76 % on 80 real-robot grasps, trained at 7.5 % noise."
+        }
+        _ => "",
+    }
+}
+
+fn figure_section(out: &mut String, figure: &Figure, formats: &[PlotFormat]) {
+    let _ = writeln!(out, "### {}\n", figure.title);
+    let shown = if formats.contains(&PlotFormat::Png) {
+        "png"
+    } else {
+        "svg"
+    };
+    let _ = writeln!(
+        out,
+        "![{}](figures/{}.{shown})\n",
+        figure.title, figure.stem
+    );
+    let links: Vec<String> = formats
+        .iter()
+        .map(|f| format!("[{0}](figures/{1}.{0})", f.name(), figure.stem))
+        .collect();
+    let _ = writeln!(out, "{} ({})\n", caption(&figure.stem), links.join(", "));
+}
+
+fn table_section(out: &mut String, table: Option<&Table>) {
+    if let Some(table) = table {
+        let _ = writeln!(out, "{}", table.to_markdown());
+        let _ = writeln!(
+            out,
+            "Files: [tables/{0}.md](tables/{0}.md), [tables/{0}.csv](tables/{0}.csv)\n",
+            table.stem
+        );
+    }
+}
+
+/// The report's Markdown.
+pub fn report_markdown(evaluation: &Evaluation, context: &ReportContext<'_>) -> String {
+    let mut out = format!("# Results: {}\n\n", context.experiment);
+    if !context.description.is_empty() {
+        let _ = writeln!(out, "{}\n", context.description);
+    }
+    let _ = writeln!(
+        out,
+        "Reproduction of *Improving Grasp Classification through Spatial Metrics Available from Sensors*: MuJoCo grasp attempts → spatial metrics → random forests. Machine-readable numbers: [summary.json](summary.json).\n"
+    );
+    let _ = writeln!(out, "## Headline numbers\n");
+    table_section(&mut out, Some(&evaluation.headline));
+    for note in &evaluation.notes {
+        let _ = writeln!(out, "> Note: {note}\n");
+    }
+    let _ = writeln!(out, "## Configuration\n");
+    let _ = writeln!(out, "{}", context.configuration.to_markdown());
+
+    let figure = |stem: &str| evaluation.figures.iter().find(|f| f.stem == stem);
+    let table = |stem: &str| evaluation.tables.get(stem);
+
+    let _ = writeln!(out, "## Feature selection (Section IV-A)\n");
+    if let Some(f) = figure("figure_5") {
+        figure_section(&mut out, f, context.plot_formats);
+    }
+    for stem in [
+        "table_ii",
+        "table_iii",
+        "importances",
+        "selection_path",
+        "feature_sets",
+    ] {
+        table_section(&mut out, table(stem));
+    }
+    if let Some(f) = figure("figure_6") {
+        let _ = writeln!(out, "## Noise (Section IV-B)\n");
+        figure_section(&mut out, f, context.plot_formats);
+        table_section(&mut out, table("noise_overview"));
+        let _ = writeln!(
+            out,
+            "Every noise level with sd, AUC and the baseline: [tables/noise.md](tables/noise.md), [tables/noise.csv](tables/noise.csv)\n"
+        );
+    }
+    let _ = writeln!(out, "## External dataset (Section IV-C)\n");
+    match figure("figure_7") {
+        Some(f) => {
+            figure_section(&mut out, f, context.plot_formats);
+            table_section(&mut out, table("external"));
+        }
+        None => {
+            let _ = writeln!(
+                out,
+                "No `[evaluate] external_dataset` was given, so Figure 7 was not made.\n"
+            );
+        }
+    }
+    let _ = writeln!(out, "## Wall time per stage\n");
+    let _ = writeln!(out, "{TIMINGS_BEGIN}");
+    let _ = writeln!(out, "{}", context.timings.to_markdown());
+    let _ = writeln!(out, "{TIMINGS_END}");
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::evaluate::table::{Cell, Column};
+
+    #[test]
+    fn timings_sit_between_the_markers_at_the_end() {
+        let timings = Table {
+            stem: "timings".into(),
+            title: "Wall time".into(),
+            note: String::new(),
+            columns: vec![
+                Column::new("Stage", "stage"),
+                Column::new("Wall time (s)", "seconds"),
+            ],
+            rows: vec![vec![Cell::text("simulate"), Cell::text("12.3")]],
+        };
+        let context = ReportContext {
+            experiment: "smoke",
+            description: "",
+            configuration: timings.clone(),
+            timings,
+            plot_formats: &[PlotFormat::Png],
+        };
+        let evaluation = crate::evaluate::assemble::assemble(
+            "smoke",
+            &Default::default(),
+            crate::evaluate::summary::AttemptCounts {
+                analysed: 0,
+                unstable_dropped: 0,
+                successes: 0,
+                positive_fraction: 0.0,
+            },
+            "x.forward",
+            None,
+        );
+        // No feature sets at all: the reference set cannot resolve.
+        assert!(evaluation.is_err());
+        let empty = Evaluation {
+            headline: context.configuration.clone(),
+            tables: Default::default(),
+            figures: Vec::new(),
+            summary: crate::evaluate::summary::Summary {
+                experiment: "smoke".into(),
+                attempts: crate::evaluate::summary::AttemptCounts {
+                    analysed: 0,
+                    unstable_dropped: 0,
+                    successes: 0,
+                    positive_fraction: 0.0,
+                },
+                reduced: Default::default(),
+                forward: Default::default(),
+                reference_feature_set: None,
+                confusion: None,
+                accuracy_at_10_percent_noise: None,
+                external: None,
+                paper: Default::default(),
+            },
+            notes: vec![],
+        };
+        let markdown = report_markdown(&empty, &context);
+        let begin = markdown.find(TIMINGS_BEGIN).unwrap();
+        let end = markdown.find(TIMINGS_END).unwrap();
+        assert!(markdown[begin..end].contains("| simulate | 12.3 |"));
+        assert!(markdown[end..].trim_end() == TIMINGS_END);
+        assert!(markdown.contains("Figure 7 was not made"));
+    }
+}

@@ -1,0 +1,415 @@
+//! The evaluate stage on the engine: reads the artifacts of select and noise (and the metrics
+//! table, for the attempt counts and Figure 7), and writes `report.md`, `summary.json`,
+//! `tables/*.md|csv` and `figures/*.svg|png` (published to `results/<experiment>/`).
+//!
+//! Its key covers `[evaluate]`, everything Figure 7's training reads, and the blake3 hash of
+//! the external dataset, so editing that file re-runs the stage.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::Context;
+use serde_json::json;
+
+use super::assemble::{AnalysisRows, Evaluation, ExternalRun, assemble, resolve_feature_set};
+use super::external::{ExternalSettings, evaluate_external};
+use super::inputs;
+use super::report::{ReportContext, report_markdown};
+use super::summary::AttemptCounts;
+use super::table::{Cell, Column, Table};
+use crate::dataset::MetricsTable;
+use crate::dataset::model::classifier_parameters;
+use crate::engine::atomic::write_file_atomic;
+use crate::engine::parquet_io::read_parquet;
+use crate::engine::{Stage, StageContext, StageId, StageOutput, StageRecord};
+use crate::extract::registry::MetricGroup;
+use crate::extract::stage::METRICS_FILE;
+use crate::manifest::{
+    ClassifierSection, EvaluateSection, Manifest, NoiseSection, PlotFormat, SelectSection,
+    SimulateSection,
+};
+use crate::noise::artifacts::NOISE_FILE;
+use crate::select::artifacts::{FEATURE_SETS_FILE, IMPORTANCES_FILE, REPEATS_FILE, SELECTION_FILE};
+
+/// Files at the top of the stage's output.
+pub const REPORT_FILE: &str = "report.md";
+pub const SUMMARY_FILE: &str = "summary.json";
+
+/// The external dataset and its content hash (or why it could not be read), taken when the
+/// stage is built so the key reflects the file's content.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExternalDataset {
+    pub path: PathBuf,
+    pub blake3: Result<String, String>,
+}
+
+impl ExternalDataset {
+    pub fn hash(path: &Path) -> ExternalDataset {
+        ExternalDataset {
+            path: path.to_path_buf(),
+            blake3: std::fs::read(path)
+                .map(|bytes| blake3::hash(&bytes).to_hex().to_string())
+                .map_err(|error| format!("cannot read {}: {error}", path.display())),
+        }
+    }
+}
+
+/// The evaluate stage of one experiment.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EvaluateStage {
+    pub name: String,
+    pub description: String,
+    pub seed: u64,
+    pub evaluate: EvaluateSection,
+    pub simulate: SimulateSection,
+    pub select: SelectSection,
+    pub noise: NoiseSection,
+    pub classifier: ClassifierSection,
+    pub external: Option<ExternalDataset>,
+}
+
+impl EvaluateStage {
+    pub fn new(manifest: &Manifest) -> EvaluateStage {
+        EvaluateStage {
+            name: manifest.experiment.name.clone(),
+            description: manifest.experiment.description.clone().unwrap_or_default(),
+            seed: manifest.experiment.seed,
+            evaluate: manifest.evaluate.clone(),
+            simulate: manifest.simulate.clone(),
+            select: manifest.select.clone(),
+            noise: manifest.noise.clone(),
+            classifier: manifest.classifier.clone(),
+            external: manifest
+                .evaluate
+                .external_dataset
+                .as_deref()
+                .map(ExternalDataset::hash),
+        }
+    }
+
+    /// The manifest summary the report shows.
+    fn configuration(&self) -> Table {
+        let list = |names: Vec<&str>| names.join(", ");
+        let s = &self.simulate;
+        let configurations = (s.shapes.len() * s.sizes.len() * s.orientations.len()) as u64;
+        let levels = self.noise.levels();
+        let mut rows = vec![
+            ("Experiment", format!("{} (seed {})", self.name, self.seed)),
+            ("Shapes", list(s.shapes.iter().map(|x| x.name()).collect())),
+            ("Sizes", list(s.sizes.iter().map(|x| x.name()).collect())),
+            (
+                "Orientations",
+                list(s.orientations.iter().map(|x| x.name()).collect()),
+            ),
+            (
+                "Attempts",
+                format!(
+                    "{} per configuration × {configurations} configurations = {}",
+                    s.attempts_per_configuration,
+                    s.attempts_per_configuration * configurations
+                ),
+            ),
+            (
+                "Selection",
+                format!(
+                    "runs {}; {} repeats; test fraction {}{}; forward stops below +{} AUC",
+                    list(self.select.runs.iter().map(|r| r.name()).collect()),
+                    self.select.repeats,
+                    self.select.test_fraction,
+                    if self.select.stratify {
+                        ", stratified"
+                    } else {
+                        ""
+                    },
+                    self.select.forward_min_gain
+                ),
+            ),
+            (
+                "Noise",
+                format!(
+                    "modes {}; levels 0 to {} % in steps of {} % ({} levels); {} repeats",
+                    list(self.noise.modes.iter().map(|m| m.name()).collect()),
+                    levels.last().copied().unwrap_or(0.0) * 100.0,
+                    self.noise.step * 100.0,
+                    levels.len(),
+                    self.noise.repeats
+                ),
+            ),
+            (
+                "Classifier",
+                format!(
+                    "random forest, {} trees, max_features {}, {}",
+                    self.classifier.trees,
+                    serde_json::to_string(&self.classifier.max_features).unwrap_or_default(),
+                    self.classifier.criterion.name()
+                ),
+            ),
+            (
+                "Reference feature set",
+                format!(
+                    "`{}` (Table III, 10 % noise headline)",
+                    self.evaluate.reference_feature_set
+                ),
+            ),
+        ];
+        rows.push(match &self.external {
+            Some(external) => (
+                "External dataset",
+                format!(
+                    "{} (blake3 {}), feature set `{}`",
+                    external.path.display(),
+                    external.blake3.as_deref().unwrap_or("unreadable"),
+                    self.evaluate.external_feature_set
+                ),
+            ),
+            None => ("External dataset", "none".to_owned()),
+        });
+        Table {
+            stem: "configuration".into(),
+            title: "Configuration".into(),
+            note: String::new(),
+            columns: vec![
+                Column::new("Setting", "setting"),
+                Column::new("Value", "value"),
+            ],
+            rows: rows
+                .into_iter()
+                .map(|(setting, value)| vec![Cell::text(setting), Cell::text(value)])
+                .collect(),
+        }
+    }
+
+    /// The wall time of every earlier stage, from its record, and of this one so far.
+    fn timings(ctx: &StageContext, started: Instant) -> anyhow::Result<Table> {
+        let mut rows = Vec::new();
+        for stage in StageId::ALL.into_iter().filter(|s| *s < StageId::Evaluate) {
+            let Ok(dir) = ctx.input_dir(stage) else {
+                continue;
+            };
+            if let Some(record) = StageRecord::read_from(dir)? {
+                rows.push(vec![
+                    Cell::text(stage.name()),
+                    Cell::text(format!("{:.2}", record.wall_time_s)),
+                    Cell::text(record.finished_at),
+                ]);
+            }
+        }
+        rows.push(vec![
+            Cell::text("evaluate (until this report)"),
+            Cell::text(format!("{:.2}", started.elapsed().as_secs_f64())),
+            Cell::text("–"),
+        ]);
+        Ok(Table {
+            stem: "timings".into(),
+            title: "Wall time per stage".into(),
+            note: "From each stage's run record: the run that computed the stored result (a cached stage keeps its original time).".into(),
+            columns: vec![
+                Column::new("Stage", "stage"),
+                Column::new("Wall time (s)", "wall_time_s"),
+                Column::new("Finished (UTC)", "finished_at"),
+            ],
+            rows,
+        })
+    }
+
+    fn read_rows(ctx: &StageContext) -> anyhow::Result<AnalysisRows> {
+        let batch = |stage: StageId, file: &str| -> anyhow::Result<_> {
+            let path = ctx.input_file(stage, file)?;
+            Ok(read_parquet(&path)?)
+        };
+        Ok(AnalysisRows {
+            selection: inputs::selection_rows(
+                SELECTION_FILE,
+                &batch(StageId::Select, SELECTION_FILE)?,
+            )?,
+            repeats: inputs::repeat_rows(REPEATS_FILE, &batch(StageId::Select, REPEATS_FILE)?)?,
+            feature_sets: inputs::feature_set_rows(
+                FEATURE_SETS_FILE,
+                &batch(StageId::Select, FEATURE_SETS_FILE)?,
+            )?,
+            importances: inputs::importance_rows(
+                IMPORTANCES_FILE,
+                &batch(StageId::Select, IMPORTANCES_FILE)?,
+            )?,
+            noise: inputs::noise_rows(NOISE_FILE, &batch(StageId::Noise, NOISE_FILE)?)?,
+        })
+    }
+
+    /// Figure 7's experiment, when an external dataset is declared.
+    fn external_run(
+        &self,
+        ctx: &StageContext,
+        table: &MetricsTable,
+        rows: &AnalysisRows,
+    ) -> anyhow::Result<Option<ExternalRun>> {
+        let Some(external) = &self.external else {
+            return Ok(None);
+        };
+        let blake3 = external.blake3.clone().map_err(anyhow::Error::msg)?;
+        // The file must still be what the key was computed from.
+        let now = ExternalDataset::hash(&external.path)
+            .blake3
+            .map_err(anyhow::Error::msg)?;
+        anyhow::ensure!(
+            now == blake3,
+            "{} changed while graspx was running; run again",
+            external.path.display()
+        );
+        let name = &self.evaluate.external_feature_set;
+        let groups: Vec<MetricGroup> = match self.noise.feature_sets.get(name) {
+            Some(groups) => groups.clone(),
+            None => {
+                let set = resolve_feature_set(
+                    &rows.feature_sets,
+                    "external_feature_set",
+                    name,
+                    &mut Vec::new(),
+                )?;
+                set.groups
+                    .split(',')
+                    .map(|g| {
+                        g.parse::<MetricGroup>()
+                            .map_err(|e| anyhow::anyhow!("{FEATURE_SETS_FILE}: {e}"))
+                    })
+                    .collect::<anyhow::Result<_>>()?
+            }
+        };
+        let columns = table
+            .column_indices(&groups)
+            .with_context(|| format!("[evaluate] external_feature_set {name:?}"))?;
+        let progress = ctx.progress(
+            "models",
+            (self.noise.levels().len() * self.noise.repeats) as u64,
+        );
+        let settings = ExternalSettings {
+            seed: self.seed,
+            select: &self.select,
+            noise: &self.noise,
+            classifier: &self.classifier,
+        };
+        let result = evaluate_external(table, name, &columns, &external.path, settings, &progress)?;
+        progress.finish();
+        Ok(Some(ExternalRun {
+            dataset: external.path.display().to_string(),
+            blake3,
+            result,
+        }))
+    }
+
+    /// Writes the tables, figures, summary and report; returns (file, rows) for each.
+    fn write(
+        &self,
+        ctx: &StageContext,
+        evaluation: &Evaluation,
+        report: &str,
+    ) -> anyhow::Result<Vec<(String, u64)>> {
+        let mut written = Vec::new();
+        let mut put = |name: String, bytes: &[u8], rows: u64| -> anyhow::Result<()> {
+            let path = ctx.output_file(&name);
+            if let Some(parent) = path.parent() {
+                std::fs::create_dir_all(parent)
+                    .with_context(|| format!("create {}", parent.display()))?;
+            }
+            write_file_atomic(&path, bytes)?;
+            written.push((name, rows));
+            Ok(())
+        };
+        for table in std::iter::once(&evaluation.headline).chain(evaluation.tables.values()) {
+            let rows = table.rows.len() as u64;
+            put(
+                format!("tables/{}.md", table.stem),
+                table.to_markdown().as_bytes(),
+                rows,
+            )?;
+            put(
+                format!("tables/{}.csv", table.stem),
+                table.to_csv().as_bytes(),
+                rows,
+            )?;
+        }
+        for figure in &evaluation.figures {
+            for format in &self.evaluate.plot_formats {
+                let bytes = match format {
+                    PlotFormat::Svg => figure.to_svg()?.into_bytes(),
+                    PlotFormat::Png => figure.to_png()?,
+                };
+                put(
+                    format!("figures/{}.{}", figure.stem, format.name()),
+                    &bytes,
+                    1,
+                )?;
+            }
+        }
+        put(
+            SUMMARY_FILE.to_owned(),
+            evaluation.summary.to_json()?.as_bytes(),
+            1,
+        )?;
+        put(REPORT_FILE.to_owned(), report.as_bytes(), 1)?;
+        Ok(written)
+    }
+}
+
+impl Stage for EvaluateStage {
+    fn id(&self) -> StageId {
+        StageId::Evaluate
+    }
+
+    fn code_version(&self) -> u32 {
+        1
+    }
+
+    fn parameters(&self) -> serde_json::Value {
+        json!({
+            "experiment": { "name": self.name, "description": self.description, "seed": self.seed },
+            "evaluate": self.evaluate,
+            "external_dataset_blake3": self.external.as_ref().map(|e| match &e.blake3 {
+                Ok(hash) => hash.clone(),
+                Err(problem) => format!("unreadable: {problem}"),
+            }),
+            // What Figure 7 trains with; only matters with an external dataset.
+            "figure_7": self.external.as_ref().map(|_| json!({
+                "split": { "test_fraction": self.select.test_fraction, "stratify": self.select.stratify },
+                "noise": { "levels": self.noise.levels(), "repeats": self.noise.repeats },
+                "classifier": classifier_parameters(&self.classifier),
+                "feature_set": self.noise.feature_sets.get(&self.evaluate.external_feature_set),
+            })),
+        })
+    }
+
+    fn run(&self, ctx: &StageContext) -> anyhow::Result<StageOutput> {
+        let started = Instant::now();
+        let table = MetricsTable::read(&ctx.input_file(StageId::Extract, METRICS_FILE)?)?;
+        let successes = table.labels.iter().filter(|&&l| l).count();
+        let attempts = AttemptCounts {
+            analysed: table.labels.len(),
+            unstable_dropped: table.unstable_dropped,
+            successes,
+            positive_fraction: successes as f64 / table.labels.len().max(1) as f64,
+        };
+        let rows = Self::read_rows(ctx)?;
+        let external = self.external_run(ctx, &table, &rows)?;
+        let evaluation = assemble(
+            &self.name,
+            &rows,
+            attempts,
+            &self.evaluate.reference_feature_set,
+            external.as_ref(),
+        )?;
+        let context = ReportContext {
+            experiment: &self.name,
+            description: &self.description,
+            configuration: self.configuration(),
+            timings: Self::timings(ctx, started)?,
+            plot_formats: &self.evaluate.plot_formats,
+        };
+        let report = report_markdown(&evaluation, &context);
+        let written = self.write(ctx, &evaluation, &report)?;
+        let output = written
+            .iter()
+            .fold(StageOutput::new(), |output, (file, rows)| {
+                output.with_file(file, *rows)
+            });
+        Ok(output.with_extra(serde_json::to_value(&evaluation.summary)?))
+    }
+}

@@ -1,0 +1,116 @@
+//! `summary.json`: the headline numbers of an experiment, machine-readable, beside the
+//! paper's. No timings, so the file depends only on the inputs.
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+use super::paper;
+use super::stats::MeanSd;
+
+/// The whole file.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    pub experiment: String,
+    pub attempts: AttemptCounts,
+    /// Per selection run: the 3-group set of its backward elimination.
+    pub reduced: BTreeMap<String, SetSummary>,
+    /// Per selection run: the forward-selection result.
+    pub forward: BTreeMap<String, SetSummary>,
+    /// The set of `confusion` and `accuracy_at_10_percent_noise`.
+    pub reference_feature_set: Option<String>,
+    /// `[predicted good, predicted bad][actual good, actual bad]`, fractions of each actual
+    /// class.
+    pub confusion: Option<[[MeanSd; 2]; 2]>,
+    /// Accuracy of the reference set at noise level 0.10 on training and test data.
+    pub accuracy_at_10_percent_noise: Option<MeanSd>,
+    pub external: Option<ExternalSummary>,
+    pub paper: PaperNumbers,
+}
+
+/// The attempts the analysis used.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct AttemptCounts {
+    /// Stable attempts (the analysis rows).
+    pub analysed: usize,
+    pub unstable_dropped: usize,
+    pub successes: usize,
+    pub positive_fraction: f64,
+}
+
+/// One group set, summarised over the select stage's repeats.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SetSummary {
+    pub name: String,
+    pub groups: Vec<String>,
+    pub metric_count: u32,
+    pub auc: Option<MeanSd>,
+    pub accuracy: Option<MeanSd>,
+}
+
+/// Figure 7's headline.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ExternalSummary {
+    pub dataset: String,
+    pub blake3: String,
+    pub rows: usize,
+    pub successes: usize,
+    pub feature_set: String,
+    pub always_failure_accuracy: f64,
+    pub best_training_noise_level: Option<f64>,
+    pub best_accuracy: Option<MeanSd>,
+    /// (training noise level, accuracy) for every level.
+    pub accuracy_by_level: Vec<(f64, MeanSd)>,
+}
+
+/// The paper's corresponding numbers.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PaperNumbers {
+    pub reduced_without_rangefinders: PaperModel,
+    pub reduced_with_rangefinders: PaperModel,
+    pub accuracy_at_10_percent_noise: f64,
+    pub positive_fraction: f64,
+    pub real_robot_best_accuracy: f64,
+}
+
+/// Size, AUC and accuracy of one of the paper's models.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PaperModel {
+    pub metric_count: u32,
+    pub auc: f64,
+    pub accuracy: f64,
+}
+
+impl PaperNumbers {
+    pub fn new() -> PaperNumbers {
+        let model = |run| {
+            let (metric_count, auc, accuracy) =
+                paper::table_ii(run, 3).unwrap_or((0, f64::NAN, f64::NAN));
+            PaperModel {
+                metric_count,
+                auc,
+                accuracy,
+            }
+        };
+        PaperNumbers {
+            reduced_without_rangefinders: model("without_rangefinders"),
+            reduced_with_rangefinders: model("all_groups"),
+            accuracy_at_10_percent_noise: paper::ACCURACY_AT_10_PERCENT_NOISE,
+            positive_fraction: paper::POSITIVE_FRACTION,
+            real_robot_best_accuracy: paper::REAL_ROBOT_BEST_ACCURACY,
+        }
+    }
+}
+
+impl Default for PaperNumbers {
+    fn default() -> Self {
+        PaperNumbers::new()
+    }
+}
+
+impl Summary {
+    /// Pretty JSON with a trailing newline.
+    pub fn to_json(&self) -> serde_json::Result<String> {
+        serde_json::to_string_pretty(self).map(|text| text + "\n")
+    }
+}

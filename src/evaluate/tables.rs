@@ -1,0 +1,660 @@
+//! The report's tables built from parsed artifact rows: Table II (the last group sets of each
+//! elimination), Table III (the confusion matrix of one model), feature importances per
+//! group, the selection path, and accuracy under noise.
+
+use std::collections::BTreeMap;
+
+use super::inputs::{FeatureSetRow, ImportanceRow, NoiseRow, RepeatRow, SelectionRow};
+use super::paper;
+use super::stats::MeanSd;
+use super::table::{Cell, Column, Format, Table};
+use crate::manifest::SelectRun;
+
+/// Decimals of AUC values in Markdown (the paper gives three).
+const AUC_DECIMALS: usize = 3;
+
+/// Human name of a selection run.
+pub fn run_label(run: &str) -> String {
+    match run {
+        "all_groups" => "With rangefinders".to_owned(),
+        "without_rangefinders" => "Without rangefinders".to_owned(),
+        other => other.to_owned(),
+    }
+}
+
+/// Sort key putting runs in the manifest's canonical order, unknown runs last.
+fn run_order(run: &str) -> usize {
+    SelectRun::ALL
+        .iter()
+        .position(|r| r.name() == run)
+        .unwrap_or(SelectRun::ALL.len())
+}
+
+/// `a,b,c` → `a, b, c` (groups are stored comma-joined in registry order).
+pub fn groups_label(groups: &str) -> String {
+    groups.split(',').collect::<Vec<_>>().join(", ")
+}
+
+/// One kept set of a selection run, summarised over its repeats.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RepeatedSet {
+    pub run: String,
+    pub direction: String,
+    pub iteration: u32,
+    pub groups: String,
+    pub group_count: u32,
+    pub metric_count: u32,
+    pub auc: MeanSd,
+    pub accuracy: MeanSd,
+}
+
+/// The repeated sets, ordered by run, then backward iterations, then forward.
+pub fn repeated_sets(repeats: &[RepeatRow]) -> Vec<RepeatedSet> {
+    let mut by_set: BTreeMap<(usize, String, bool, u32), Vec<&RepeatRow>> = BTreeMap::new();
+    for row in repeats {
+        let key = (
+            run_order(&row.run),
+            row.run.clone(),
+            row.direction != "backward",
+            row.iteration,
+        );
+        by_set.entry(key).or_default().push(row);
+    }
+    by_set
+        .into_values()
+        .filter_map(|rows| {
+            let first = rows[0];
+            Some(RepeatedSet {
+                run: first.run.clone(),
+                direction: first.direction.clone(),
+                iteration: first.iteration,
+                groups: first.groups.clone(),
+                group_count: first.group_count,
+                metric_count: first.metric_count,
+                auc: MeanSd::of(rows.iter().map(|r| r.auc))?,
+                accuracy: MeanSd::of(rows.iter().map(|r| r.accuracy))?,
+            })
+        })
+        .collect()
+}
+
+/// The repeats of the set `set` names: its run's rows with the same groups, preferring the
+/// forward result for the `forward` role and the elimination otherwise.
+pub fn repeats_of<'a>(repeats: &'a [RepeatRow], set: &FeatureSetRow) -> Vec<&'a RepeatRow> {
+    let matching = |direction_is_forward: bool| -> Vec<&RepeatRow> {
+        repeats
+            .iter()
+            .filter(|r| r.run == set.run && r.groups == set.groups)
+            .filter(|r| (r.direction == "forward") == direction_is_forward)
+            .collect()
+    };
+    let preferred = matching(set.role == "forward");
+    let rows = if preferred.is_empty() {
+        matching(set.role != "forward")
+    } else {
+        preferred
+    };
+    // A set can be kept at several iterations only in degenerate runs; use the first.
+    let Some(first) = rows.first().map(|r| (r.direction.clone(), r.iteration)) else {
+        return rows;
+    };
+    rows.into_iter()
+        .filter(|r| (r.direction.clone(), r.iteration) == first)
+        .collect()
+}
+
+/// Table II: AUC and accuracy of the last three sets (4, 3 and 2 groups remaining) of each
+/// backward elimination, beside the paper's.
+pub fn table_ii(repeats: &[RepeatRow]) -> Table {
+    let rows = repeated_sets(repeats)
+        .into_iter()
+        .filter(|set| set.direction == "backward" && (2..=4).contains(&set.group_count))
+        .map(|set| {
+            let reported = paper::table_ii(&set.run, set.group_count);
+            vec![
+                Cell::text(run_label(&set.run)),
+                Cell::Integer(set.group_count.into()),
+                Cell::Integer(set.metric_count.into()),
+                Cell::text(groups_label(&set.groups)),
+                Cell::Summary(set.auc, Format::Decimals(AUC_DECIMALS)),
+                Cell::Summary(set.accuracy, Format::Percent),
+                reported.map_or(Cell::Empty, |p| Cell::Integer(p.0.into())),
+                reported.map_or(Cell::Empty, |p| {
+                    Cell::Number(p.1, Format::Decimals(AUC_DECIMALS))
+                }),
+                reported.map_or(Cell::Empty, |p| Cell::Number(p.2, Format::Percent)),
+            ]
+        })
+        .collect();
+    Table {
+        stem: "table_ii".into(),
+        title: "Table II: AUC and accuracy of random forests trained on the last feature-group sets of each backward elimination".into(),
+        note: "Mean ± sd over the select stage's repeats (fresh seeded train/test splits). The paper's columns give its Table II for the same number of groups remaining; its groups may differ from ours.".into(),
+        columns: vec![
+            Column::new("Selection", "run"),
+            Column::new("Groups", "group_count"),
+            Column::new("Total metrics", "metric_count"),
+            Column::new("Feature groups", "groups"),
+            Column::summary("AUC", "auc"),
+            Column::summary("Accuracy", "accuracy"),
+            Column::new("Paper: metrics", "paper_metric_count"),
+            Column::new("Paper: AUC", "paper_auc"),
+            Column::new("Paper: accuracy", "paper_accuracy"),
+        ],
+        rows,
+    }
+}
+
+/// The confusion matrix of one model as in the paper's Table III: columns are the actual
+/// class, rows the prediction, each column a percentage of its actual class (sums to 100 %).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Confusion {
+    /// `[predicted good, predicted bad][actual good, actual bad]`.
+    pub cells: [[MeanSd; 2]; 2],
+    pub repeats: usize,
+}
+
+/// The confusion matrix over `rows` (the repeats of one set); `None` if no repeat had test
+/// attempts of both classes.
+pub fn confusion(rows: &[&RepeatRow]) -> Option<Confusion> {
+    let per_class = |hit: fn(&RepeatRow) -> u64, miss: fn(&RepeatRow) -> u64| {
+        let rates: Vec<f64> = rows
+            .iter()
+            .filter(|r| hit(r) + miss(r) > 0)
+            .map(|r| hit(r) as f64 / (hit(r) + miss(r)) as f64)
+            .collect();
+        MeanSd::of(rates)
+    };
+    let good_predicted_good = per_class(|r| r.tp, |r| r.false_negatives)?;
+    let good_predicted_bad = per_class(|r| r.false_negatives, |r| r.tp)?;
+    let bad_predicted_good = per_class(|r| r.fp, |r| r.tn)?;
+    let bad_predicted_bad = per_class(|r| r.tn, |r| r.fp)?;
+    Some(Confusion {
+        cells: [
+            [good_predicted_good, bad_predicted_good],
+            [good_predicted_bad, bad_predicted_bad],
+        ],
+        repeats: rows.len(),
+    })
+}
+
+/// Table III for the set `set` (see [`confusion`]), beside the paper's.
+pub fn table_iii(repeats: &[RepeatRow], set: &FeatureSetRow) -> Table {
+    let rows_of_set = repeats_of(repeats, set);
+    let matrix = confusion(&rows_of_set);
+    let rows = ["Predicted good", "Predicted bad"]
+        .iter()
+        .enumerate()
+        .map(|(predicted, label)| {
+            let ours = |actual: usize| {
+                Cell::summary(
+                    matrix.as_ref().map(|m| m.cells[predicted][actual]),
+                    Format::Percent,
+                )
+            };
+            let reported = |actual: usize| {
+                let (mean, sd) = paper::TABLE_III[predicted][actual];
+                Cell::Summary(MeanSd { mean, sd, n: 0 }, Format::Percent)
+            };
+            vec![
+                Cell::text(*label),
+                ours(0),
+                ours(1),
+                reported(0),
+                reported(1),
+            ]
+        })
+        .collect();
+    Table {
+        stem: "table_iii".into(),
+        title: format!(
+            "Table III: confusion matrix of the `{}` model ({} metrics: {})",
+            set.name,
+            set.metric_count,
+            groups_label(&set.groups)
+        ),
+        note: format!(
+            "Each column is a percentage of the attempts of that actual class in the test split (columns sum to 100 %); mean ± sd over {} repeats. Good grasp = success (lifted). The paper's matrix is of its 21-metric model without rangefinders.",
+            matrix.map_or(0, |m| m.repeats)
+        ),
+        columns: vec![
+            Column::new("", "predicted"),
+            Column::summary("Actual good grasp", "actual_good"),
+            Column::summary("Actual bad grasp", "actual_bad"),
+            Column::summary("Paper: good grasp", "paper_actual_good"),
+            Column::summary("Paper: bad grasp", "paper_actual_bad"),
+        ],
+        rows,
+    }
+}
+
+/// One group's share of one set's importances.
+#[derive(Debug, Default)]
+struct GroupImportance {
+    total: f64,
+    columns: u64,
+    strongest_column: String,
+    strongest: f64,
+}
+
+/// Feature importances summed per group (mean impurity decrease, mean over repeats), for each
+/// run's `reduced` and `forward` sets, largest first, with each group's strongest column.
+pub fn importances_table(importances: &[ImportanceRow]) -> Table {
+    // Keyed by (run order, run, role, group).
+    let mut by_group: BTreeMap<(usize, String, String, String), GroupImportance> = BTreeMap::new();
+    for row in importances {
+        let key = (
+            run_order(&row.run),
+            row.run.clone(),
+            row.role.clone(),
+            row.group.clone(),
+        );
+        let entry = by_group.entry(key).or_insert_with(|| GroupImportance {
+            strongest: f64::NEG_INFINITY,
+            ..GroupImportance::default()
+        });
+        entry.total += row.importance;
+        entry.columns += 1;
+        if row.importance > entry.strongest {
+            entry.strongest_column = row.column.clone();
+            entry.strongest = row.importance;
+        }
+    }
+    let mut rows: Vec<_> = by_group.into_iter().collect();
+    // Within one (run, role): largest importance first; ties by group name.
+    rows.sort_by(|(a, va), (b, vb)| {
+        (a.0, &a.1, &a.2)
+            .cmp(&(b.0, &b.1, &b.2))
+            .then(vb.total.total_cmp(&va.total))
+            .then(a.3.cmp(&b.3))
+    });
+    Table {
+        stem: "importances".into(),
+        title: "Feature importances per group".into(),
+        note: "Mean impurity decrease of the group's columns summed (each forest's importances sum to 100 %), mean over the select stage's repeats.".into(),
+        columns: vec![
+            Column::new("Selection", "run"),
+            Column::new("Set", "role"),
+            Column::new("Group", "group"),
+            Column::new("Columns", "columns"),
+            Column::new("Importance", "importance"),
+            Column::new("Strongest column", "strongest_column"),
+            Column::new("Its importance", "strongest_importance"),
+        ],
+        rows: rows
+            .into_iter()
+            .map(|((_, run, role, group), importance)| {
+                vec![
+                    Cell::text(run_label(&run)),
+                    Cell::text(role),
+                    Cell::text(group),
+                    Cell::Integer(importance.columns),
+                    Cell::Number(importance.total, Format::Percent),
+                    Cell::text(format!("`{}`", importance.strongest_column)),
+                    Cell::Number(importance.strongest, Format::Percent),
+                ]
+            })
+            .collect(),
+    }
+}
+
+/// The groups kept at every iteration of every selection (one row per kept forest).
+pub fn selection_path_table(selection: &[SelectionRow]) -> Table {
+    let mut kept: Vec<&SelectionRow> = selection.iter().filter(|r| r.kept).collect();
+    kept.sort_by_key(|r| {
+        (
+            run_order(&r.run),
+            r.run.clone(),
+            r.direction != "backward",
+            r.iteration,
+        )
+    });
+    let change = |row: &SelectionRow| match (&row.candidate, row.direction.as_str()) {
+        (None, _) => "start".to_owned(),
+        (Some(group), "backward") => format!("− {group}"),
+        (Some(group), _) => format!("+ {group}"),
+    };
+    Table {
+        stem: "selection_path".into(),
+        title: "Selection path: the set kept at each iteration".into(),
+        note: "AUC and accuracy of the single search forest that chose the set (Table II and Figure 5 use the repeats).".into(),
+        columns: vec![
+            Column::new("Selection", "run"),
+            Column::new("Direction", "direction"),
+            Column::new("Iteration", "iteration"),
+            Column::new("Change", "change"),
+            Column::new("Groups", "group_count"),
+            Column::new("Metrics", "metric_count"),
+            Column::new("AUC", "auc"),
+            Column::new("Accuracy", "accuracy"),
+            Column::new("Groups kept", "groups"),
+        ],
+        rows: kept
+            .into_iter()
+            .map(|row| {
+                vec![
+                    Cell::text(run_label(&row.run)),
+                    Cell::text(row.direction.clone()),
+                    Cell::Integer(row.iteration.into()),
+                    Cell::text(change(row)),
+                    Cell::Integer(row.group_count.into()),
+                    Cell::Integer(row.metric_count.into()),
+                    Cell::Number(row.auc, Format::Decimals(AUC_DECIMALS)),
+                    Cell::Number(row.accuracy, Format::Percent),
+                    Cell::text(groups_label(&row.groups)),
+                ]
+            })
+            .collect(),
+    }
+}
+
+/// Key of a noise level that is exact for levels computed as multiples of a step.
+pub fn level_key(level: f64) -> i64 {
+    (level * 1e6).round() as i64
+}
+
+/// Accuracy, AUC and the always-failure baseline of one feature set at one noise level.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NoisePoint {
+    pub mode: String,
+    pub feature_set: String,
+    pub metric_count: u32,
+    pub level: f64,
+    pub accuracy: MeanSd,
+    pub auc: MeanSd,
+    pub baseline: MeanSd,
+}
+
+/// The noise results summarised per (mode, feature set, level); modes and sets in order of
+/// first appearance, levels ascending.
+pub fn noise_points(noise: &[NoiseRow]) -> Vec<NoisePoint> {
+    let mut order: Vec<(String, String)> = Vec::new();
+    let mut by_point: BTreeMap<(usize, i64), Vec<&NoiseRow>> = BTreeMap::new();
+    for row in noise {
+        let series = (row.mode.clone(), row.feature_set.clone());
+        let index = order.iter().position(|s| *s == series).unwrap_or_else(|| {
+            order.push(series);
+            order.len() - 1
+        });
+        by_point
+            .entry((index, level_key(row.level)))
+            .or_default()
+            .push(row);
+    }
+    by_point
+        .into_values()
+        .filter_map(|rows| {
+            let first = rows[0];
+            Some(NoisePoint {
+                mode: first.mode.clone(),
+                feature_set: first.feature_set.clone(),
+                metric_count: first.metric_count,
+                level: first.level,
+                accuracy: MeanSd::of(rows.iter().map(|r| r.accuracy))?,
+                auc: MeanSd::of(rows.iter().map(|r| r.auc))?,
+                baseline: MeanSd::of(rows.iter().map(|r| r.baseline_accuracy))?,
+            })
+        })
+        .collect()
+}
+
+/// Every noise point (mode, feature set, level) with accuracy, AUC and the baseline.
+pub fn noise_table(points: &[NoisePoint]) -> Table {
+    Table {
+        stem: "noise".into(),
+        title: "Accuracy under noise (Equation 3) per feature set and noise level".into(),
+        note: "Mean ± sd over the noise stage's repeats. Baseline: accuracy of always predicting failure on the same test splits.".into(),
+        columns: vec![
+            Column::new("Noise on", "mode"),
+            Column::new("Feature set", "feature_set"),
+            Column::new("Metrics", "metric_count"),
+            Column::new("Noise level", "level"),
+            Column::summary("Accuracy", "accuracy"),
+            Column::summary("AUC", "auc"),
+            Column::summary("Baseline accuracy", "baseline_accuracy"),
+        ],
+        rows: points
+            .iter()
+            .map(|p| {
+                vec![
+                    Cell::text(mode_label(&p.mode)),
+                    Cell::text(p.feature_set.clone()),
+                    Cell::Integer(p.metric_count.into()),
+                    Cell::Number(p.level, Format::Percent),
+                    Cell::Summary(p.accuracy, Format::Percent),
+                    Cell::Summary(p.auc, Format::Decimals(AUC_DECIMALS)),
+                    Cell::Summary(p.baseline, Format::Percent),
+                ]
+            })
+            .collect(),
+    }
+}
+
+/// Levels shown in the report's overview of the noise results: multiples of 5 %.
+fn overview_level(level: f64) -> bool {
+    level_key(level) % level_key(0.05) == 0
+}
+
+/// The noise results at a glance: one row per (mode, feature set), mean accuracy at every
+/// multiple of 5 % noise (the full table is [`noise_table`]).
+pub fn noise_overview_table(points: &[NoisePoint]) -> Table {
+    let mut levels: Vec<i64> = points
+        .iter()
+        .filter(|p| overview_level(p.level))
+        .map(|p| level_key(p.level))
+        .collect();
+    levels.sort_unstable();
+    levels.dedup();
+    let mut series: Vec<(&str, &str, u32)> = Vec::new();
+    for p in points {
+        if !series.iter().any(|s| s.0 == p.mode && s.1 == p.feature_set) {
+            series.push((&p.mode, &p.feature_set, p.metric_count));
+        }
+    }
+    let mut columns = vec![
+        Column::new("Noise on", "mode"),
+        Column::new("Feature set", "feature_set"),
+        Column::new("Metrics", "metric_count"),
+    ];
+    columns.extend(levels.iter().map(|&key| {
+        let percent = key as f64 / 1e4;
+        Column::new(
+            &format!("{percent} %"),
+            &format!("accuracy_at_{percent}_percent"),
+        )
+    }));
+    let rows = series
+        .iter()
+        .map(|(mode, set, metrics)| {
+            let mut row = vec![
+                Cell::text(mode_label(mode)),
+                Cell::text(*set),
+                Cell::Integer((*metrics).into()),
+            ];
+            row.extend(levels.iter().map(|&key| {
+                points
+                    .iter()
+                    .find(|p| p.mode == *mode && p.feature_set == *set && level_key(p.level) == key)
+                    .map_or(Cell::Empty, |p| {
+                        Cell::Number(p.accuracy.mean, Format::Percent)
+                    })
+            }));
+            row
+        })
+        .collect();
+    Table {
+        stem: "noise_overview".into(),
+        title: "Accuracy under noise at a glance (mean over repeats; columns: noise level p)"
+            .into(),
+        note: "Every level, with sd, AUC and the baseline: tables/noise.md.".into(),
+        columns,
+        rows,
+    }
+}
+
+/// Human name of a noise mode.
+pub fn mode_label(mode: &str) -> String {
+    match mode {
+        "train_and_test" => "training and test data".to_owned(),
+        "test_only" => "test data only".to_owned(),
+        other => other.to_owned(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn repeat(
+        run: &str,
+        direction: &str,
+        iteration: u32,
+        groups: &str,
+        repeat: u32,
+        accuracy: f64,
+    ) -> RepeatRow {
+        let group_count = groups.split(',').count() as u32;
+        RepeatRow {
+            run: run.into(),
+            direction: direction.into(),
+            iteration,
+            groups: groups.into(),
+            group_count,
+            metric_count: group_count * 3,
+            repeat,
+            auc: accuracy + 0.02,
+            accuracy,
+            // 100 test attempts: 25 successes.
+            tp: 20 + u64::from(repeat),
+            false_negatives: 5 - u64::from(repeat),
+            fp: 3,
+            tn: 72,
+        }
+    }
+
+    fn elimination() -> Vec<RepeatRow> {
+        let sets = ["a,b,c,d,e", "a,b,c,d", "a,b,c", "a,b", "a"];
+        let mut rows = Vec::new();
+        for run in ["without_rangefinders", "all_groups"] {
+            for (iteration, groups) in sets.iter().enumerate() {
+                for r in 0..3 {
+                    rows.push(repeat(
+                        run,
+                        "backward",
+                        iteration as u32,
+                        groups,
+                        r,
+                        0.9 + 0.01 * r as f64,
+                    ));
+                }
+            }
+            for r in 0..3 {
+                rows.push(repeat(run, "forward", 0, "a,b,c", r, 0.95));
+            }
+        }
+        rows
+    }
+
+    #[test]
+    fn table_ii_keeps_the_last_three_backward_sets_of_each_run_in_run_order() {
+        let table = table_ii(&elimination());
+        let counts: Vec<(String, String)> = table
+            .rows
+            .iter()
+            .map(|row| (row[0].markdown(), row[1].markdown()))
+            .collect();
+        let expected: Vec<(String, String)> = ["With rangefinders", "Without rangefinders"]
+            .iter()
+            .flat_map(|run| ["4", "3", "2"].map(|n| (run.to_string(), n.to_string())))
+            .collect();
+        assert_eq!(counts, expected);
+        let markdown = table.to_markdown();
+        assert!(
+            markdown.contains("| a, b, c | 0.930 ± 0.010 | 91.0 ± 1.0 % | 12 | 0.991 | 96.2 % |"),
+            "{markdown}"
+        );
+    }
+
+    #[test]
+    fn confusion_columns_are_percentages_of_the_actual_class() {
+        let rows = elimination();
+        let set = FeatureSetRow {
+            name: "without_rangefinders.forward".into(),
+            run: "without_rangefinders".into(),
+            role: "forward".into(),
+            groups: "a,b,c".into(),
+            group_count: 3,
+            metric_count: 9,
+        };
+        let chosen = repeats_of(&rows, &set);
+        assert_eq!(chosen.len(), 3);
+        assert!(chosen.iter().all(|r| r.direction == "forward"));
+        let matrix = confusion(&chosen).unwrap();
+        for actual in 0..2 {
+            let sum = matrix.cells[0][actual].mean + matrix.cells[1][actual].mean;
+            assert!((sum - 1.0).abs() < 1e-12);
+        }
+        // tp = 20, 21, 22 of 25 successes.
+        assert!((matrix.cells[0][0].mean - 0.84).abs() < 1e-12);
+        assert!((matrix.cells[0][1].mean - 3.0 / 75.0).abs() < 1e-12);
+        let markdown = table_iii(&rows, &set).to_markdown();
+        assert!(
+            markdown.contains(
+                "| Predicted good | 84.0 ± 4.0 % | 4.0 ± 0.0 % | 92.6 ± 0.4 % | 2.2 ± 0.1 % |"
+            ),
+            "{markdown}"
+        );
+    }
+
+    #[test]
+    fn importances_sum_per_group_largest_first() {
+        let row = |column: &str, group: &str, importance: f64| ImportanceRow {
+            run: "all_groups".into(),
+            role: "reduced".into(),
+            column: column.into(),
+            group: group.into(),
+            importance,
+        };
+        let table = importances_table(&[
+            row("obj_pos.x", "obj_pos", 0.1),
+            row("obj_pos.y", "obj_pos", 0.15),
+            row("obj_size.x", "obj_size", 0.5),
+            row("obj_size.y", "obj_size", 0.25),
+        ]);
+        let groups: Vec<String> = table.rows.iter().map(|r| r[2].markdown()).collect();
+        assert_eq!(groups, ["obj_size", "obj_pos"]);
+        assert_eq!(table.rows[0][4].markdown(), "75.0 %");
+        assert_eq!(table.rows[1][5].markdown(), "`obj_pos.y`");
+    }
+
+    #[test]
+    fn noise_points_average_repeats_per_level() {
+        let row = |set: &str, level: f64, repeat: u32, accuracy: f64| NoiseRow {
+            mode: "train_and_test".into(),
+            feature_set: set.into(),
+            groups: "a".into(),
+            metric_count: 3,
+            level,
+            repeat,
+            accuracy,
+            auc: 0.9,
+            baseline_accuracy: 0.76,
+        };
+        let points = noise_points(&[
+            row("z", 0.0, 0, 0.9),
+            row("z", 0.1, 0, 0.8),
+            row("a", 0.0, 0, 0.7),
+            row("z", 0.1, 1, 0.6),
+            row("z", 0.0, 1, 0.9),
+        ]);
+        let summary: Vec<(&str, i64, f64)> = points
+            .iter()
+            .map(|p| (p.feature_set.as_str(), level_key(p.level), p.accuracy.mean))
+            .collect();
+        assert_eq!(summary.len(), 3);
+        assert_eq!(summary[0], ("z", 0, 0.9));
+        assert_eq!(summary[1].0, "z");
+        assert!((summary[1].2 - 0.7).abs() < 1e-12);
+        assert_eq!(summary[2], ("a", 0, 0.7));
+    }
+}

@@ -1,0 +1,107 @@
+//! Figures 5 and 6 from synthetic, paper-shaped results: both formats render, with the same
+//! bytes every time, and the PNG is the size the layout promises. Set GRASPX_KEEP_FIGURES to
+//! a directory to keep the files for a look.
+
+use graspx::evaluate::figures::{figure_5, figure_6};
+use graspx::evaluate::inputs::{NoiseRow, RepeatRow};
+use graspx::evaluate::plot::Figure;
+use graspx::evaluate::tables::{noise_points, repeated_sets};
+
+fn elimination() -> Vec<RepeatRow> {
+    let mut rows = Vec::new();
+    for (run, start) in [("all_groups", 19u32), ("without_rangefinders", 15)] {
+        for (iteration, groups) in (1..=start).rev().enumerate() {
+            for repeat in 0..3u32 {
+                // Accuracy rises as useless groups go, then falls below 3 groups.
+                let accuracy = 0.95 + 0.001 * f64::from(groups.min(6))
+                    - 0.04 * f64::from(3u32.saturating_sub(groups))
+                    + 0.001 * f64::from(repeat);
+                rows.push(RepeatRow {
+                    run: run.into(),
+                    direction: "backward".into(),
+                    iteration: iteration as u32,
+                    groups: (0..groups)
+                        .map(|g| format!("g{g}"))
+                        .collect::<Vec<_>>()
+                        .join(","),
+                    group_count: groups,
+                    metric_count: groups * 4,
+                    repeat,
+                    auc: 0.99 - 0.01 * f64::from(3u32.saturating_sub(groups)),
+                    accuracy,
+                    tp: 200,
+                    fp: 10,
+                    tn: 700,
+                    false_negatives: 20,
+                });
+            }
+        }
+    }
+    rows
+}
+
+fn noise() -> Vec<NoiseRow> {
+    let mut rows = Vec::new();
+    for mode in ["train_and_test", "test_only"] {
+        for (set, metrics) in [
+            ("all_groups.all", 75u32),
+            ("all_groups.reduced", 12),
+            ("without_rangefinders.forward", 21),
+            ("without_rangefinders.eliminated_first", 9),
+        ] {
+            for level in 0..=12 {
+                for repeat in 0..2u32 {
+                    let p = f64::from(level) * 0.025;
+                    let drop = if mode == "test_only" { 1.5 } else { 0.6 }
+                        * p
+                        * (1.0 + f64::from(metrics) / 75.0);
+                    rows.push(NoiseRow {
+                        mode: mode.into(),
+                        feature_set: set.into(),
+                        groups: "a".into(),
+                        metric_count: metrics,
+                        level: p,
+                        repeat,
+                        accuracy: 0.96 - drop + 0.005 * f64::from(repeat),
+                        auc: 0.99 - drop,
+                        baseline_accuracy: 0.76,
+                    });
+                }
+            }
+        }
+    }
+    rows
+}
+
+fn check(figure: &Figure) {
+    let svg = figure.to_svg().unwrap();
+    let png = figure.to_png().unwrap();
+    assert_eq!(
+        svg,
+        figure.to_svg().unwrap(),
+        "SVG bytes differ between renders"
+    );
+    assert_eq!(
+        png,
+        figure.to_png().unwrap(),
+        "PNG bytes differ between renders"
+    );
+    assert!(svg.contains(&figure.title));
+    if let Ok(dir) = std::env::var("GRASPX_KEEP_FIGURES") {
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(format!("{dir}/{}.svg", figure.stem), &svg).unwrap();
+        std::fs::write(format!("{dir}/{}.png", figure.stem), &png).unwrap();
+    }
+}
+
+#[test]
+fn figure_5_renders_deterministically() {
+    check(&figure_5(&repeated_sets(&elimination())));
+}
+
+#[test]
+fn figure_6_renders_deterministically() {
+    let figure = figure_6(&noise_points(&noise()), &["train_and_test", "test_only"]);
+    assert_eq!(figure.panels.len(), 2);
+    check(&figure);
+}

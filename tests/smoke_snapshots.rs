@@ -1,0 +1,211 @@
+//! The smoke experiment (experiments/smoke.toml) end to end, all stages, into a temporary
+//! output directory, with its results pinned as insta snapshots: the report's tables, the
+//! group set kept at every selection iteration, a summary of the metrics table and the
+//! headline numbers. Numbers are rounded to `[evaluate] snapshot_precision` decimals so the
+//! snapshots hold on any x86-64 machine. Run twice (1 and 2 threads) to check that every
+//! published file is byte-identical whatever `--jobs` is.
+//!
+//! In CI (CI=true) insta never writes snapshots, so a changed or missing one fails the test;
+//! locally `cargo insta review` (or INSTA_UPDATE=always) accepts new ones.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use graspx::dataset::MetricsTable;
+use graspx::engine::parquet_io::read_parquet;
+use graspx::engine::{ProgressFactory, RunOptions};
+use graspx::evaluate::inputs::selection_rows;
+use graspx::evaluate::report::{TIMINGS_BEGIN, TIMINGS_END};
+use graspx::manifest::Manifest;
+use graspx::pipeline;
+
+fn smoke_manifest() -> Manifest {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/smoke.toml");
+    Manifest::load(&path).unwrap()
+}
+
+/// Runs every stage into `base` and returns the output directory.
+fn run(manifest: &Manifest, base: &Path, jobs: usize) -> PathBuf {
+    let pipeline = pipeline::pipeline(manifest, base, ProgressFactory::silent()).unwrap();
+    pipeline
+        .run(&RunOptions {
+            until: None,
+            force: vec![],
+            jobs,
+        })
+        .unwrap();
+    base.join(manifest.output_dir())
+}
+
+/// Every published file (relative path → bytes), without the engine's own bookkeeping.
+fn published(output: &Path) -> BTreeMap<String, Vec<u8>> {
+    fn walk(dir: &Path, root: &Path, files: &mut BTreeMap<String, Vec<u8>>) {
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            let name = path
+                .strip_prefix(root)
+                .unwrap()
+                .to_string_lossy()
+                .replace('\\', "/");
+            if name.starts_with(".cache") || name.ends_with(".lock") {
+                continue;
+            }
+            if path.is_dir() {
+                walk(&path, root, files);
+            } else {
+                files.insert(name, std::fs::read(&path).unwrap());
+            }
+        }
+    }
+    let mut files = BTreeMap::new();
+    walk(output, output, &mut files);
+    files
+}
+
+/// `report.md` without its block of wall times, the one part that differs between runs.
+fn without_timings(report: &[u8]) -> String {
+    let text = String::from_utf8(report.to_vec()).unwrap();
+    let begin = text.find(TIMINGS_BEGIN).unwrap();
+    let end = text.find(TIMINGS_END).unwrap() + TIMINGS_END.len();
+    format!("{}{}", &text[..begin], &text[end..])
+}
+
+fn round(value: f64, precision: u32) -> String {
+    let text = format!("{value:.*}", precision as usize);
+    // -0.0000 and 0.0000 are the same number; keep the snapshot free of the sign.
+    if text
+        .trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        text.trim_start_matches('-').to_owned()
+    } else {
+        text
+    }
+}
+
+/// `value` with every number rounded to `precision` decimals (as strings, so the snapshot
+/// shows exactly those digits).
+fn rounded_json(value: &serde_json::Value, precision: u32) -> serde_json::Value {
+    use serde_json::Value;
+    match value {
+        Value::Number(n) if n.is_f64() => {
+            Value::String(round(n.as_f64().unwrap_or_default(), precision))
+        }
+        Value::Array(items) => {
+            Value::Array(items.iter().map(|v| rounded_json(v, precision)).collect())
+        }
+        Value::Object(map) => Value::Object(
+            map.iter()
+                .map(|(k, v)| (k.clone(), rounded_json(v, precision)))
+                .collect(),
+        ),
+        other => other.clone(),
+    }
+}
+
+#[test]
+fn smoke_experiment_results_are_pinned_and_independent_of_jobs() {
+    let manifest = smoke_manifest();
+    let precision = manifest.evaluate.snapshot_precision;
+    let one = tempfile::tempdir().unwrap();
+    let two = tempfile::tempdir().unwrap();
+
+    let started = Instant::now();
+    let output = run(&manifest, one.path(), 2);
+    eprintln!(
+        "smoke experiment, all stages, 2 threads: {:.1} s",
+        started.elapsed().as_secs_f64()
+    );
+    let started = Instant::now();
+    let other = run(&manifest, two.path(), 1);
+    eprintln!(
+        "smoke experiment, all stages, 1 thread: {:.1} s",
+        started.elapsed().as_secs_f64()
+    );
+
+    let (mut first, mut second) = (published(&output), published(&other));
+    assert_eq!(
+        first.keys().collect::<Vec<_>>(),
+        second.keys().collect::<Vec<_>>()
+    );
+    let report = (
+        first.remove("report.md").unwrap(),
+        second.remove("report.md").unwrap(),
+    );
+    assert_eq!(without_timings(&report.0), without_timings(&report.1));
+    for (name, bytes) in &first {
+        assert!(
+            bytes == &second[name],
+            "{name} differs between --jobs 2 and --jobs 1"
+        );
+    }
+    for expected in [
+        "summary.json",
+        "figures/figure_5.png",
+        "figures/figure_6.svg",
+        "tables/table_ii.csv",
+    ] {
+        assert!(first.contains_key(expected), "{expected} not published");
+    }
+
+    // The report's tables, as Markdown (already rounded for people, coarser than `precision`).
+    let tables: String = first
+        .iter()
+        .filter(|(name, _)| name.starts_with("tables/") && name.ends_with(".md"))
+        .map(|(name, bytes)| format!("## {name}\n\n{}\n", String::from_utf8_lossy(bytes)))
+        .collect();
+    insta::assert_snapshot!("smoke_tables", tables);
+
+    // The set kept at every iteration, straight from selection.parquet.
+    let selection = selection_rows(
+        "selection.parquet",
+        &read_parquet(&output.join("selection.parquet")).unwrap(),
+    )
+    .unwrap();
+    let path: String = selection
+        .iter()
+        .filter(|row| row.kept)
+        .map(|row| {
+            format!(
+                "{} {} {:>2} {:<28} auc {} | {}\n",
+                row.run,
+                row.direction,
+                row.iteration,
+                row.candidate.as_deref().unwrap_or("(start)"),
+                round(row.auc, precision),
+                row.groups
+            )
+        })
+        .collect();
+    insta::assert_snapshot!("smoke_selection_path", path);
+
+    // The metrics table: per column mean, min and max over the analysed (stable) attempts.
+    let table = MetricsTable::read(&output.join("metrics.parquet")).unwrap();
+    let mut metrics = format!(
+        "{} analysed attempts, {} successes, {} unstable dropped\n",
+        table.labels.len(),
+        table.labels.iter().filter(|&&l| l).count(),
+        table.unstable_dropped
+    );
+    for (j, column) in table.columns.iter().enumerate() {
+        let values = table.features.column(j);
+        let mean = values.sum() / values.len() as f64;
+        let min = values.iter().copied().fold(f64::INFINITY, f64::min);
+        let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        metrics += &format!(
+            "{:<36} mean {:>10} min {:>10} max {:>10}\n",
+            column.name,
+            round(mean, precision),
+            round(min, precision),
+            round(max, precision)
+        );
+    }
+    insta::assert_snapshot!("smoke_metrics_summary", metrics);
+
+    // The headline numbers.
+    let summary: serde_json::Value = serde_json::from_slice(&first["summary.json"]).unwrap();
+    let rounded = serde_json::to_string_pretty(&rounded_json(&summary, precision)).unwrap();
+    insta::assert_snapshot!("smoke_summary", rounded);
+}
