@@ -138,9 +138,10 @@ fn an_object_to_the_side_is_misaligned_by_its_bearing() {
 
 #[test]
 fn palm_rangefinders_read_the_distance_to_the_near_face() {
-    // 10 cm ahead: the ±Z rays pass between the fingers whatever their pose.
+    // 10 cm ahead of the open hand (its fingers lean out, clear of the rays): the centre ray and
+    // the ±Z rays (along the bottle's axis) meet the near face at 0.10 m minus its radius.
     let far = place(Shape::TallBottle, Orientation::Normal, 0.10, 0.0, [0.0; 3]);
-    for name in ["range_palm.z_pos", "range_palm.z_neg"] {
+    for name in ["range_palm.centre", "range_palm.z_pos", "range_palm.z_neg"] {
         assert_close(far.get(name), 0.10 - BOTTLE_RADIUS, 1e-3, name);
         assert_close(
             far.get(name),
@@ -149,21 +150,15 @@ fn palm_rangefinders_read_the_distance_to_the_near_face() {
             name,
         );
     }
-    // 7 cm ahead the near face is in front of every open finger, so the centre ray sees it too.
-    let near = place(Shape::TallBottle, Orientation::Normal, 0.07, 0.0, [0.0; 3]);
-    for name in ["range_palm.centre", "range_palm.z_pos", "range_palm.z_neg"] {
-        assert_close(near.get(name), 0.07 - BOTTLE_RADIUS, 1e-3, name);
-        assert_close(
-            near.get(name),
-            0.07 - BOTTLE_RADIUS - PALM_RANGEFINDER_LIFT,
-            1e-6,
-            name,
-        );
-    }
-    // Those three hits average to the centre of the near face's strip, straight ahead.
-    let location = near.group(MetricGroup::RangeLocation);
+    // The ±X rays meet the curved face 2 cm off its crest, a little farther away, symmetrically.
+    let offset = far.get("range_palm.x_pos");
+    assert_close(offset, far.get("range_palm.x_neg"), 1e-6, "±X symmetry");
+    assert!(offset > far.get("range_palm.centre") && offset < 0.10, "x ray: {offset}");
+    // The five hits average to a point straight ahead, between the crest and the centre.
+    let location = far.group(MetricGroup::RangeLocation);
+    assert!(location[0].abs() < 1e-6 && location[2].abs() < 1e-6, "{location:?}");
     assert!(
-        location[1] > 0.0 && location[1] <= 0.07 - BOTTLE_RADIUS + 1e-6,
+        location[1] >= 0.10 - BOTTLE_RADIUS - 1e-6 && location[1] < 0.10,
         "{location:?}"
     );
 }

@@ -17,7 +17,7 @@ fn protocol() -> Protocol {
 }
 
 fn steady(offset: [f64; 3]) -> AttemptPlan {
-    AttemptPlan { seed: 0, attempt: 0, tilt: [0.0; 3], offset, motion: FingerMotion::Closing, finger_speed: [0.6; 3] }
+    AttemptPlan { seed: 0, attempt: 0, tilt: [0.0; 3], offset, motion: FingerMotion::Closing, finger_speed: [1.0; 3] }
 }
 
 #[test]
@@ -43,8 +43,8 @@ fn fingers_closing_for_one_second_move_by_their_commanded_speed() {
     let mut world = World::new(Shape::Cylinder, Size::Medium, 0.002).unwrap();
     let e = run_attempt(&mut world, Orientation::Normal, &steady([0.15, 0.0, 0.0]), &protocol());
     for f in 0..3 {
-        // Free fingers (object out of reach) approach 0.6 rad/s within the actuator's lag.
-        assert!((0.45..0.62).contains(&e.closed.proximal[f]), "f{}: {}", f + 1, e.closed.proximal[f]);
+        // Free fingers (object out of reach) approach 1.0 rad/s within the actuator's lag.
+        assert!((0.8..1.02).contains(&e.closed.proximal[f]), "f{}: {}", f + 1, e.closed.proximal[f]);
         assert!((e.closed.distal[f] - 0.5 * e.closed.proximal[f]).abs() < 0.02, "coupling");
     }
 }

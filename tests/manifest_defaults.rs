@@ -38,7 +38,7 @@ fn a_name_alone_gets_the_papers_values() {
     assert_eq!(simulate.timestep, 0.002);
     assert_eq!(simulate.close_duration, 1.0);
     assert_eq!(simulate.random_motion_fraction, 0.2);
-    assert_eq!(simulate.closing_speed, [0.3, 0.8]);
+    assert_eq!(simulate.closing_speed, [0.5, 1.5]);
     assert_eq!(simulate.random_motion_speed, 0.8);
     assert_eq!(simulate.lift_speed, 0.2);
     assert_eq!(simulate.lift_duration, 1.5);

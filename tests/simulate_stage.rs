@@ -29,7 +29,8 @@ fn manifest(text: &str) -> Manifest {
 
 fn run(dir: &Path, text: &str, jobs: usize) -> graspx::engine::RunReport {
     let p = pipeline::pipeline(&manifest(text), dir, ProgressFactory::silent()).unwrap();
-    p.run(&RunOptions { until: None, force: vec![], jobs }).unwrap()
+    // Only simulate: these tests are about it, and the later stages need more attempts.
+    p.run(&RunOptions { until: Some(StageId::Simulate), force: vec![], jobs }).unwrap()
 }
 
 fn episodes(dir: &Path) -> Vec<u8> {
@@ -92,7 +93,7 @@ fn a_killed_run_resumes_from_its_completed_chunks_to_the_same_bytes() {
     let manifest_path = killed.path().join("tiny.toml");
     std::fs::write(&manifest_path, &text).unwrap();
     let mut child = Command::new(env!("CARGO_BIN_EXE_graspx"))
-        .args(["run", "tiny.toml", "--jobs", "1"])
+        .args(["run", "tiny.toml", "--until", "simulate", "--jobs", "1"])
         .current_dir(killed.path())
         .stderr(std::process::Stdio::null())
         .spawn()
@@ -111,7 +112,7 @@ fn a_killed_run_resumes_from_its_completed_chunks_to_the_same_bytes() {
     let before: Vec<_> = survivors.iter().map(|p| std::fs::read(p).unwrap()).collect();
 
     let status = Command::new(env!("CARGO_BIN_EXE_graspx"))
-        .args(["run", "tiny.toml", "--jobs", "2"])
+        .args(["run", "tiny.toml", "--until", "simulate", "--jobs", "2"])
         .current_dir(killed.path())
         .output()
         .unwrap();

@@ -31,7 +31,7 @@
         <site name="range_palm_x_neg" class="rangefinder" pos="-0.02 0.0005 0" zaxis="0 1 0"/>
         <site name="range_palm_z_pos" class="rangefinder" pos="0 0.0005 0.015" zaxis="0 1 0"/>
         <site name="range_palm_z_neg" class="rangefinder" pos="0 0.0005 -0.015" zaxis="0 1 0"/>
-        <body name="f1_proximal" pos="-0.04 0 0" euler="0 0 -0.6" gravcomp="1">
+        <body name="f1_proximal" pos="-0.04 0 0" euler="0 0 0.6" gravcomp="1">
           <joint name="f1_proximal" axis="0 0 -1" range="0 2"/>
           <geom name="f1_proximal" type="capsule" fromto="0 0 0 0 0.044 0" size="0.009" mass="0.02"/>
           <site name="f1_proximal_centre" pos="0 0.022 0"/>
@@ -47,7 +47,7 @@
             <site name="range_distal_f1_30mm" class="rangefinder" pos="0.0085 0.03 0" zaxis="1 0 0"/>
           </body>
         </body>
-        <body name="f2_proximal" pos="0.04 0 -0.025" euler="0 0 0.6" gravcomp="1">
+        <body name="f2_proximal" pos="0.04 0 -0.025" euler="0 0 -0.6" gravcomp="1">
           <joint name="f2_proximal" axis="0 0 1" range="0 2"/>
           <geom name="f2_proximal" type="capsule" fromto="0 0 0 0 0.044 0" size="0.009" mass="0.02"/>
           <site name="f2_proximal_centre" pos="0 0.022 0"/>
@@ -63,7 +63,7 @@
             <site name="range_distal_f2_30mm" class="rangefinder" pos="-0.0085 0.03 0" zaxis="-1 0 0"/>
           </body>
         </body>
-        <body name="f3_proximal" pos="0.04 0 0.025" euler="0 0 0.6" gravcomp="1">
+        <body name="f3_proximal" pos="0.04 0 0.025" euler="0 0 -0.6" gravcomp="1">
           <joint name="f3_proximal" axis="0 0 1" range="0 2"/>
           <geom name="f3_proximal" type="capsule" fromto="0 0 0 0 0.044 0" size="0.009" mass="0.02"/>
           <site name="f3_proximal_centre" pos="0 0.022 0"/>

@@ -53,10 +53,12 @@ pub struct SimulateSection {
     #[schemars(range(min = 0.0, max = 1.0))]
     pub random_motion_fraction: f64,
     /// Finger closing speed in rad/s as `[min, max]`, drawn uniformly per finger and attempt
-    /// (default [0.3, 0.8]).
+    /// (default [0.5, 1.5]; the finger actuators saturate at 1.5 rad/s). The open fingers lean
+    /// 0.6 rad outward, so a finger closing at 0.5 rad/s has not reached a medium object when
+    /// the state is saved after 1 s, and one at 1.5 rad/s has closed on it.
     #[serde(deserialize_with = "closing_speed")]
     pub closing_speed: [f64; 2],
-    /// Largest magnitude of the random finger motion in rad/s (default 0.8).
+    /// Largest magnitude of the random finger motion in rad/s (default 1.5, the actuators' limit).
     #[serde(deserialize_with = "non_negative_speed")]
     #[schemars(range(min = 0.0))]
     pub random_motion_speed: f64,
@@ -104,8 +106,8 @@ impl Default for SimulateSection {
             timestep: 0.002,
             close_duration: 1.0,
             random_motion_fraction: 0.2,
-            closing_speed: [0.3, 0.8],
-            random_motion_speed: 0.8,
+            closing_speed: [0.5, 1.5],
+            random_motion_speed: 1.5,
             lift_speed: 0.2,
             lift_duration: 1.5,
             success_height: 0.195,

@@ -33,7 +33,7 @@ pub const FINGER_DAMPING: f64 = 0.2;
 pub const FINGER_ARMATURE: f64 = 0.01;
 /// Velocity-actuator gains and control limits.
 pub const FINGER_KV: f64 = 2.5;
-pub const FINGER_CTRL_LIMIT: f64 = 0.8;
+pub const FINGER_CTRL_LIMIT: f64 = 1.5;
 pub const SLIDE_KV: f64 = 150.0;
 pub const SLIDE_CTRL_LIMIT: f64 = 0.5;
 /// Ranges of the hand's world-axis slide joints (m): x, y, z.
@@ -89,12 +89,18 @@ fn fmt3(v: [f64; 3]) -> String {
     format!("{} {} {}", v[0], v[1], v[2])
 }
 
+/// The rotation (rad, about palm +Z) of finger `finger`'s open proximal link. The link runs
+/// along its body's +Y, and a rotation by θ about +Z takes +Y to (−sin θ, cos θ, 0): θ = +splay
+/// leans f1 (at −X, closing toward +X) out to −X, θ = −splay leans f2 and f3 (at +X) out to +X,
+/// so the open hand is wide, away from the grasp axis.
+pub fn open_lean(finger: usize) -> f64 {
+    closing_sign(finger) * FINGER_SPLAY
+}
+
 fn finger_xml(finger: usize, out: &mut String) {
     let sign = closing_sign(finger);
     let base = FINGER_BASES[finger];
-    // The body's +Y runs along the link; rotating about +Z by +splay (f1) or −splay (f2, f3)
-    // leans the open finger away from the grasp axis.
-    let splay = -sign * FINGER_SPLAY;
+    let splay = open_lean(finger);
     let axis = [0.0, 0.0, -sign];
     let inward = [sign, 0.0, 0.0];
     let mut indent = String::from("        ");

@@ -48,7 +48,7 @@ fn open_hand_points() -> Vec<Vec3> {
         }
     }
     for (finger, base) in hand::FINGER_BASES.iter().enumerate() {
-        let lean = -hand::closing_sign(finger) * hand::FINGER_SPLAY;
+        let lean = hand::open_lean(finger);
         let direction = [-lean.sin(), lean.cos(), 0.0];
         let reach = hand::PROXIMAL_LENGTH + hand::DISTAL_LENGTH + hand::PROXIMAL_RADIUS;
         points.push(*base);

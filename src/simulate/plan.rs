@@ -104,8 +104,8 @@ mod tests {
             tilt_sigma: 0.0873,
             tilt_clip: 0.1745,
             offset_half: [0.03, 0.03, 0.0],
-            closing_speed: [0.3, 0.8],
-            random_motion_speed: 0.8,
+            closing_speed: [0.5, 1.5],
+            random_motion_speed: 1.5,
             random_motion_fraction: 0.2,
         }
     }

@@ -69,7 +69,8 @@ impl Stage for SimulateStage {
     }
 
     fn code_version(&self) -> u32 {
-        1
+        // 2: the open fingers lean outward (they leaned inward), finger actuators reach 1.5 rad/s.
+        2
     }
 
     fn parameters(&self) -> serde_json::Value {
