@@ -132,7 +132,12 @@ pub fn figure_7(
 ) -> Figure {
     Figure {
         stem: "figure_7".to_owned(),
-        title: format!("Figure 7: accuracy on {dataset}"),
+        title: format!(
+            "Figure 7: accuracy on {}",
+            std::path::Path::new(dataset)
+                .file_name()
+                .map_or(dataset.into(), |name| name.to_string_lossy())
+        ),
         panels: vec![Panel {
             title: "Classifiers trained with noise on their training data".to_owned(),
             x_label: "Training noise level p (% of each metric's training range)".to_owned(),

@@ -96,8 +96,18 @@ impl Figure {
         )
     }
 
+    /// As many legend columns (at most [`LEGEND_COLUMNS`]) as the longest label allows.
     fn legend_columns(&self) -> usize {
-        LEGEND_COLUMNS.min(self.panels.len().max(1) + 1)
+        let width = PANEL_WIDTH * self.panels.len().max(1) as u32;
+        // DejaVu Sans averages about 0.6 em per character; 46 px of sample, 30 px of gap.
+        let widest = self
+            .legend_entries()
+            .iter()
+            .map(|e| e.label.chars().count() as f64 * LEGEND_SIZE * 0.6 + 76.0)
+            .fold(1.0, f64::max);
+        ((f64::from(width) - 80.0) / widest)
+            .floor()
+            .clamp(1.0, LEGEND_COLUMNS as f64) as usize
     }
 
     /// Legend entries in first-appearance order: series (with their colour index) and

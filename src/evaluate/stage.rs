@@ -355,8 +355,9 @@ impl Stage for EvaluateStage {
         StageId::Evaluate
     }
 
+    /// 2: legend columns fitted to the labels; Figure 7 titled by the file name.
     fn code_version(&self) -> u32 {
-        1
+        2
     }
 
     fn parameters(&self) -> serde_json::Value {
