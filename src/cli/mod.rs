@@ -2,6 +2,7 @@
 //!
 //! Exit codes: 0 success, 1 a run failed, 2 bad input (manifest, arguments, tables).
 
+mod cluster;
 mod experiment;
 mod predict;
 mod scene;
@@ -22,6 +23,11 @@ pub struct Cli {
 pub enum Command {
     /// Run an experiment's stages (cached: only what changed is recomputed).
     Run(experiment::RunArgs),
+    /// Assemble the shards of a cluster run and carry on through the later stages.
+    Merge(cluster::MergeArgs),
+    /// Write (and optionally submit) cluster jobs that run the simulate stage as shards.
+    #[command(subcommand)]
+    Submit(cluster::SubmitCommand),
     /// Show each stage as fresh, stale (and why) or missing.
     Status(experiment::ManifestArg),
     /// Remove an experiment's cached and published artifacts.
@@ -69,6 +75,8 @@ impl<E: Into<anyhow::Error>> From<E> for Failure {
 pub fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         Command::Run(args) => experiment::run(&args),
+        Command::Merge(args) => cluster::merge(&args),
+        Command::Submit(command) => cluster::submit(&command),
         Command::Status(args) => experiment::status(&args),
         Command::Clean(args) => experiment::clean(&args),
         Command::Validate(args) => experiment::validate(&args),
