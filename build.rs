@@ -23,7 +23,10 @@ fn main() {
 fn fetch_pinned_library() -> PathBuf {
     let root = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").expect("set by cargo"));
     let lib_dir = root.join(".mujoco").join("lib");
-    println!("cargo::rerun-if-changed={}", lib_dir.join("libmujoco.so.3.17.0").display());
+    println!(
+        "cargo::rerun-if-changed={}",
+        lib_dir.join("libmujoco.so.3.17.0").display()
+    );
     let python = std::env::var("PYTHON").unwrap_or_else(|_| "python3".to_owned());
     let status = Command::new(&python)
         .arg(root.join(".mujoco").join("fetch.py"))

@@ -7,9 +7,9 @@
 use std::time::Instant;
 
 use graspx::engine::{ProgressFactory, RunOptions};
+use graspx::geometry;
 use graspx::manifest::Manifest;
 use graspx::pipeline;
-use graspx::geometry;
 use graspx::scene::{hand, pose};
 use graspx::simulate::stage::SimulateStage;
 use graspx::simulate::world::World;
@@ -33,7 +33,12 @@ fn stage_rate(manifest: &Manifest) -> (f64, u64) {
     let dir = tempfile::tempdir().expect("temp dir");
     let p = pipeline::pipeline(manifest, dir.path(), ProgressFactory::silent()).expect("pipeline");
     let started = Instant::now();
-    p.run(&RunOptions { until: None, force: vec![], jobs: 1 }).expect("run");
+    p.run(&RunOptions {
+        until: None,
+        force: vec![],
+        jobs: 1,
+    })
+    .expect("run");
     let seconds = started.elapsed().as_secs_f64();
     let steps = total_steps(&dir.path().join("out/episodes.parquet"));
     (steps as f64 / seconds, steps)
@@ -41,7 +46,11 @@ fn stage_rate(manifest: &Manifest) -> (f64, u64) {
 
 fn total_steps(path: &std::path::Path) -> u64 {
     let batch = graspx::engine::parquet_io::read_parquet(path).expect("episodes");
-    graspx::simulate::table::u64_column(&batch, "steps").expect("steps column").values().iter().sum()
+    graspx::simulate::table::u64_column(&batch, "steps")
+        .expect("steps column")
+        .values()
+        .iter()
+        .sum()
 }
 
 /// Steps/s of a bare `mj_step` loop replaying the same attempts: the same start poses and finger
@@ -56,12 +65,20 @@ fn bare_rate(manifest: &Manifest) -> f64 {
     let dt = manifest.simulate.timestep;
     let close_steps = (manifest.simulate.close_duration / dt).round() as u64;
     let lift_steps = (manifest.simulate.lift_duration / dt).round() as u64;
-    let setups: Vec<_> = (0..design.total_attempts()).map(|g| design.setup(g)).collect();
+    let setups: Vec<_> = (0..design.total_attempts())
+        .map(|g| design.setup(g))
+        .collect();
     let mut steps = 0;
     let started = Instant::now();
     for setup in &setups {
         let world = &mut worlds[setup.config_index];
-        let start = pose::place_palm(setup.orientation, world.object.dimensions, setup.plan.tilt, setup.plan.offset, setup.protocol.max_depth_offset);
+        let start = pose::place_palm(
+            setup.orientation,
+            world.object.dimensions,
+            setup.plan.tilt,
+            setup.plan.offset,
+            setup.protocol.max_depth_offset,
+        );
         let (hand, palm) = (world.ids.hand_body, world.ids.palm_body);
         world.model.body_pos_mut()[hand] = start.position;
         world.model.body_quat_mut()[palm] = geometry::mat_to_quat(&start.rotation);
@@ -89,7 +106,9 @@ fn bare_rate(manifest: &Manifest) -> f64 {
 fn loop_rate(manifest: &Manifest) -> f64 {
     let design = SimulateStage::new(manifest).design();
     let started = Instant::now();
-    let rows = design.simulate(0..design.total_attempts(), &|| {}).expect("simulate");
+    let rows = design
+        .simulate(0..design.total_attempts(), &|| {})
+        .expect("simulate");
     let steps: u64 = rows.iter().map(|r| r.episode.steps).sum();
     steps as f64 / started.elapsed().as_secs_f64()
 }
@@ -121,5 +140,9 @@ fn main() {
     println!("simulate stage : {s:>9.0} physics steps/s per core (median of {rounds})");
     println!("attempt loop   : {l:>9.0} physics steps/s per core (no tables, files, cache)");
     println!("bare mj_step   : {b:>9.0} physics steps/s per core");
-    println!("ratio stage/bare = {:.3}; framework overhead = {:.1} % (target <= 10 %)", s / b, 100.0 * (1.0 - s / b));
+    println!(
+        "ratio stage/bare = {:.3}; framework overhead = {:.1} % (target <= 10 %)",
+        s / b,
+        100.0 * (1.0 - s / b)
+    );
 }

@@ -153,10 +153,16 @@ fn palm_rangefinders_read_the_distance_to_the_near_face() {
     // The ±X rays meet the curved face 2 cm off its crest, a little farther away, symmetrically.
     let offset = far.get("range_palm.x_pos");
     assert_close(offset, far.get("range_palm.x_neg"), 1e-6, "±X symmetry");
-    assert!(offset > far.get("range_palm.centre") && offset < 0.10, "x ray: {offset}");
+    assert!(
+        offset > far.get("range_palm.centre") && offset < 0.10,
+        "x ray: {offset}"
+    );
     // The five hits average to a point straight ahead, between the crest and the centre.
     let location = far.group(MetricGroup::RangeLocation);
-    assert!(location[0].abs() < 1e-6 && location[2].abs() < 1e-6, "{location:?}");
+    assert!(
+        location[0].abs() < 1e-6 && location[2].abs() < 1e-6,
+        "{location:?}"
+    );
     assert!(
         location[1] >= 0.10 - BOTTLE_RADIUS - 1e-6 && location[1] < 0.10,
         "{location:?}"

@@ -19,7 +19,9 @@ fn a_two_percent_sample_of_the_paper_design_has_a_plausible_success_rate() {
     let rows: Vec<_> = sample
         .par_chunks(90)
         .flat_map_iter(|chunk| {
-            design.simulate(chunk.iter().copied(), &|| {}).expect("simulate")
+            design
+                .simulate(chunk.iter().copied(), &|| {})
+                .expect("simulate")
         })
         .collect();
     let unstable = rows.iter().filter(|r| r.episode.unstable).count();
@@ -27,16 +29,29 @@ fn a_two_percent_sample_of_the_paper_design_has_a_plausible_success_rate() {
     let rate = rows.iter().filter(|r| r.episode.success).count() as f64 / rows.len() as f64;
     let mut by: BTreeMap<String, (usize, usize)> = BTreeMap::new();
     for r in &rows {
-        for key in [format!("shape {}", r.shape), format!("orientation {}", r.orientation)] {
+        for key in [
+            format!("shape {}", r.shape),
+            format!("orientation {}", r.orientation),
+        ] {
             let entry = by.entry(key).or_default();
             entry.0 += r.episode.success as usize;
             entry.1 += 1;
         }
     }
-    let table: Vec<String> = by.iter().map(|(k, (s, n))| format!("{k}: {s}/{n}")).collect();
+    let table: Vec<String> = by
+        .iter()
+        .map(|(k, (s, n))| format!("{k}: {s}/{n}"))
+        .collect();
     println!("success rate {rate:.3}\n{}", table.join("\n"));
-    assert!((0.10..=0.45).contains(&rate), "success rate {rate:.3}\n{}", table.join("\n"));
+    assert!(
+        (0.10..=0.45).contains(&rate),
+        "success rate {rate:.3}\n{}",
+        table.join("\n")
+    );
     for (key, (successes, n)) in &by {
-        assert!(*successes > 0 && successes < n, "{key}: {successes} of {n} succeeded");
+        assert!(
+            *successes > 0 && successes < n,
+            "{key}: {successes} of {n} succeeded"
+        );
     }
 }

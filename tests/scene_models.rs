@@ -12,7 +12,12 @@ fn every_configuration_compiles_with_17_rangefinders() {
     for shape in Shape::ALL {
         for size in Size::ALL {
             for orientation in Orientation::ALL {
-                let spec = SceneSpec { shape, size, orientation, timestep: scene::DEFAULT_TIMESTEP };
+                let spec = SceneSpec {
+                    shape,
+                    size,
+                    orientation,
+                    timestep: scene::DEFAULT_TIMESTEP,
+                };
                 let model = MjModel::from_xml_string(&spec.xml())
                     .unwrap_or_else(|e| panic!("{shape:?} {size:?} {orientation:?}: {e}"));
                 assert_eq!(model.ffi().nsensordata, 17);
@@ -32,12 +37,25 @@ fn repo_file(path: &str) -> String {
 
 #[test]
 fn checked_in_models_match_the_generator() {
-    assert_eq!(repo_file("models/jaco2_3f/jaco2_3f.xml"), scene::hand_only_xml(), "regenerate with `graspx scene --hand-only`");
-    assert_eq!(repo_file("models/jaco2_3f/scene.xml"), scene::reference_scene().xml(), "regenerate with `graspx scene`");
+    assert_eq!(
+        repo_file("models/jaco2_3f/jaco2_3f.xml"),
+        scene::hand_only_xml(),
+        "regenerate with `graspx scene --hand-only`"
+    );
+    assert_eq!(
+        repo_file("models/jaco2_3f/scene.xml"),
+        scene::reference_scene().xml(),
+        "regenerate with `graspx scene`"
+    );
     for shape in Shape::ALL {
         let spec = scene::gallery_scene(shape);
         let path = format!("models/grasp_objects/{}.xml", shape.name());
-        assert_eq!(repo_file(&path), spec.xml(), "{path}: regenerate with `graspx scene --shape {}`", shape.name());
+        assert_eq!(
+            repo_file(&path),
+            spec.xml(),
+            "{path}: regenerate with `graspx scene --shape {}`",
+            shape.name()
+        );
     }
 }
 
@@ -48,10 +66,22 @@ fn python_mujoco_loads_a_generated_scene_where_python_has_it() {
     };
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("scene.xml");
-    let spec = SceneSpec { shape: Shape::Hourglass, size: Size::Small, orientation: Orientation::Rotated, timestep: 0.002 };
+    let spec = SceneSpec {
+        shape: Shape::Hourglass,
+        size: Size::Small,
+        orientation: Orientation::Rotated,
+        timestep: 0.002,
+    };
     std::fs::write(&path, spec.xml()).unwrap();
     let script = "import mujoco,sys; m=mujoco.MjModel.from_xml_path(sys.argv[1]); d=mujoco.MjData(m); mujoco.mj_step(m,d); print(m.nsensordata)";
-    let out = std::process::Command::new(&python).args(["-c", script, path.to_str().unwrap()]).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = std::process::Command::new(&python)
+        .args(["-c", script, path.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), "17");
 }

@@ -4,7 +4,9 @@
 
 use std::path::Path;
 
-use graspx::engine::{EngineError, Pipeline, ProgressFactory, RunOptions, Shard, ShardOutcome, StageId};
+use graspx::engine::{
+    EngineError, Pipeline, ProgressFactory, RunOptions, Shard, ShardOutcome, StageId,
+};
 use graspx::manifest::Manifest;
 use graspx::pipeline;
 
@@ -28,18 +30,29 @@ fn pipeline_in(dir: &Path, text: &str) -> Pipeline {
 }
 
 fn until_simulate(jobs: usize) -> RunOptions {
-    RunOptions { until: Some(StageId::Simulate), force: vec![], jobs }
+    RunOptions {
+        until: Some(StageId::Simulate),
+        force: vec![],
+        jobs,
+    }
 }
 
 fn run_shard(pipeline: &Pipeline, index: u64, count: u64) {
-    let outcome = pipeline.run_shard(Shard::new(index, count).unwrap(), 1).unwrap();
-    assert!(matches!(outcome, ShardOutcome::Computed(ref m) if m.shard.index == index), "{outcome:?}");
+    let outcome = pipeline
+        .run_shard(Shard::new(index, count).unwrap(), 1)
+        .unwrap();
+    assert!(
+        matches!(outcome, ShardOutcome::Computed(ref m) if m.shard.index == index),
+        "{outcome:?}"
+    );
 }
 
 #[test]
 fn merged_shards_equal_a_single_machine_run_byte_for_byte() {
     let single = tempfile::tempdir().unwrap();
-    pipeline_in(single.path(), MANIFEST).run(&until_simulate(2)).unwrap();
+    pipeline_in(single.path(), MANIFEST)
+        .run(&until_simulate(2))
+        .unwrap();
 
     let sharded = tempfile::tempdir().unwrap();
     let p = pipeline_in(sharded.path(), MANIFEST);
@@ -55,20 +68,33 @@ fn merged_shards_equal_a_single_machine_run_byte_for_byte() {
     // Merged: the shards' chunks are gone and a late shard task has nothing to do.
     assert_eq!(p.check_shards().unwrap(), None);
     let late = p.run_shard(Shard::new(1, 3).unwrap(), 1).unwrap();
-    assert_eq!(late, ShardOutcome::AlreadyMerged { stage: StageId::Simulate });
+    assert_eq!(
+        late,
+        ShardOutcome::AlreadyMerged {
+            stage: StageId::Simulate
+        }
+    );
 }
 
 #[test]
 fn a_missing_shard_is_named() {
     let dir = tempfile::tempdir().unwrap();
     let p = pipeline_in(dir.path(), MANIFEST);
-    assert!(matches!(p.check_shards(), Err(EngineError::NoShards { .. })));
+    assert!(matches!(
+        p.check_shards(),
+        Err(EngineError::NoShards { .. })
+    ));
     run_shard(&p, 0, 3);
     run_shard(&p, 2, 3);
     let error = p.check_shards().unwrap_err();
     let message = error.to_string();
-    assert!(matches!(error, EngineError::ShardsMissing { first, .. } if first == Shard::new(1, 3).unwrap()));
-    assert!(message.contains("shard 1/3") && message.contains("--shard 1/3"), "{message}");
+    assert!(
+        matches!(error, EngineError::ShardsMissing { first, .. } if first == Shard::new(1, 3).unwrap())
+    );
+    assert!(
+        message.contains("shard 1/3") && message.contains("--shard 1/3"),
+        "{message}"
+    );
 }
 
 #[test]

@@ -30,7 +30,12 @@ fn manifest(text: &str) -> Manifest {
 fn run(dir: &Path, text: &str, jobs: usize) -> graspx::engine::RunReport {
     let p = pipeline::pipeline(&manifest(text), dir, ProgressFactory::silent()).unwrap();
     // Only simulate: these tests are about it, and the later stages need more attempts.
-    p.run(&RunOptions { until: Some(StageId::Simulate), force: vec![], jobs }).unwrap()
+    p.run(&RunOptions {
+        until: Some(StageId::Simulate),
+        force: vec![],
+        jobs,
+    })
+    .unwrap()
 }
 
 fn episodes(dir: &Path) -> Vec<u8> {
@@ -54,7 +59,11 @@ fn an_unchanged_manifest_is_served_from_cache_and_its_own_section_invalidates_it
     let started = Instant::now();
     let second = run(dir.path(), MANIFEST, 2);
     assert!(second.stages.iter().all(|s| s.outcome == Outcome::Cached));
-    assert!(started.elapsed() < Duration::from_secs(1), "cache hit took {:?}", started.elapsed());
+    assert!(
+        started.elapsed() < Duration::from_secs(1),
+        "cache hit took {:?}",
+        started.elapsed()
+    );
 
     // A later section leaves simulate fresh.
     let later = MANIFEST.replace("[simulate]", "[classifier]\ntrees = 5\n\n[simulate]");
@@ -63,9 +72,15 @@ fn an_unchanged_manifest_is_served_from_cache_and_its_own_section_invalidates_it
     assert_eq!(status[0].status, StageStatus::Fresh);
 
     // Its own section does not.
-    let changed = MANIFEST.replace("attempts_per_configuration = 3", "attempts_per_configuration = 4");
+    let changed = MANIFEST.replace(
+        "attempts_per_configuration = 3",
+        "attempts_per_configuration = 4",
+    );
     let p = pipeline::pipeline(&manifest(&changed), dir.path(), ProgressFactory::silent()).unwrap();
-    assert!(matches!(p.status().unwrap()[0].status, StageStatus::Stale { .. } | StageStatus::Missing));
+    assert!(matches!(
+        p.status().unwrap()[0].status,
+        StageStatus::Stale { .. } | StageStatus::Missing
+    ));
     let third = run(dir.path(), &changed, 2);
     assert_eq!(third.ran(), vec![StageId::Simulate]);
     assert_eq!(third.stages[0].rows.get("episodes.parquet"), Some(&16));
@@ -87,7 +102,10 @@ fn chunk_files(out: &Path) -> Vec<PathBuf> {
 #[test]
 fn a_killed_run_resumes_from_its_completed_chunks_to_the_same_bytes() {
     let text = MANIFEST
-        .replace("attempts_per_configuration = 3", "attempts_per_configuration = 12")
+        .replace(
+            "attempts_per_configuration = 3",
+            "attempts_per_configuration = 12",
+        )
         .replace("chunk_size = 4", "chunk_size = 3");
     let killed = tempfile::tempdir().unwrap();
     let manifest_path = killed.path().join("tiny.toml");
@@ -107,18 +125,35 @@ fn a_killed_run_resumes_from_its_completed_chunks_to_the_same_bytes() {
     child.wait().unwrap();
     let survivors = chunk_files(&out);
     assert!(survivors.len() >= 2, "no chunk was written before the kill");
-    assert!(survivors.len() < 16, "the run finished before it could be killed");
-    assert!(!out.join("episodes.parquet").exists(), "a killed run published a partial result");
-    let before: Vec<_> = survivors.iter().map(|p| std::fs::read(p).unwrap()).collect();
+    assert!(
+        survivors.len() < 16,
+        "the run finished before it could be killed"
+    );
+    assert!(
+        !out.join("episodes.parquet").exists(),
+        "a killed run published a partial result"
+    );
+    let before: Vec<_> = survivors
+        .iter()
+        .map(|p| std::fs::read(p).unwrap())
+        .collect();
 
     let status = Command::new(env!("CARGO_BIN_EXE_graspx"))
         .args(["run", "tiny.toml", "--until", "simulate", "--jobs", "2"])
         .current_dir(killed.path())
         .output()
         .unwrap();
-    assert!(status.status.success(), "{}", String::from_utf8_lossy(&status.stderr));
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
     let log = String::from_utf8_lossy(&status.stderr);
-    let resumed = format!("resuming: {} of 16 chunks ({} attempts) already done", survivors.len(), 3 * survivors.len());
+    let resumed = format!(
+        "resuming: {} of 16 chunks ({} attempts) already done",
+        survivors.len(),
+        3 * survivors.len()
+    );
     assert!(log.contains(&resumed), "expected {resumed:?} in:\n{log}");
     // The surviving chunks were kept, not recomputed, and the result equals an uninterrupted run.
     for (path, bytes) in survivors.iter().zip(before) {

@@ -28,17 +28,25 @@ const TIMEOUT: Duration = Duration::from_secs(600);
 fn slurm_available() -> Result<(), String> {
     let output = Command::new("sinfo").args(["-h", "-o", "%T"]).output();
     match output {
-        Err(e) => Err(format!("sinfo could not run ({e}); install slurm-wlm and run .ci/slurm-up")),
+        Err(e) => Err(format!(
+            "sinfo could not run ({e}); install slurm-wlm and run .ci/slurm-up"
+        )),
         Ok(o) if !o.status.success() => Err(format!(
             "sinfo failed: {}; start Slurm with .ci/slurm-up",
             String::from_utf8_lossy(&o.stderr).trim()
         )),
         Ok(o) => {
             let states = String::from_utf8_lossy(&o.stdout).to_string();
-            if states.lines().any(|s| ["idle", "mixed", "allocated"].contains(&s.trim())) {
+            if states
+                .lines()
+                .any(|s| ["idle", "mixed", "allocated"].contains(&s.trim()))
+            {
                 Ok(())
             } else {
-                Err(format!("no usable Slurm node (sinfo states: {:?})", states.trim()))
+                Err(format!(
+                    "no usable Slurm node (sinfo states: {:?})",
+                    states.trim()
+                ))
             }
         }
     }
@@ -67,14 +75,17 @@ fn graspx(dir: &Path, args: &[&str]) -> Duration {
         }
         if started.elapsed() > TIMEOUT {
             let _ = child.kill();
-            panic!("graspx {args:?} did not finish within {TIMEOUT:?} (is the Slurm node idle? see `sinfo`, `squeue`)");
+            panic!(
+                "graspx {args:?} did not finish within {TIMEOUT:?} (is the Slurm node idle? see `sinfo`, `squeue`)"
+            );
         }
         std::thread::sleep(Duration::from_millis(200));
     }
 }
 
 fn published(dir: &Path, file: &str) -> Vec<u8> {
-    std::fs::read(dir.join("out").join(file)).unwrap_or_else(|e| panic!("{file} in {}: {e}", dir.display()))
+    std::fs::read(dir.join("out").join(file))
+        .unwrap_or_else(|e| panic!("{file} in {}: {e}", dir.display()))
 }
 
 #[test]
@@ -92,12 +103,24 @@ fn a_four_task_job_array_merges_to_the_single_machine_bytes() {
     for dir in [local.path(), cluster.path()] {
         std::fs::write(dir.join("m.toml"), MANIFEST).unwrap();
     }
-    let local_time = graspx(local.path(), &["run", "m.toml", "--until", "extract", "--jobs", "2"]);
+    let local_time = graspx(
+        local.path(),
+        &["run", "m.toml", "--until", "extract", "--jobs", "2"],
+    );
     let cluster_time = graspx(
         cluster.path(),
         &[
-            "submit", "slurm", "m.toml", "--shards", "4", "--cpus-per-task", "1", "--until",
-            "extract", "--submit", "--wait",
+            "submit",
+            "slurm",
+            "m.toml",
+            "--shards",
+            "4",
+            "--cpus-per-task",
+            "1",
+            "--until",
+            "extract",
+            "--submit",
+            "--wait",
         ],
     );
     println!(
@@ -107,10 +130,20 @@ fn a_four_task_job_array_merges_to_the_single_machine_bytes() {
     );
     let markers = std::fs::read_dir(cluster.path().join("out/cluster/slurm/logs"))
         .unwrap()
-        .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().starts_with("simulate-"))
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .starts_with("simulate-")
+        })
         .count();
     assert_eq!(markers, 4, "expected one log per array task");
     for file in ["episodes.parquet", "metrics.parquet"] {
-        assert_eq!(published(local.path(), file), published(cluster.path(), file), "{file} differs");
+        assert_eq!(
+            published(local.path(), file),
+            published(cluster.path(), file),
+            "{file} differs"
+        );
     }
 }

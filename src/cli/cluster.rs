@@ -99,10 +99,20 @@ pub fn merge(args: &MergeArgs) -> Result<(), Failure> {
     let manifest = load(&args.manifest)?;
     let pipeline = pipeline::pipeline(&manifest, &current_dir()?, ProgressFactory::silent())?;
     match pipeline.check_shards().map_err(Failure::input)? {
-        Some(count) => eprintln!("{}: all {count} shards present; merging", manifest.experiment.name),
+        Some(count) => eprintln!(
+            "{}: all {count} shards present; merging",
+            manifest.experiment.name
+        ),
         None => eprintln!("{}: shards already merged", manifest.experiment.name),
     }
-    run_all(&manifest, &RunOptions { until: args.until, force: Vec::new(), jobs: args.jobs })
+    run_all(
+        &manifest,
+        &RunOptions {
+            until: args.until,
+            force: Vec::new(),
+            jobs: args.jobs,
+        },
+    )
 }
 
 pub fn submit(command: &SubmitCommand) -> Result<(), Failure> {
@@ -112,7 +122,12 @@ pub fn submit(command: &SubmitCommand) -> Result<(), Failure> {
     }
 }
 
-fn job_of(common: &CommonSubmitArgs, manifest: &Manifest, workdir: PathBuf, program: PathBuf) -> Result<ClusterJob, Failure> {
+fn job_of(
+    common: &CommonSubmitArgs,
+    manifest: &Manifest,
+    workdir: PathBuf,
+    program: PathBuf,
+) -> Result<ClusterJob, Failure> {
     if common.shards == 0 {
         return Err(Failure::input(anyhow!("--shards must be at least 1")));
     }
@@ -127,11 +142,17 @@ fn job_of(common: &CommonSubmitArgs, manifest: &Manifest, workdir: PathBuf, prog
     })
 }
 
-fn output_folder(common: &CommonSubmitArgs, manifest: &Manifest, cwd: &Path, scheduler: &str) -> PathBuf {
-    common
-        .dir
-        .clone()
-        .unwrap_or_else(|| cwd.join(manifest.output_dir()).join("cluster").join(scheduler))
+fn output_folder(
+    common: &CommonSubmitArgs,
+    manifest: &Manifest,
+    cwd: &Path,
+    scheduler: &str,
+) -> PathBuf {
+    common.dir.clone().unwrap_or_else(|| {
+        cwd.join(manifest.output_dir())
+            .join("cluster")
+            .join(scheduler)
+    })
 }
 
 fn submit_slurm(args: &SlurmArgs) -> Result<(), Failure> {
@@ -201,7 +222,14 @@ fn sbatch(args: &[std::ffi::OsString]) -> Result<String, Failure> {
         .into());
     }
     // --parsable prints "id" or "id;cluster"; with --wait the id still comes first.
-    let id = stdout.lines().next().unwrap_or_default().split(';').next().unwrap_or_default().trim();
+    let id = stdout
+        .lines()
+        .next()
+        .unwrap_or_default()
+        .split(';')
+        .next()
+        .unwrap_or_default()
+        .trim();
     if id.is_empty() {
         return Err(anyhow!("sbatch printed no job id").into());
     }
@@ -219,7 +247,10 @@ fn submit_kubernetes(args: &KubernetesArgs) -> Result<(), Failure> {
             common.manifest.display()
         )));
     }
-    let workdir = args.workdir.clone().unwrap_or_else(|| PathBuf::from(&args.mount));
+    let workdir = args
+        .workdir
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(&args.mount));
     let job = job_of(common, &manifest, workdir, PathBuf::from("graspx"))?;
     let options = KubernetesOptions {
         image: args.image.clone(),

@@ -52,7 +52,14 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
         }
         return run_shard(&manifest, spec, args.jobs);
     }
-    run_all(&manifest, &RunOptions { until: args.until, force: args.force.clone(), jobs: args.jobs })
+    run_all(
+        &manifest,
+        &RunOptions {
+            until: args.until,
+            force: args.force.clone(),
+            jobs: args.jobs,
+        },
+    )
 }
 
 /// Runs the pipeline (what is stale) and prints what each stage did.
@@ -66,8 +73,18 @@ pub fn run_all(manifest: &Manifest, options: &RunOptions) -> Result<(), Failure>
             Outcome::Ran => format!("ran in {:.1} s", stage.wall_time_s),
             Outcome::Cached => "cached".to_owned(),
         };
-        let rows: Vec<String> = stage.rows.iter().map(|(file, n)| format!("{file}: {n} rows")).collect();
-        eprintln!("{:9} {}  {}  {}", stage.stage.name(), stage.key.short(), outcome, rows.join(", "));
+        let rows: Vec<String> = stage
+            .rows
+            .iter()
+            .map(|(file, n)| format!("{file}: {n} rows"))
+            .collect();
+        eprintln!(
+            "{:9} {}  {}  {}",
+            stage.stage.name(),
+            stage.key.short(),
+            outcome,
+            rows.join(", ")
+        );
     }
     eprintln!(
         "{}: done in {:.1} s; results in {}",
@@ -106,7 +123,12 @@ pub fn status(args: &ManifestArg) -> Result<(), Failure> {
     let manifest = load(&args.manifest)?;
     let pipeline = pipeline::pipeline(&manifest, &current_dir()?, ProgressFactory::silent())?;
     for line in pipeline.status()? {
-        println!("{:9} {}  {}", line.stage.name(), line.key.short(), line.status);
+        println!(
+            "{:9} {}  {}",
+            line.stage.name(),
+            line.key.short(),
+            line.status
+        );
     }
     Ok(())
 }
@@ -115,7 +137,11 @@ pub fn clean(args: &ManifestArg) -> Result<(), Failure> {
     let manifest = load(&args.manifest)?;
     let pipeline = pipeline::pipeline(&manifest, &current_dir()?, ProgressFactory::silent())?;
     let report = pipeline.clean()?;
-    eprintln!("removed {} paths under {}", report.removed.len(), pipeline.output_dir().display());
+    eprintln!(
+        "removed {} paths under {}",
+        report.removed.len(),
+        pipeline.output_dir().display()
+    );
     Ok(())
 }
 

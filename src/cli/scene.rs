@@ -29,7 +29,13 @@ pub fn run(args: &SceneArgs) -> anyhow::Result<()> {
     let xml = if args.hand_only {
         scene::hand_only_xml()
     } else {
-        SceneSpec { shape: args.shape, size: args.size, orientation: args.orientation, timestep: args.timestep }.xml()
+        SceneSpec {
+            shape: args.shape,
+            size: args.size,
+            orientation: args.orientation,
+            timestep: args.timestep,
+        }
+        .xml()
     };
     std::io::stdout().lock().write_all(xml.as_bytes())?;
     Ok(())

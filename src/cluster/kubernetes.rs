@@ -26,7 +26,11 @@ pub fn shards_job(job: &ClusterJob, options: &KubernetesOptions) -> String {
     let mut yaml = preamble(job, options, "simulate");
     let _ = writeln!(yaml, "  completionMode: Indexed");
     let _ = writeln!(yaml, "  completions: {}", job.shards);
-    let _ = writeln!(yaml, "  parallelism: {}", options.parallelism.unwrap_or(job.shards).max(1));
+    let _ = writeln!(
+        yaml,
+        "  parallelism: {}",
+        options.parallelism.unwrap_or(job.shards).max(1)
+    );
     let _ = writeln!(yaml, "  backoffLimit: {}", job.shards * 2);
     pod(&mut yaml, job, options, &job.shard_command(), true);
     yaml
@@ -58,14 +62,24 @@ fn preamble(job: &ClusterJob, _options: &KubernetesOptions, part: &str) -> Strin
     yaml
 }
 
-fn pod(yaml: &mut String, job: &ClusterJob, options: &KubernetesOptions, command: &[String], sharded: bool) {
+fn pod(
+    yaml: &mut String,
+    job: &ClusterJob,
+    options: &KubernetesOptions,
+    command: &[String],
+    sharded: bool,
+) {
     let _ = writeln!(yaml, "  template:");
     let _ = writeln!(yaml, "    spec:");
     let _ = writeln!(yaml, "      restartPolicy: Never");
     let _ = writeln!(yaml, "      containers:");
     let _ = writeln!(yaml, "        - name: graspx");
     let _ = writeln!(yaml, "          image: {}", yaml_string(&options.image));
-    let _ = writeln!(yaml, "          workingDir: {}", yaml_string(&job.workdir.display().to_string()));
+    let _ = writeln!(
+        yaml,
+        "          workingDir: {}",
+        yaml_string(&job.workdir.display().to_string())
+    );
     let _ = writeln!(yaml, "          command:");
     for word in command {
         let _ = writeln!(yaml, "            - {}", yaml_string(word));
@@ -80,11 +94,19 @@ fn pod(yaml: &mut String, job: &ClusterJob, options: &KubernetesOptions, command
     let _ = writeln!(yaml, "              cpu: \"{}\"", job.cpus_per_task);
     let _ = writeln!(yaml, "          volumeMounts:");
     let _ = writeln!(yaml, "            - name: work");
-    let _ = writeln!(yaml, "              mountPath: {}", yaml_string(&options.mount));
+    let _ = writeln!(
+        yaml,
+        "              mountPath: {}",
+        yaml_string(&options.mount)
+    );
     let _ = writeln!(yaml, "      volumes:");
     let _ = writeln!(yaml, "        - name: work");
     let _ = writeln!(yaml, "          persistentVolumeClaim:");
-    let _ = writeln!(yaml, "            claimName: {}", yaml_string(&options.claim));
+    let _ = writeln!(
+        yaml,
+        "            claimName: {}",
+        yaml_string(&options.claim)
+    );
 }
 
 /// A YAML double-quoted scalar (always valid, whatever the text).
@@ -133,7 +155,10 @@ mod tests {
             "            - \"auto\"",
             "            claimName: \"graspx-work\"",
         ] {
-            assert!(yaml.lines().any(|l| l == line), "missing {line:?} in\n{yaml}");
+            assert!(
+                yaml.lines().any(|l| l == line),
+                "missing {line:?} in\n{yaml}"
+            );
         }
     }
 

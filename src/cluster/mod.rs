@@ -62,7 +62,13 @@ impl ClusterJob {
 pub fn job_name(experiment: &str, part: &str) -> String {
     let clean: String = experiment
         .chars()
-        .map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '-' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_lowercase()
+            } else {
+                '-'
+            }
+        })
         .collect();
     format!("graspx-{}-{part}", clean.trim_matches('-'))
 }
@@ -70,17 +76,31 @@ pub fn job_name(experiment: &str, part: &str) -> String {
 /// Quotes `word` for a POSIX shell when it needs it.
 fn shell_word(word: &str) -> String {
     let plain = !word.is_empty()
-        && word.chars().all(|c| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c));
-    if plain { word.to_owned() } else { format!("'{}'", word.replace('\'', r"'\''")) }
+        && word
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c));
+    if plain {
+        word.to_owned()
+    } else {
+        format!("'{}'", word.replace('\'', r"'\''"))
+    }
 }
 
 fn shell_line(words: &[String]) -> String {
-    words.iter().map(|w| shell_word(w)).collect::<Vec<_>>().join(" ")
+    words
+        .iter()
+        .map(|w| shell_word(w))
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 /// `path` made absolute against `base` (scripts run elsewhere than the command that wrote them).
 pub fn absolute(base: &Path, path: &Path) -> PathBuf {
-    if path.is_absolute() { path.to_path_buf() } else { base.join(path) }
+    if path.is_absolute() {
+        path.to_path_buf()
+    } else {
+        base.join(path)
+    }
 }
 
 #[cfg(test)]
@@ -96,6 +116,9 @@ mod tests {
 
     #[test]
     fn job_names_are_scheduler_safe() {
-        assert_eq!(job_name("Paper_Run 2", "simulate"), "graspx-paper-run-2-simulate");
+        assert_eq!(
+            job_name("Paper_Run 2", "simulate"),
+            "graspx-paper-run-2-simulate"
+        );
     }
 }

@@ -22,7 +22,13 @@ pub fn array_script(job: &ClusterJob, options: &SlurmOptions) -> String {
     let _ = writeln!(
         script,
         "#SBATCH --output={}",
-        shell_word(&options.log_dir.join("simulate-%a.out").display().to_string())
+        shell_word(
+            &options
+                .log_dir
+                .join("simulate-%a.out")
+                .display()
+                .to_string()
+        )
     );
     body(&mut script, job, &job.shard_command());
     script
@@ -47,7 +53,11 @@ fn header(job: &ClusterJob, options: &SlurmOptions, part: &str) -> String {
         "# Written by `graspx submit slurm` for experiment '{}' ({} shards).",
         job.experiment, job.shards
     );
-    let _ = writeln!(script, "#SBATCH --job-name={}", job_name(&job.experiment, part));
+    let _ = writeln!(
+        script,
+        "#SBATCH --job-name={}",
+        job_name(&job.experiment, part)
+    );
     let _ = writeln!(script, "#SBATCH --cpus-per-task={}", job.cpus_per_task);
     let _ = writeln!(script, "#SBATCH --ntasks=1");
     if let Some(partition) = &options.partition {
@@ -61,7 +71,11 @@ fn header(job: &ClusterJob, options: &SlurmOptions, part: &str) -> String {
 
 fn body(script: &mut String, job: &ClusterJob, command: &[String]) {
     script.push_str("set -euo pipefail\n");
-    let _ = writeln!(script, "cd {}", shell_word(&job.workdir.display().to_string()));
+    let _ = writeln!(
+        script,
+        "cd {}",
+        shell_word(&job.workdir.display().to_string())
+    );
     let _ = writeln!(script, "exec {}", shell_line(command));
 }
 
@@ -100,7 +114,10 @@ mod tests {
             "cd /lab/graspx",
             "exec /opt/graspx/bin/graspx run /lab/graspx/experiments/smoke.toml --shard auto --jobs 2",
         ] {
-            assert!(script.lines().any(|l| l == line), "missing {line:?} in\n{script}");
+            assert!(
+                script.lines().any(|l| l == line),
+                "missing {line:?} in\n{script}"
+            );
         }
     }
 

@@ -5,8 +5,8 @@
 
 use std::path::PathBuf;
 
-use super::stage_id::StageId;
 use super::key::Key;
+use super::stage_id::StageId;
 
 /// Everything that can go wrong while keying, running, storing or publishing stages.
 #[derive(Debug, thiserror::Error)]
@@ -172,7 +172,11 @@ pub enum EngineError {
         "the {stage} stage has shards of two different splits ({first} and {second} shards); \
          remove the chunks directory of one split and run its shards again"
     )]
-    ShardCountsDiffer { stage: StageId, first: u64, second: u64 },
+    ShardCountsDiffer {
+        stage: StageId,
+        first: u64,
+        second: u64,
+    },
 
     #[error("no stage in this pipeline works in chunks, so it cannot run as shards")]
     NothingToShard,

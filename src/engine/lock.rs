@@ -63,7 +63,10 @@ impl OutputLock {
         }
         if kind == LockKind::Shared {
             // Shard runs share the file; the pid is only written by an exclusive owner.
-            return Ok(OutputLock { dir: dir.to_path_buf(), _file: file });
+            return Ok(OutputLock {
+                dir: dir.to_path_buf(),
+                _file: file,
+            });
         }
         file.set_len(0)
             .and_then(|()| file.seek(SeekFrom::Start(0)))

@@ -246,7 +246,9 @@ impl Pipeline {
         let _lock = OutputLock::acquire_shared(&self.output_dir)?;
         let store = ArtifactStore::new(&self.output_dir);
         if store.fresh_record(planned.stage, planned.key).is_some() {
-            return Ok(ShardOutcome::AlreadyMerged { stage: planned.stage });
+            return Ok(ShardOutcome::AlreadyMerged {
+                stage: planned.stage,
+            });
         }
         if let Some(missing) = plan[..position]
             .iter()
@@ -260,7 +262,11 @@ impl Pipeline {
         let chunks_dir = store.chunks_dir(planned.stage, planned.key);
         let chunks = chunking.chunk_set(&chunks_dir)?;
         let owned = chunks.shard(shard.index, shard.count)?;
-        let pending: Vec<u64> = owned.iter().copied().filter(|&i| !chunks.is_done(i)).collect();
+        let pending: Vec<u64> = owned
+            .iter()
+            .copied()
+            .filter(|&i| !chunks.is_done(i))
+            .collect();
         self.progress.note(&format!(
             "{}: shard {shard}: {} of its {} chunks to compute ({})",
             planned.stage,
@@ -283,10 +289,16 @@ impl Pipeline {
             progress: self.progress.clone(),
         };
         let pool = build_pool(jobs)?;
-        let ctx = StageContext { jobs: pool.current_num_threads(), ..ctx };
+        let ctx = StageContext {
+            jobs: pool.current_num_threads(),
+            ..ctx
+        };
         let started = Instant::now();
         pool.install(|| chunked.run_chunks(&ctx, &pending))
-            .map_err(|error| EngineError::StageFailed { stage: planned.stage, error })?;
+            .map_err(|error| EngineError::StageFailed {
+                stage: planned.stage,
+                error,
+            })?;
         let marker = ShardMarker::new(
             planned.stage,
             planned.key,
@@ -326,7 +338,10 @@ impl Pipeline {
                     expected: planned.key,
                 });
             }
-            return Err(EngineError::NoShards { stage: planned.stage, dir: own_dir });
+            return Err(EngineError::NoShards {
+                stage: planned.stage,
+                dir: own_dir,
+            });
         }
         check_complete(planned.stage, planned.key, &markers, &elsewhere)
     }

@@ -47,7 +47,10 @@ pub enum ShardSpecError {
     )]
     NoEnvironment,
     #[error("--shard auto: {variable}={value:?} is not a non-negative integer")]
-    BadVariable { variable: &'static str, value: String },
+    BadVariable {
+        variable: &'static str,
+        value: String,
+    },
     #[error("--shard auto: index {index} from the environment is outside 0..{count}")]
     OutOfRange { index: u64, count: u64 },
 }
@@ -67,10 +70,13 @@ impl Shard {
         let number = |variable: &'static str| -> Result<Option<u64>, ShardSpecError> {
             lookup(variable)
                 .map(|value| {
-                    value.trim().parse::<u64>().map_err(|_| ShardSpecError::BadVariable {
-                        variable,
-                        value: value.clone(),
-                    })
+                    value
+                        .trim()
+                        .parse::<u64>()
+                        .map_err(|_| ShardSpecError::BadVariable {
+                            variable,
+                            value: value.clone(),
+                        })
                 })
                 .transpose()
         };
@@ -139,7 +145,14 @@ pub struct ShardMarker {
 }
 
 impl ShardMarker {
-    pub fn new(stage: StageId, key: Key, shard: Shard, chunks: Vec<u64>, computed: u64, wall_time_s: f64) -> Self {
+    pub fn new(
+        stage: StageId,
+        key: Key,
+        shard: Shard,
+        chunks: Vec<u64>,
+        computed: u64,
+        wall_time_s: f64,
+    ) -> Self {
         ShardMarker {
             stage,
             key,
@@ -224,7 +237,10 @@ pub fn check_complete(
         .filter(|index| !markers.iter().any(|m| m.shard.index == *index))
         .collect();
     if let Some(&first) = missing.first() {
-        let shard = Shard { index: first, count };
+        let shard = Shard {
+            index: first,
+            count,
+        };
         if let Some(other) = elsewhere.iter().find(|m| m.shard == shard) {
             return Err(EngineError::ShardFromOtherManifest {
                 stage,
@@ -262,20 +278,41 @@ mod tests {
     fn parses_index_over_count() {
         assert_eq!("2/4".parse::<Shard>(), Ok(Shard { index: 2, count: 4 }));
         for bad in ["4/4", "1/0", "a/2", "3", "-1/2"] {
-            assert!(matches!(bad.parse::<Shard>(), Err(ShardSpecError::Syntax(_))), "{bad}");
+            assert!(
+                matches!(bad.parse::<Shard>(), Err(ShardSpecError::Syntax(_))),
+                "{bad}"
+            );
         }
     }
 
     #[test]
     fn reads_slurm_then_kubernetes_variables() {
         let env = |pairs: &'static [(&'static str, &'static str)]| {
-            move |name: &str| pairs.iter().find(|(k, _)| *k == name).map(|(_, v)| v.to_string())
+            move |name: &str| {
+                pairs
+                    .iter()
+                    .find(|(k, _)| *k == name)
+                    .map(|(_, v)| v.to_string())
+            }
         };
-        let slurm = env(&[(SLURM_TASK_ID, "3"), (SLURM_TASK_COUNT, "4"), (SLURM_TASK_MIN, "1")]);
-        assert_eq!(Shard::from_environment(slurm), Ok(Shard { index: 2, count: 4 }));
+        let slurm = env(&[
+            (SLURM_TASK_ID, "3"),
+            (SLURM_TASK_COUNT, "4"),
+            (SLURM_TASK_MIN, "1"),
+        ]);
+        assert_eq!(
+            Shard::from_environment(slurm),
+            Ok(Shard { index: 2, count: 4 })
+        );
         let k8s = env(&[(K8S_COMPLETION_INDEX, "1"), (SHARD_COUNT_VAR, "3")]);
-        assert_eq!(Shard::from_environment(k8s), Ok(Shard { index: 1, count: 3 }));
-        assert_eq!(Shard::from_environment(env(&[])), Err(ShardSpecError::NoEnvironment));
+        assert_eq!(
+            Shard::from_environment(k8s),
+            Ok(Shard { index: 1, count: 3 })
+        );
+        assert_eq!(
+            Shard::from_environment(env(&[])),
+            Err(ShardSpecError::NoEnvironment)
+        );
         let beyond = env(&[(K8S_COMPLETION_INDEX, "3"), (SHARD_COUNT_VAR, "3")]);
         assert_eq!(
             Shard::from_environment(beyond),
@@ -285,7 +322,10 @@ mod tests {
 
     #[test]
     fn marker_names_round_trip() {
-        let shard = Shard { index: 7, count: 12 };
+        let shard = Shard {
+            index: 7,
+            count: 12,
+        };
         assert_eq!(Shard::from_marker_name(&shard.marker_name()), Some(shard));
         assert_eq!(Shard::from_marker_name("chunk-000001.parquet"), None);
     }

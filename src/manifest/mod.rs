@@ -125,7 +125,9 @@ impl Manifest {
     }
 
     /// The configurations a `[simulate]` section declares, in the order of [`Self::configurations`].
-    pub fn configurations_of(simulate: &SimulateSection) -> impl Iterator<Item = Configuration> + '_ {
+    pub fn configurations_of(
+        simulate: &SimulateSection,
+    ) -> impl Iterator<Item = Configuration> + '_ {
         simulate.shapes.iter().flat_map(move |&shape| {
             simulate.sizes.iter().flat_map(move |&size| {
                 simulate

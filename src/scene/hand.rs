@@ -13,7 +13,8 @@ pub const PALM_HALF: [f64; 3] = [0.0525, 0.0465, 0.0605];
 /// Mass of the palm (kg). Gravity compensation makes it irrelevant for placing, not for contacts.
 pub const PALM_MASS: f64 = 0.5;
 /// Where each finger's proximal joint sits on the palm face (palm frame).
-pub const FINGER_BASES: [[f64; 3]; 3] = [[-0.04, 0.0, 0.0], [0.04, 0.0, -0.025], [0.04, 0.0, 0.025]];
+pub const FINGER_BASES: [[f64; 3]; 3] =
+    [[-0.04, 0.0, 0.0], [0.04, 0.0, -0.025], [0.04, 0.0, 0.025]];
 /// Outward splay of an open finger (rad): at joint angle 0 the link leans this far away from the
 /// grasp axis, which opens the hand wide enough (≈ 20 cm at the tips) for the large bowls.
 pub const FINGER_SPLAY: f64 = 0.6;
@@ -63,11 +64,19 @@ pub fn closing_sign(finger: usize) -> f64 {
 
 /// Capsule length (joint to tip, without the end cap) of a link.
 pub fn link_length(link: usize) -> f64 {
-    if link == 0 { PROXIMAL_LENGTH } else { DISTAL_LENGTH }
+    if link == 0 {
+        PROXIMAL_LENGTH
+    } else {
+        DISTAL_LENGTH
+    }
 }
 
 fn link_radius(link: usize) -> f64 {
-    if link == 0 { PROXIMAL_RADIUS } else { DISTAL_RADIUS }
+    if link == 0 {
+        PROXIMAL_RADIUS
+    } else {
+        DISTAL_RADIUS
+    }
 }
 
 /// Name of a MuJoCo element of a finger link, e.g. `f2_distal`.
@@ -77,7 +86,12 @@ pub fn link_name(finger: usize, link: usize) -> String {
 
 /// Name of a link rangefinder site/sensor, e.g. `range_distal_f1_20mm`.
 pub fn link_rangefinder_name(finger: usize, link: usize, offset: f64) -> String {
-    format!("range_{}_{}_{:.0}mm", LINKS[link], FINGERS[finger], offset * 1000.0)
+    format!(
+        "range_{}_{}_{:.0}mm",
+        LINKS[link],
+        FINGERS[finger],
+        offset * 1000.0
+    )
 }
 
 /// Name of a palm rangefinder site/sensor, e.g. `range_palm_centre`.
@@ -244,13 +258,17 @@ pub fn mechanics_xml() -> String {
     }
     for (label, _) in PALM_RANGEFINDERS {
         let name = palm_rangefinder_name(label);
-        sensors.push_str(&format!("    <rangefinder name=\"{name}\" site=\"{name}\"/>\n"));
+        sensors.push_str(&format!(
+            "    <rangefinder name=\"{name}\" site=\"{name}\"/>\n"
+        ));
     }
     for link in 0..LINKS.len() {
         for finger in 0..FINGERS.len() {
             for offset in LINK_RANGEFINDER_OFFSETS {
                 let name = link_rangefinder_name(finger, link, offset);
-                sensors.push_str(&format!("    <rangefinder name=\"{name}\" site=\"{name}\"/>\n"));
+                sensors.push_str(&format!(
+                    "    <rangefinder name=\"{name}\" site=\"{name}\"/>\n"
+                ));
             }
         }
     }

@@ -49,11 +49,18 @@ impl SceneSpec {
         let quat = crate::geometry::mat_to_quat(&pose.rotation);
         let t = TABLE_HALF;
         let mut xml = header(
-            &format!("graspx_{}_{}_{}", self.shape.name(), self.size.name(), self.orientation.name()),
+            &format!(
+                "graspx_{}_{}_{}",
+                self.shape.name(),
+                self.size.name(),
+                self.orientation.name()
+            ),
             self.timestep,
         );
         xml.push_str("  <worldbody>\n");
-        xml.push_str("    <light name=\"top\" pos=\"0 0 1.5\" dir=\"0 0 -1\" directional=\"true\"/>\n");
+        xml.push_str(
+            "    <light name=\"top\" pos=\"0 0 1.5\" dir=\"0 0 -1\" directional=\"true\"/>\n",
+        );
         xml.push_str(&format!(
             "    <geom name=\"table\" type=\"box\" pos=\"0 0 {}\" size=\"{} {} {}\" friction=\"{} {} {}\" rgba=\"0.55 0.55 0.58 1\"/>\n",
             -t[2],
@@ -86,10 +93,20 @@ pub fn hand_only_xml() -> String {
 
 /// The scene in `models/jaco2_3f/scene.xml`: a medium cylinder, normal approach.
 pub fn reference_scene() -> SceneSpec {
-    SceneSpec { shape: Shape::Cylinder, size: Size::Medium, orientation: Orientation::Normal, timestep: DEFAULT_TIMESTEP }
+    SceneSpec {
+        shape: Shape::Cylinder,
+        size: Size::Medium,
+        orientation: Orientation::Normal,
+        timestep: DEFAULT_TIMESTEP,
+    }
 }
 
 /// The scenes in `models/grasp_objects/<shape>.xml`: each shape at its large size, normal approach.
 pub fn gallery_scene(shape: Shape) -> SceneSpec {
-    SceneSpec { shape, size: Size::Large, orientation: Orientation::Normal, timestep: DEFAULT_TIMESTEP }
+    SceneSpec {
+        shape,
+        size: Size::Large,
+        orientation: Orientation::Normal,
+        timestep: DEFAULT_TIMESTEP,
+    }
 }

@@ -20,9 +20,17 @@ pub enum Piece {
     /// An axis-aligned box: centre and half-extents.
     Box { centre: [f64; 3], half: [f64; 3] },
     /// A vertical cylinder: centre, radius and half-height.
-    Cylinder { centre: [f64; 3], radius: f64, half_height: f64 },
+    Cylinder {
+        centre: [f64; 3],
+        radius: f64,
+        half_height: f64,
+    },
     /// A box rotated about the vertical axis by `yaw` (rad).
-    YawedBox { centre: [f64; 3], half: [f64; 3], yaw: f64 },
+    YawedBox {
+        centre: [f64; 3],
+        half: [f64; 3],
+        yaw: f64,
+    },
 }
 
 /// A scaled object: its pieces and bounding-box size, relative to its bounding-box centre.
@@ -43,7 +51,11 @@ fn stack(sections: &[(f64, f64)]) -> (Vec<Piece>, [f64; 3]) {
     let pieces = sections
         .iter()
         .map(|&(r, h)| {
-            let piece = Piece::Cylinder { centre: [0.0, 0.0, z + h / 2.0], radius: r, half_height: h / 2.0 };
+            let piece = Piece::Cylinder {
+                centre: [0.0, 0.0, z + h / 2.0],
+                radius: r,
+                half_height: h / 2.0,
+            };
             z += h;
             piece
         })
@@ -78,7 +90,10 @@ fn bowl(width: f64, height: f64, wall: f64, round: bool) -> (Vec<Piece>, [f64; 3
         }
     } else {
         let half = width / 2.0;
-        pieces.push(Piece::Box { centre: [0.0, 0.0, bottom + floor / 2.0], half: [half, half, floor / 2.0] });
+        pieces.push(Piece::Box {
+            centre: [0.0, 0.0, bottom + floor / 2.0],
+            half: [half, half, floor / 2.0],
+        });
         let inner = half - wall / 2.0;
         for (cx, cy, hx, hy) in [
             (inner, 0.0, wall / 2.0, half),
@@ -86,7 +101,10 @@ fn bowl(width: f64, height: f64, wall: f64, round: bool) -> (Vec<Piece>, [f64; 3
             (0.0, inner, half, wall / 2.0),
             (0.0, -inner, half, wall / 2.0),
         ] {
-            pieces.push(Piece::Box { centre: [cx, cy, wall_z], half: [hx, hy, wall_half_height] });
+            pieces.push(Piece::Box {
+                centre: [cx, cy, wall_z],
+                half: [hx, hy, wall_half_height],
+            });
         }
     }
     (pieces, [width, width, height])
@@ -95,14 +113,23 @@ fn bowl(width: f64, height: f64, wall: f64, round: bool) -> (Vec<Piece>, [f64; 3
 fn large(shape: Shape) -> (Vec<Piece>, [f64; 3]) {
     match shape {
         Shape::Box => (
-            vec![Piece::Box { centre: [0.0; 3], half: [0.025, 0.025, 0.06] }],
+            vec![Piece::Box {
+                centre: [0.0; 3],
+                half: [0.025, 0.025, 0.06],
+            }],
             [0.05, 0.05, 0.12],
         ),
         Shape::Cylinder => stack(&[(0.025, 0.12)]),
         // Body, shoulder, narrow neck and flared lip inside the box's 5 × 5 × 12 cm.
         Shape::Vase => stack(&[(0.025, 0.055), (0.019, 0.015), (0.013, 0.03), (0.02, 0.02)]),
         // 8.5 cm wide ends, a 4 cm waist, 18.65 cm tall.
-        Shape::Hourglass => stack(&[(0.0425, 0.04), (0.032, 0.03), (0.02, 0.0465), (0.032, 0.03), (0.0425, 0.04)]),
+        Shape::Hourglass => stack(&[
+            (0.0425, 0.04),
+            (0.032, 0.03),
+            (0.02, 0.0465),
+            (0.032, 0.03),
+            (0.0425, 0.04),
+        ]),
         Shape::ShortBottle => stack(&[(0.0315, 0.14), (0.022, 0.03), (0.012, 0.046)]),
         Shape::TallBottle => stack(&[(0.033, 0.18), (0.022, 0.03), (0.013, 0.06)]),
         Shape::RectangularBowl => bowl(0.173, 0.05, 0.006, false),
@@ -113,11 +140,24 @@ fn large(shape: Shape) -> (Vec<Piece>, [f64; 3]) {
 fn scale_piece(piece: Piece, s: f64) -> Piece {
     let m = |v: [f64; 3]| [v[0] * s, v[1] * s, v[2] * s];
     match piece {
-        Piece::Box { centre, half } => Piece::Box { centre: m(centre), half: m(half) },
-        Piece::Cylinder { centre, radius, half_height } => {
-            Piece::Cylinder { centre: m(centre), radius: radius * s, half_height: half_height * s }
-        }
-        Piece::YawedBox { centre, half, yaw } => Piece::YawedBox { centre: m(centre), half: m(half), yaw },
+        Piece::Box { centre, half } => Piece::Box {
+            centre: m(centre),
+            half: m(half),
+        },
+        Piece::Cylinder {
+            centre,
+            radius,
+            half_height,
+        } => Piece::Cylinder {
+            centre: m(centre),
+            radius: radius * s,
+            half_height: half_height * s,
+        },
+        Piece::YawedBox { centre, half, yaw } => Piece::YawedBox {
+            centre: m(centre),
+            half: m(half),
+            yaw,
+        },
     }
 }
 
@@ -159,11 +199,19 @@ impl ObjectGeometry {
                     "<geom {common} type=\"box\" pos=\"{} {} {}\" size=\"{} {} {}\"/>",
                     c[0], c[1], c[2], h[0], h[1], h[2]
                 ),
-                Piece::Cylinder { centre: c, radius, half_height } => format!(
+                Piece::Cylinder {
+                    centre: c,
+                    radius,
+                    half_height,
+                } => format!(
                     "<geom {common} type=\"cylinder\" pos=\"{} {} {}\" size=\"{radius} {half_height}\"/>",
                     c[0], c[1], c[2]
                 ),
-                Piece::YawedBox { centre: c, half: h, yaw } => format!(
+                Piece::YawedBox {
+                    centre: c,
+                    half: h,
+                    yaw,
+                } => format!(
                     "<geom {common} type=\"box\" pos=\"{} {} {}\" size=\"{} {} {}\" euler=\"0 0 {yaw}\"/>",
                     c[0], c[1], c[2], h[0], h[1], h[2]
                 ),

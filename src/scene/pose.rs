@@ -21,9 +21,13 @@ pub fn nominal_rotation(orientation: Orientation) -> Mat3 {
         // Side approach along world +Y, fingers opposing horizontally.
         Orientation::Normal => geometry::IDENTITY,
         // Palm facing down, fingers opposing along world X.
-        Orientation::TopDown => geometry::from_columns([1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]),
+        Orientation::TopDown => {
+            geometry::from_columns([1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0])
+        }
         // Side approach rolled 90° about the approach axis: f1 below, f2/f3 above.
-        Orientation::Rotated => geometry::from_columns([0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]),
+        Orientation::Rotated => {
+            geometry::from_columns([0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0])
+        }
     }
 }
 
@@ -33,7 +37,10 @@ pub fn tilted_rotation(orientation: Orientation, tilt: Vec3) -> Mat3 {
     let tilt_x = geometry::axis_angle([1.0, 0.0, 0.0], tilt[0]);
     let tilt_y = geometry::axis_angle([0.0, 1.0, 0.0], tilt[1]);
     let tilt_z = geometry::axis_angle([0.0, 0.0, 1.0], tilt[2]);
-    geometry::mat_mul(&r, &geometry::mat_mul(&tilt_x, &geometry::mat_mul(&tilt_y, &tilt_z)))
+    geometry::mat_mul(
+        &r,
+        &geometry::mat_mul(&tilt_x, &geometry::mat_mul(&tilt_y, &tilt_z)),
+    )
 }
 
 /// Points of the open hand (palm box corners, finger joints and tips) in the palm frame.
@@ -80,8 +87,15 @@ pub fn place_palm(
     let centre = [0.0, 0.0, dimensions[2] / 2.0];
     let approach = geometry::mat_vec(&nominal_rotation(orientation), [0.0, 1.0, 0.0]);
     // Half-depth of the bounding box seen along the approach direction.
-    let half_depth = 0.5 * (approach[0].abs() * dimensions[0] + approach[1].abs() * dimensions[1] + approach[2].abs() * dimensions[2]);
-    let target_in_palm = [offset[0], half_depth + CLEARANCE + max_depth_offset + offset[1], offset[2]];
+    let half_depth = 0.5
+        * (approach[0].abs() * dimensions[0]
+            + approach[1].abs() * dimensions[1]
+            + approach[2].abs() * dimensions[2]);
+    let target_in_palm = [
+        offset[0],
+        half_depth + CLEARANCE + max_depth_offset + offset[1],
+        offset[2],
+    ];
     let mut position = geometry::sub(centre, geometry::mat_vec(&rotation, target_in_palm));
     let lowest = open_hand_points()
         .into_iter()
@@ -109,10 +123,20 @@ mod tests {
 
     #[test]
     fn top_down_palm_faces_the_table() {
-        let pose = place_palm(Orientation::TopDown, [0.05, 0.05, 0.12], [0.0; 3], [0.0; 3], 0.03);
+        let pose = place_palm(
+            Orientation::TopDown,
+            [0.05, 0.05, 0.12],
+            [0.0; 3],
+            [0.0; 3],
+            0.03,
+        );
         let approach = geometry::mat_vec(&pose.rotation, [0.0, 1.0, 0.0]);
         assert!((approach[2] + 1.0).abs() < 1e-12);
-        assert!(pose.position[2] > 0.12 + CLEARANCE, "palm above the object top: {:?}", pose.position);
+        assert!(
+            pose.position[2] > 0.12 + CLEARANCE,
+            "palm above the object top: {:?}",
+            pose.position
+        );
     }
 
     #[test]

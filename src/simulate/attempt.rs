@@ -122,7 +122,9 @@ fn distal_within(world: &World, data: &mut Data<'_>, distance: f64) -> bool {
     let link_radius = 0.5 * hand::DISTAL_LENGTH + hand::DISTAL_RADIUS;
     let object_centre = data.xpos()[ids.object_body];
     for &link in &ids.distal_geoms {
-        let gap = geometry::norm(geometry::sub(data.geom_xpos()[link], object_centre)) - object_radius - link_radius;
+        let gap = geometry::norm(geometry::sub(data.geom_xpos()[link], object_centre))
+            - object_radius
+            - link_radius;
         if gap > distance {
             continue;
         }
@@ -140,8 +142,19 @@ fn warning_count(data: &Data<'_>) -> u32 {
 }
 
 /// Moves the hand of `world`'s model to the attempt's starting pose.
-fn place_hand(world: &mut World, orientation: Orientation, plan: &AttemptPlan, protocol: &Protocol) -> pose::PalmPose {
-    let start = pose::place_palm(orientation, world.object.dimensions, plan.tilt, plan.offset, protocol.max_depth_offset);
+fn place_hand(
+    world: &mut World,
+    orientation: Orientation,
+    plan: &AttemptPlan,
+    protocol: &Protocol,
+) -> pose::PalmPose {
+    let start = pose::place_palm(
+        orientation,
+        world.object.dimensions,
+        plan.tilt,
+        plan.offset,
+        protocol.max_depth_offset,
+    );
     let ids = &world.ids;
     let (hand_body, palm_body) = (ids.hand_body, ids.palm_body);
     world.model.body_pos_mut()[hand_body] = start.position;
@@ -150,14 +163,24 @@ fn place_hand(world: &mut World, orientation: Orientation, plan: &AttemptPlan, p
 }
 
 /// The state at the start of an attempt, before anything moves: for tests and hand-placed poses.
-pub fn start_state(world: &mut World, orientation: Orientation, plan: &AttemptPlan, protocol: &Protocol) -> Moment {
+pub fn start_state(
+    world: &mut World,
+    orientation: Orientation,
+    plan: &AttemptPlan,
+    protocol: &Protocol,
+) -> Moment {
     place_hand(world, orientation, plan, protocol);
     let mut data = MjData::new(&world.model);
     capture(world, &mut data)
 }
 
 /// Runs one attempt of `orientation` in `world` (whose model is adjusted to the attempt's pose).
-pub fn run_attempt(world: &mut World, orientation: Orientation, plan: &AttemptPlan, protocol: &Protocol) -> Episode {
+pub fn run_attempt(
+    world: &mut World,
+    orientation: Orientation,
+    plan: &AttemptPlan,
+    protocol: &Protocol,
+) -> Episode {
     let ids = world.ids.clone();
     let start = place_hand(world, orientation, plan, protocol);
     let timestep = world.model.opt().timestep;

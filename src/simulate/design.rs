@@ -31,13 +31,20 @@ impl Design {
 
     /// (configuration index, attempt within it) of a global index.
     pub fn locate(&self, global: u64) -> (usize, u64) {
-        ((global / self.attempts_per_configuration) as usize, global % self.attempts_per_configuration)
+        (
+            (global / self.attempts_per_configuration) as usize,
+            global % self.attempts_per_configuration,
+        )
     }
 
     fn scaled(&self, size: Size) -> (PlanRanges, Protocol) {
         let s = size.scale();
         let mut ranges = self.ranges;
-        ranges.offset_half = [ranges.offset_half[0] * s, ranges.offset_half[1] * s, ranges.offset_half[2] * s];
+        ranges.offset_half = [
+            ranges.offset_half[0] * s,
+            ranges.offset_half[1] * s,
+            ranges.offset_half[2] * s,
+        ];
         let mut protocol = self.protocol;
         protocol.max_depth_offset = ranges.offset_half[1];
         (ranges, protocol)
@@ -69,8 +76,15 @@ impl Design {
         let mut rows = Vec::new();
         let mut world: Option<(Shape, Size, World)> = None;
         for global in indices {
-            let AttemptSetup { config_index, attempt_in_config, shape, size, orientation, plan, protocol } =
-                self.setup(global);
+            let AttemptSetup {
+                config_index,
+                attempt_in_config,
+                shape,
+                size,
+                orientation,
+                plan,
+                protocol,
+            } = self.setup(global);
             let reuse = matches!(&world, Some((s, z, _)) if *s == shape && *z == size);
             if !reuse {
                 world = Some((shape, size, World::new(shape, size, self.timestep)?));

@@ -67,11 +67,17 @@ impl AttemptPlan {
         });
         let mut tilt = [0.0; 3];
         for t in &mut tilt {
-            *t = tilt_noise.sample(&mut rng).clamp(-ranges.tilt_clip, ranges.tilt_clip);
+            *t = tilt_noise
+                .sample(&mut rng)
+                .clamp(-ranges.tilt_clip, ranges.tilt_clip);
         }
         let mut offset = [0.0; 3];
         for (o, half) in offset.iter_mut().zip(ranges.offset_half) {
-            *o = if half > 0.0 { rng.gen_range(-half..=half) } else { 0.0 };
+            *o = if half > 0.0 {
+                rng.gen_range(-half..=half)
+            } else {
+                0.0
+            };
         }
         let motion = if rng.r#gen::<f64>() < ranges.random_motion_fraction {
             FingerMotion::Random
@@ -91,7 +97,14 @@ impl AttemptPlan {
                 }
             };
         }
-        AttemptPlan { seed, attempt, tilt, offset, motion, finger_speed }
+        AttemptPlan {
+            seed,
+            attempt,
+            tilt,
+            offset,
+            motion,
+            finger_speed,
+        }
     }
 }
 
@@ -125,7 +138,10 @@ mod tests {
     fn draws_stay_inside_their_ranges_and_mix_the_motions() {
         let r = ranges();
         let plans: Vec<_> = (0..2000).map(|i| AttemptPlan::draw(1, i, &r)).collect();
-        let random = plans.iter().filter(|p| p.motion == FingerMotion::Random).count();
+        let random = plans
+            .iter()
+            .filter(|p| p.motion == FingerMotion::Random)
+            .count();
         assert!((300..500).contains(&random), "{random} random of 2000");
         for p in &plans {
             assert!(p.tilt.iter().all(|t| t.abs() <= r.tilt_clip));

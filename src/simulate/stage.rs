@@ -26,7 +26,10 @@ pub struct SimulateStage {
 
 impl SimulateStage {
     pub fn new(manifest: &Manifest) -> SimulateStage {
-        SimulateStage { seed: manifest.experiment.seed, section: manifest.simulate.clone() }
+        SimulateStage {
+            seed: manifest.experiment.seed,
+            section: manifest.simulate.clone(),
+        }
     }
 
     /// The design the manifest declares, configurations in the manifest's order.
@@ -35,7 +38,9 @@ impl SimulateStage {
         let manifest_order = Manifest::configurations_of(s);
         Design {
             seed: self.seed,
-            configurations: manifest_order.map(|c| (c.shape, c.size, c.orientation)).collect(),
+            configurations: manifest_order
+                .map(|c| (c.shape, c.size, c.orientation))
+                .collect(),
             attempts_per_configuration: s.attempts_per_configuration,
             timestep: s.timestep,
             ranges: PlanRanges {
@@ -59,7 +64,10 @@ impl SimulateStage {
 
     /// Attempts in chunks of `chunk_size`, by global attempt index.
     fn layout(&self) -> Chunking {
-        Chunking { items: self.design().total_attempts(), chunk_size: self.section.chunk_size }
+        Chunking {
+            items: self.design().total_attempts(),
+            chunk_size: self.section.chunk_size,
+        }
     }
 }
 
@@ -85,9 +93,15 @@ impl Stage for SimulateStage {
         let design = self.design();
         let chunks = self.layout().chunk_set(ctx.chunks_dir())?;
         let schema = table::schema(NQ, NV);
-        let pending: Vec<u64> = indices.iter().copied().filter(|&i| !chunks.is_done(i)).collect();
+        let pending: Vec<u64> = indices
+            .iter()
+            .copied()
+            .filter(|&i| !chunks.is_done(i))
+            .collect();
         let attempts = |list: &[u64]| -> u64 {
-            list.iter().map(|&i| chunks.range(i).map(|r| r.end - r.start).unwrap_or(0)).sum()
+            list.iter()
+                .map(|&i| chunks.range(i).map(|r| r.end - r.start).unwrap_or(0))
+                .sum()
         };
         let progress = ctx.progress("attempts", attempts(indices));
         let done = attempts(indices) - attempts(&pending);
@@ -99,12 +113,14 @@ impl Stage for SimulateStage {
                 indices.len()
             ));
         }
-        pending.par_iter().try_for_each(|&index| -> anyhow::Result<()> {
-            let rows = design.simulate(chunks.range(index)?, &|| progress.inc(1))?;
-            let batch = table::to_batch(&rows, NQ, NV)?;
-            chunks.write_chunk(index, &schema, &[batch])?;
-            Ok(())
-        })?;
+        pending
+            .par_iter()
+            .try_for_each(|&index| -> anyhow::Result<()> {
+                let rows = design.simulate(chunks.range(index)?, &|| progress.inc(1))?;
+                let batch = table::to_batch(&rows, NQ, NV)?;
+                chunks.write_chunk(index, &schema, &[batch])?;
+                Ok(())
+            })?;
         progress.finish();
         Ok(())
     }
@@ -122,12 +138,14 @@ impl Stage for SimulateStage {
                 summary.unstable, rows
             ));
         }
-        Ok(StageOutput::new().with_file(EPISODES_FILE, rows).with_extra(json!({
-            "attempts": rows,
-            "successes": summary.successes,
-            "success_rate": summary.successes as f64 / rows.max(1) as f64,
-            "unstable": summary.unstable,
-        })))
+        Ok(StageOutput::new()
+            .with_file(EPISODES_FILE, rows)
+            .with_extra(json!({
+                "attempts": rows,
+                "successes": summary.successes,
+                "success_rate": summary.successes as f64 / rows.max(1) as f64,
+                "unstable": summary.unstable,
+            })))
     }
 }
 
@@ -141,5 +159,8 @@ fn summarise(path: &std::path::Path) -> anyhow::Result<Summary> {
     let count = |name: &str| -> anyhow::Result<u64> {
         Ok(table::bool_column(&batch, name)?.true_count() as u64)
     };
-    Ok(Summary { successes: count("success")?, unstable: count("unstable")? })
+    Ok(Summary {
+        successes: count("success")?,
+        unstable: count("unstable")?,
+    })
 }

@@ -8,8 +8,8 @@
 use std::sync::Arc;
 
 use arrow::array::{
-    Array, ArrayRef, BooleanArray, FixedSizeListArray, Float64Array, RecordBatch, StringArray, UInt32Array,
-    UInt64Array,
+    Array, ArrayRef, BooleanArray, FixedSizeListArray, Float64Array, RecordBatch, StringArray,
+    UInt32Array, UInt64Array,
 };
 use arrow::datatypes::{DataType, Field, Schema, SchemaRef};
 
@@ -32,7 +32,10 @@ pub struct EpisodeRow {
 }
 
 fn fsl(width: usize) -> DataType {
-    DataType::FixedSizeList(Arc::new(Field::new("item", DataType::Float64, false)), width as i32)
+    DataType::FixedSizeList(
+        Arc::new(Field::new("item", DataType::Float64, false)),
+        width as i32,
+    )
 }
 
 fn moment_fields(prefix: &str, nq: usize, nv: usize) -> Vec<Field> {
@@ -85,22 +88,39 @@ pub fn schema(nq: usize, nv: usize) -> SchemaRef {
 }
 
 fn list_column(width: usize, rows: impl Iterator<Item = Vec<f64>>) -> ArrayRef {
-    let values: Vec<f64> = rows.flat_map(|r| {
-        debug_assert_eq!(r.len(), width);
-        r
-    }).collect();
+    let values: Vec<f64> = rows
+        .flat_map(|r| {
+            debug_assert_eq!(r.len(), width);
+            r
+        })
+        .collect();
     let field = Arc::new(Field::new("item", DataType::Float64, false));
-    Arc::new(FixedSizeListArray::new(field, width as i32, Arc::new(Float64Array::from(values)), None))
+    Arc::new(FixedSizeListArray::new(
+        field,
+        width as i32,
+        Arc::new(Float64Array::from(values)),
+        None,
+    ))
 }
 
 fn flat_links(links: &[[Vec3; 2]; 3]) -> Vec<f64> {
-    links.iter().flat_map(|f| f.iter().flat_map(|p| p.iter().copied())).collect()
+    links
+        .iter()
+        .flat_map(|f| f.iter().flat_map(|p| p.iter().copied()))
+        .collect()
 }
 
-fn moment_columns(rows: &[EpisodeRow], pick: impl Fn(&EpisodeRow) -> &Moment, nq: usize, nv: usize) -> Vec<ArrayRef> {
+fn moment_columns(
+    rows: &[EpisodeRow],
+    pick: impl Fn(&EpisodeRow) -> &Moment,
+    nq: usize,
+    nv: usize,
+) -> Vec<ArrayRef> {
     let m = |r| pick(r);
     vec![
-        Arc::new(Float64Array::from_iter_values(rows.iter().map(|r| m(r).time))),
+        Arc::new(Float64Array::from_iter_values(
+            rows.iter().map(|r| m(r).time),
+        )),
         list_column(3, rows.iter().map(|r| m(r).palm_pos.to_vec())),
         list_column(9, rows.iter().map(|r| m(r).palm_mat.to_vec())),
         list_column(3, rows.iter().map(|r| m(r).object_pos.to_vec())),
@@ -117,17 +137,31 @@ fn moment_columns(rows: &[EpisodeRow], pick: impl Fn(&EpisodeRow) -> &Moment, nq
 }
 
 /// Builds one record batch from rows of one scene layout.
-pub fn to_batch(rows: &[EpisodeRow], nq: usize, nv: usize) -> Result<RecordBatch, arrow::error::ArrowError> {
+pub fn to_batch(
+    rows: &[EpisodeRow],
+    nq: usize,
+    nv: usize,
+) -> Result<RecordBatch, arrow::error::ArrowError> {
     let e = |r: &EpisodeRow| r.episode.clone();
-    let strings = |f: fn(&EpisodeRow) -> &str| Arc::new(StringArray::from_iter_values(rows.iter().map(f))) as ArrayRef;
+    let strings = |f: fn(&EpisodeRow) -> &str| {
+        Arc::new(StringArray::from_iter_values(rows.iter().map(f))) as ArrayRef
+    };
     let mut columns: Vec<ArrayRef> = vec![
-        Arc::new(UInt64Array::from_iter_values(rows.iter().map(|r| r.episode.plan.attempt))),
+        Arc::new(UInt64Array::from_iter_values(
+            rows.iter().map(|r| r.episode.plan.attempt),
+        )),
         strings(|r| r.shape),
         strings(|r| r.size),
         strings(|r| r.orientation),
-        Arc::new(UInt32Array::from_iter_values(rows.iter().map(|r| r.config_index))),
-        Arc::new(UInt32Array::from_iter_values(rows.iter().map(|r| r.attempt_in_config))),
-        Arc::new(UInt64Array::from_iter_values(rows.iter().map(|r| r.episode.plan.seed))),
+        Arc::new(UInt32Array::from_iter_values(
+            rows.iter().map(|r| r.config_index),
+        )),
+        Arc::new(UInt32Array::from_iter_values(
+            rows.iter().map(|r| r.attempt_in_config),
+        )),
+        Arc::new(UInt64Array::from_iter_values(
+            rows.iter().map(|r| r.episode.plan.seed),
+        )),
         strings(|r| r.episode.plan.motion.name()),
         list_column(3, rows.iter().map(|r| r.episode.plan.finger_speed.to_vec())),
         list_column(3, rows.iter().map(|r| r.episode.plan.tilt.to_vec())),
@@ -135,12 +169,26 @@ pub fn to_batch(rows: &[EpisodeRow], nq: usize, nv: usize) -> Result<RecordBatch
         list_column(3, rows.iter().map(|r| r.object_size.to_vec())),
         list_column(3, rows.iter().map(|r| r.episode.start_palm_pos.to_vec())),
         list_column(9, rows.iter().map(|r| r.episode.start_palm_mat.to_vec())),
-        Arc::new(BooleanArray::from(rows.iter().map(|r| e(r).success).collect::<Vec<_>>())),
-        Arc::new(Float64Array::from_iter_values(rows.iter().map(|r| r.episode.object_rise))),
-        Arc::new(BooleanArray::from(rows.iter().map(|r| r.episode.unstable).collect::<Vec<_>>())),
-        Arc::new(UInt32Array::from_iter_values(rows.iter().map(|r| r.episode.warnings))),
-        Arc::new(UInt64Array::from_iter_values(rows.iter().map(|r| r.episode.steps))),
-        Arc::new(BooleanArray::from(rows.iter().map(|r| r.episode.near_found).collect::<Vec<_>>())),
+        Arc::new(BooleanArray::from(
+            rows.iter().map(|r| e(r).success).collect::<Vec<_>>(),
+        )),
+        Arc::new(Float64Array::from_iter_values(
+            rows.iter().map(|r| r.episode.object_rise),
+        )),
+        Arc::new(BooleanArray::from(
+            rows.iter().map(|r| r.episode.unstable).collect::<Vec<_>>(),
+        )),
+        Arc::new(UInt32Array::from_iter_values(
+            rows.iter().map(|r| r.episode.warnings),
+        )),
+        Arc::new(UInt64Array::from_iter_values(
+            rows.iter().map(|r| r.episode.steps),
+        )),
+        Arc::new(BooleanArray::from(
+            rows.iter()
+                .map(|r| r.episode.near_found)
+                .collect::<Vec<_>>(),
+        )),
     ];
     columns.extend(moment_columns(rows, |r| &r.episode.closed, nq, nv));
     columns.extend(moment_columns(rows, |r| &r.episode.near, nq, nv));
@@ -187,20 +235,37 @@ pub enum TableError {
     #[error("episodes table has no column {0:?} (was it written by this graspx version?)")]
     MissingColumn(String),
     #[error("episodes column {column:?} has type {found}, expected {expected}")]
-    WrongType { column: String, found: String, expected: String },
+    WrongType {
+        column: String,
+        found: String,
+        expected: String,
+    },
 }
 
-fn column<'a, T: 'static>(batch: &'a RecordBatch, name: &str, expected: &str) -> Result<&'a T, TableError> {
-    let array = batch.column_by_name(name).ok_or_else(|| TableError::MissingColumn(name.to_owned()))?;
-    array.as_any().downcast_ref::<T>().ok_or_else(|| TableError::WrongType {
-        column: name.to_owned(),
-        found: array.data_type().to_string(),
-        expected: expected.to_owned(),
-    })
+fn column<'a, T: 'static>(
+    batch: &'a RecordBatch,
+    name: &str,
+    expected: &str,
+) -> Result<&'a T, TableError> {
+    let array = batch
+        .column_by_name(name)
+        .ok_or_else(|| TableError::MissingColumn(name.to_owned()))?;
+    array
+        .as_any()
+        .downcast_ref::<T>()
+        .ok_or_else(|| TableError::WrongType {
+            column: name.to_owned(),
+            found: array.data_type().to_string(),
+            expected: expected.to_owned(),
+        })
 }
 
 /// Reads a fixed-size list column as rows of `width` values.
-pub fn list_values<'a>(batch: &'a RecordBatch, name: &str, width: usize) -> Result<&'a [f64], TableError> {
+pub fn list_values<'a>(
+    batch: &'a RecordBatch,
+    name: &str,
+    width: usize,
+) -> Result<&'a [f64], TableError> {
     let list: &FixedSizeListArray = column(batch, name, "FixedSizeList<Float64>")?;
     let wrong = || TableError::WrongType {
         column: name.to_owned(),
@@ -210,11 +275,18 @@ pub fn list_values<'a>(batch: &'a RecordBatch, name: &str, width: usize) -> Resu
     if list.value_length() as usize != width {
         return Err(wrong());
     }
-    let values = list.values().as_any().downcast_ref::<Float64Array>().ok_or_else(wrong)?;
+    let values = list
+        .values()
+        .as_any()
+        .downcast_ref::<Float64Array>()
+        .ok_or_else(wrong)?;
     Ok(&values.values()[list.offset() * width..(list.offset() + list.len()) * width])
 }
 
-pub fn string_column<'a>(batch: &'a RecordBatch, name: &str) -> Result<&'a StringArray, TableError> {
+pub fn string_column<'a>(
+    batch: &'a RecordBatch,
+    name: &str,
+) -> Result<&'a StringArray, TableError> {
     column(batch, name, "Utf8")
 }
 
@@ -254,7 +326,11 @@ pub fn read_moments(batch: &RecordBatch, prefix: &str) -> Result<Vec<SavedMoment
     let (palm_pos, palm_mat) = (c("palm_pos", 3)?, c("palm_mat", 9)?);
     let (object_pos, object_mat) = (c("object_pos", 3)?, c("object_mat", 9)?);
     let (slides, proximal, distal) = (c("slides", 3)?, c("proximal", 3)?, c("distal", 3)?);
-    let (centres, tips, ranges) = (c("link_centres", 18)?, c("link_tips", 18)?, c("rangefinders", 17)?);
+    let (centres, tips, ranges) = (
+        c("link_centres", 18)?,
+        c("link_tips", 18)?,
+        c("rangefinders", 17)?,
+    );
     Ok((0..batch.num_rows())
         .map(|row| {
             let mut rangefinders = [0.0; 17];

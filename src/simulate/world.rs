@@ -11,7 +11,11 @@ use crate::vocabulary::{Orientation, Shape, Size};
 #[derive(Debug, thiserror::Error)]
 pub enum WorldError {
     #[error("MuJoCo rejected the generated scene for {shape} {size}: {message}")]
-    Compile { shape: &'static str, size: &'static str, message: String },
+    Compile {
+        shape: &'static str,
+        size: &'static str,
+        message: String,
+    },
     #[error("the generated scene has no {kind} named {name:?}")]
     MissingName { kind: &'static str, name: String },
 }
@@ -50,22 +54,39 @@ pub struct World {
     pub object: ObjectGeometry,
 }
 
-fn id(model: &MjModel, kind: MjtObjBase, label: &'static str, name: &str) -> Result<usize, WorldError> {
+fn id(
+    model: &MjModel,
+    kind: MjtObjBase,
+    label: &'static str,
+    name: &str,
+) -> Result<usize, WorldError> {
     model
         .name_to_id(kind, name)
-        .ok_or_else(|| WorldError::MissingName { kind: label, name: name.to_owned() })
+        .ok_or_else(|| WorldError::MissingName {
+            kind: label,
+            name: name.to_owned(),
+        })
 }
 
 impl World {
     pub fn new(shape: Shape, size: Size, timestep: f64) -> Result<World, WorldError> {
-        let spec = SceneSpec { shape, size, orientation: Orientation::Normal, timestep };
+        let spec = SceneSpec {
+            shape,
+            size,
+            orientation: Orientation::Normal,
+            timestep,
+        };
         let model = MjModel::from_xml_string(&spec.xml()).map_err(|e| WorldError::Compile {
             shape: shape.name(),
             size: size.name(),
             message: e.to_string(),
         })?;
         let ids = Self::resolve(&model)?;
-        Ok(World { model, ids, object: ObjectGeometry::new(shape, size) })
+        Ok(World {
+            model,
+            ids,
+            object: ObjectGeometry::new(shape, size),
+        })
     }
 
     fn resolve(model: &MjModel) -> Result<WorldIds, WorldError> {
