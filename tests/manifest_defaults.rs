@@ -39,7 +39,7 @@ fn a_name_alone_gets_the_papers_values() {
     assert_eq!(simulate.close_duration, 1.0);
     assert_eq!(simulate.random_motion_fraction, 0.2);
     assert_eq!(simulate.closing_speed, [0.5, 1.5]);
-    assert_eq!(simulate.random_motion_speed, 0.8);
+    assert_eq!(simulate.random_motion_speed, 1.5);
     assert_eq!(simulate.lift_speed, 0.2);
     assert_eq!(simulate.lift_duration, 1.5);
     assert_eq!(simulate.success_height, 0.195);
@@ -213,11 +213,19 @@ fn noise_levels_are_multiples_of_the_step_up_to_the_maximum() {
 
 #[test]
 fn max_features_resolves_to_a_count() {
-    assert_eq!(MaxFeatures::Sqrt.count(75), 8);
-    assert_eq!(MaxFeatures::Log2.count(75), 6);
-    assert_eq!(MaxFeatures::All.count(75), 75);
-    assert_eq!(MaxFeatures::Fraction(0.5).count(75), 37);
-    assert_eq!(MaxFeatures::Fraction(0.001).count(75), 1);
+    // The manifest's rule reaches the forest unchanged; the forest counts (sklearn's rules).
+    let count = |rule: MaxFeatures| {
+        let mut section = minimal().classifier;
+        section.max_features = rule;
+        graspx::classifier::forest_params(&section, 0)
+            .max_features_rule()
+            .count(75)
+    };
+    assert_eq!(count(MaxFeatures::Sqrt), 8);
+    assert_eq!(count(MaxFeatures::Log2), 6);
+    assert_eq!(count(MaxFeatures::All), 75);
+    assert_eq!(count(MaxFeatures::Fraction(0.5)), 37);
+    assert_eq!(count(MaxFeatures::Fraction(0.001)), 1);
     let one = Manifest::from_str(
         "[experiment]\nname = \"x\"\n[classifier]\nmax_features = 1\n",
         "x",

@@ -114,9 +114,9 @@
     <velocity name="hand_slide_x" joint="hand_slide_x" kv="150" ctrlrange="-0.5 0.5"/>
     <velocity name="hand_slide_y" joint="hand_slide_y" kv="150" ctrlrange="-0.5 0.5"/>
     <velocity name="hand_slide_z" joint="hand_slide_z" kv="150" ctrlrange="-0.5 0.5"/>
-    <velocity name="f1" joint="f1_proximal" kv="2.5" ctrlrange="-0.8 0.8"/>
-    <velocity name="f2" joint="f2_proximal" kv="2.5" ctrlrange="-0.8 0.8"/>
-    <velocity name="f3" joint="f3_proximal" kv="2.5" ctrlrange="-0.8 0.8"/>
+    <velocity name="f1" joint="f1_proximal" kv="2.5" ctrlrange="-1.5 1.5"/>
+    <velocity name="f2" joint="f2_proximal" kv="2.5" ctrlrange="-1.5 1.5"/>
+    <velocity name="f3" joint="f3_proximal" kv="2.5" ctrlrange="-1.5 1.5"/>
   </actuator>
   <sensor>
     <rangefinder name="range_palm_centre" site="range_palm_centre"/>

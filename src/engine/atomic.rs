@@ -40,6 +40,17 @@ pub fn write_file_atomic(path: &Path, bytes: &[u8]) -> Result<(), EngineError> {
     })
 }
 
+/// Writes `value` as pretty JSON with a final newline to `path`, atomically.
+pub fn write_json_atomic(path: &Path, value: &impl serde::Serialize) -> Result<(), EngineError> {
+    let mut text = serde_json::to_string_pretty(value).map_err(|error| EngineError::Json {
+        action: "serialise",
+        path: path.to_path_buf(),
+        error,
+    })?;
+    text.push('\n');
+    write_file_atomic(path, text.as_bytes())
+}
+
 /// Runs `fill` on a buffered writer to a temporary sibling of `path`, then publishes it under
 /// `path`. If `fill` fails, the temporary is removed and `path` is left as it was.
 pub fn write_atomic_with<F>(path: &Path, fill: F) -> Result<(), EngineError>

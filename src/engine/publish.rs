@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::atomic::{is_temp_name, rename, temp_sibling, write_file_atomic};
+use super::atomic::{is_temp_name, rename, temp_sibling, write_json_atomic};
 use super::error::EngineError;
 use super::key::Key;
 use super::record::RECORD_FILE;
@@ -54,13 +54,7 @@ impl PublishedState {
     /// Writes `<output>/state.json` atomically.
     pub fn save(&self, output_dir: &Path) -> Result<(), EngineError> {
         let path = output_dir.join(STATE_FILE);
-        let mut text = serde_json::to_string_pretty(self).map_err(|error| EngineError::Json {
-            action: "serialise",
-            path: path.clone(),
-            error,
-        })?;
-        text.push('\n');
-        write_file_atomic(&path, text.as_bytes())
+        write_json_atomic(&path, self)
     }
 
     /// The key published for `stage`, if any.

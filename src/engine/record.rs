@@ -7,7 +7,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::atomic::write_file_atomic;
+use super::atomic::write_json_atomic;
 use super::error::EngineError;
 use super::key::Key;
 use super::stage_id::StageId;
@@ -38,13 +38,7 @@ impl StageRecord {
     /// Writes the record as pretty JSON into `dir`, atomically.
     pub fn write_into(&self, dir: &Path) -> Result<(), EngineError> {
         let path = dir.join(RECORD_FILE);
-        let mut text = serde_json::to_string_pretty(self).map_err(|error| EngineError::Json {
-            action: "serialise",
-            path: path.clone(),
-            error,
-        })?;
-        text.push('\n');
-        write_file_atomic(&path, text.as_bytes())
+        write_json_atomic(&path, self)
     }
 
     /// Reads the record in `dir`: `Ok(None)` if there is none.

@@ -274,25 +274,9 @@ impl Pipeline {
             owned.len(),
             planned.key.short()
         ));
-        let ctx = StageContext {
-            stage: planned.stage,
-            key: planned.key,
-            inputs: planned
-                .inputs
-                .iter()
-                .map(|(s, k)| (*s, store.artifact_dir(*s, *k)))
-                .collect(),
-            output_dir: chunks_dir.clone(),
-            chunks_dir: chunks_dir.clone(),
-            output_root: self.output_dir.clone(),
-            jobs: 0,
-            progress: self.progress.clone(),
-        };
         let pool = build_pool(jobs)?;
-        let ctx = StageContext {
-            jobs: pool.current_num_threads(),
-            ..ctx
-        };
+        // A shard writes only chunks; it has no output directory of its own.
+        let ctx = self.context(planned, &store, chunks_dir.clone(), &pool);
         let started = Instant::now();
         pool.install(|| chunked.run_chunks(&ctx, &pending))
             .map_err(|error| EngineError::StageFailed {
@@ -373,6 +357,31 @@ impl Pipeline {
             .ok_or(EngineError::StageNotInPipeline { option, stage })
     }
 
+    /// What `planned` sees when it runs in `pool`, writing into `output_dir`.
+    fn context(
+        &self,
+        planned: &PlannedStage,
+        store: &ArtifactStore,
+        output_dir: PathBuf,
+        pool: &rayon::ThreadPool,
+    ) -> StageContext {
+        StageContext {
+            stage: planned.stage,
+            key: planned.key,
+            inputs: planned
+                .inputs
+                .iter()
+                .map(|(s, k)| (*s, store.artifact_dir(*s, *k)))
+                .collect(),
+            output_dir,
+            // Created on first use by `ChunkSet::new`, so unchunked stages leave no trace.
+            chunks_dir: store.chunks_dir(planned.stage, planned.key),
+            output_root: self.output_dir.clone(),
+            jobs: pool.current_num_threads(),
+            progress: self.progress.clone(),
+        }
+    }
+
     fn execute(
         &self,
         stage: &dyn Stage,
@@ -381,22 +390,7 @@ impl Pipeline {
         pool: &rayon::ThreadPool,
     ) -> Result<StageRecord, EngineError> {
         let temp = store.begin(planned.stage, planned.key)?;
-        // Created on first use by `ChunkSet::new`, so unchunked stages leave no trace.
-        let chunks_dir = store.chunks_dir(planned.stage, planned.key);
-        let ctx = StageContext {
-            stage: planned.stage,
-            key: planned.key,
-            inputs: planned
-                .inputs
-                .iter()
-                .map(|(s, k)| (*s, store.artifact_dir(*s, *k)))
-                .collect(),
-            output_dir: temp.clone(),
-            chunks_dir,
-            output_root: self.output_dir.clone(),
-            jobs: pool.current_num_threads(),
-            progress: self.progress.clone(),
-        };
+        let ctx = self.context(planned, store, temp.clone(), pool);
         let started = Instant::now();
         let outcome = pool
             .install(|| stage.run(&ctx))

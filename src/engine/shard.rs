@@ -13,7 +13,7 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
-use super::atomic::write_file_atomic;
+use super::atomic::write_json_atomic;
 use super::error::EngineError;
 use super::key::Key;
 use super::stage_id::StageId;
@@ -168,13 +168,7 @@ impl ShardMarker {
     /// Writes the marker into the chunks directory, atomically.
     pub fn write_into(&self, chunks_dir: &Path) -> Result<PathBuf, EngineError> {
         let path = chunks_dir.join(self.shard.marker_name());
-        let mut text = serde_json::to_string_pretty(self).map_err(|error| EngineError::Json {
-            action: "serialise",
-            path: path.clone(),
-            error,
-        })?;
-        text.push('\n');
-        write_file_atomic(&path, text.as_bytes())?;
+        write_json_atomic(&path, self)?;
         Ok(path)
     }
 

@@ -46,17 +46,6 @@ pub enum MaxFeatures {
 impl MaxFeatures {
     const NAMES: [&'static str; 3] = ["sqrt", "log2", "all"];
     const FRACTION: Interval = Interval::open_closed(0.0, 1.0, "");
-
-    /// How many of `feature_count` features a split considers (at least 1).
-    pub fn count(self, feature_count: usize) -> usize {
-        let count = match self {
-            MaxFeatures::Sqrt => (feature_count as f64).sqrt().floor() as usize,
-            MaxFeatures::Log2 => (feature_count as f64).log2().floor() as usize,
-            MaxFeatures::All => feature_count,
-            MaxFeatures::Fraction(fraction) => (fraction * feature_count as f64).floor() as usize,
-        };
-        count.clamp(1, feature_count.max(1))
-    }
 }
 
 impl Serialize for MaxFeatures {

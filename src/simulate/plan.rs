@@ -147,7 +147,8 @@ mod tests {
             assert!(p.tilt.iter().all(|t| t.abs() <= r.tilt_clip));
             assert!(p.offset[0].abs() <= 0.03 && p.offset[2] == 0.0);
             if p.motion == FingerMotion::Closing {
-                assert!(p.finger_speed.iter().all(|s| (0.3..=0.8).contains(s)));
+                let [lo, hi] = r.closing_speed;
+                assert!(p.finger_speed.iter().all(|s| (lo..=hi).contains(s)));
             }
         }
     }
