@@ -6,7 +6,7 @@
 
 use std::time::Instant;
 
-use graspx::engine::{ProgressFactory, RunOptions};
+use graspx::engine::{ProgressFactory, RunOptions, StageId};
 use graspx::geometry;
 use graspx::manifest::Manifest;
 use graspx::pipeline;
@@ -34,7 +34,8 @@ fn stage_rate(manifest: &Manifest) -> (f64, u64) {
     let p = pipeline::pipeline(manifest, dir.path(), ProgressFactory::silent()).expect("pipeline");
     let started = Instant::now();
     p.run(&RunOptions {
-        until: None,
+        // The simulate stage alone: the later stages are not physics.
+        until: Some(StageId::Simulate),
         force: vec![],
         jobs: 1,
     })
