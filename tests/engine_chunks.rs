@@ -11,8 +11,8 @@ use arrow::datatypes::{DataType, Field, Schema, SchemaRef};
 use arrow::record_batch::RecordBatch;
 use graspx::engine::parquet_io::read_parquet;
 use graspx::engine::{
-    ChunkSet, EngineError, Pipeline, ProgressFactory, RunOptions, Stage, StageContext, StageId,
-    StageOutput,
+    ChunkSet, EngineError, Pipeline, ProgressFactory, RunOptions, Shard, Stage, StageContext,
+    StageId, StageOutput,
 };
 use rayon::prelude::*;
 use serde_json::{Value, json};
@@ -72,7 +72,7 @@ fn shards_partition_all_chunks_exactly_once() {
         for shards in 1..=7u64 {
             let mut seen = Vec::new();
             for shard in 0..shards {
-                let mine = set.shard(shard, shards).unwrap();
+                let mine = set.shard(Shard::new(shard, shards).unwrap());
                 assert!(mine.iter().all(|i| i % shards == shard));
                 seen.extend(mine);
             }
@@ -84,9 +84,9 @@ fn shards_partition_all_chunks_exactly_once() {
             );
         }
     }
-    let set = ChunkSet::new(dir.path(), 10, 1).unwrap();
-    assert!(set.shard(3, 3).is_err());
-    assert!(set.shard(0, 0).is_err());
+    // A shard that cannot exist cannot be asked for.
+    assert!(Shard::new(3, 3).is_err());
+    assert!(Shard::new(0, 0).is_err());
 }
 
 #[test]

@@ -11,6 +11,7 @@ use arrow::record_batch::RecordBatch;
 
 use super::error::EngineError;
 use super::parquet_io::{read_parquet, write_parquet_atomic};
+use super::shard::Shard;
 
 /// The chunks of one chunked stage run, stored in one directory.
 #[derive(Debug, Clone)]
@@ -68,17 +69,11 @@ impl ChunkSet {
             .collect()
     }
 
-    /// Chunks of shard `shard` out of `shards` (those with `index % shards == shard`), ascending.
-    pub fn shard(&self, shard: u64, shards: u64) -> Result<Vec<u64>, EngineError> {
-        if shards == 0 || shard >= shards {
-            return Err(EngineError::InvalidShard {
-                index: shard,
-                count: shards,
-            });
-        }
-        Ok((shard..self.chunk_count())
-            .step_by(shards as usize)
-            .collect())
+    /// Chunks of `shard` (those with `index % shard.count == shard.index`), ascending.
+    pub fn shard(&self, shard: Shard) -> Vec<u64> {
+        (shard.index..self.chunk_count())
+            .step_by(shard.count as usize)
+            .collect()
     }
 
     /// Writes chunk `index` atomically; returns its row count.

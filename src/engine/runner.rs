@@ -261,7 +261,7 @@ impl Pipeline {
         }
         let chunks_dir = store.chunks_dir(planned.stage, planned.key);
         let chunks = chunking.chunk_set(&chunks_dir)?;
-        let owned = chunks.shard(shard.index, shard.count)?;
+        let owned = chunks.shard(shard);
         let pending: Vec<u64> = owned
             .iter()
             .copied()

@@ -91,10 +91,7 @@ impl Shard {
                 _ => return Err(ShardSpecError::NoEnvironment),
             },
         };
-        if count == 0 || index >= count {
-            return Err(ShardSpecError::OutOfRange { index, count });
-        }
-        Ok(Shard { index, count })
+        Shard::new(index, count).map_err(|_| ShardSpecError::OutOfRange { index, count })
     }
 
     /// The marker file name of this shard.
