@@ -2,11 +2,14 @@
 //! attempts): finite, complete, inside the registry's physical ranges, deterministic, and
 //! restricted to the selected groups; and the extract stage end to end in the engine.
 
+mod support;
+use support::{float_column, group_width};
+
 use std::collections::BTreeSet;
 use std::path::Path;
 use std::sync::OnceLock;
 
-use arrow::array::{Array, Float64Array, RecordBatch};
+use arrow::array::{Array, RecordBatch};
 use graspx::engine::parquet_io::{read_parquet, write_parquet_atomic};
 use graspx::engine::{
     Pipeline, ProgressFactory, RunOptions, Stage, StageContext, StageId, StageOutput,
@@ -65,15 +68,6 @@ fn episodes() -> &'static RecordBatch {
     EPISODES.get_or_init(|| simulate_batch(&design()))
 }
 
-fn float_column<'a>(batch: &'a RecordBatch, name: &str) -> &'a Float64Array {
-    batch
-        .column_by_name(name)
-        .unwrap_or_else(|| panic!("no column {name}"))
-        .as_any()
-        .downcast_ref::<Float64Array>()
-        .unwrap_or_else(|| panic!("{name} is not Float64"))
-}
-
 fn parquet_bytes(batch: &RecordBatch, dir: &Path, name: &str) -> Vec<u8> {
     let path = dir.join(name);
     write_parquet_atomic(&path, &batch.schema(), std::slice::from_ref(batch)).expect("write");
@@ -89,14 +83,7 @@ fn every_value_is_finite_and_inside_its_physical_range() {
         assert_eq!(metrics.num_rows(), 24);
         assert_eq!(metrics.num_columns(), IDENTITY_COLUMNS.len() + COLUMN_COUNT);
         for group in MetricGroup::ALL {
-            let prefix = format!("{}.", group.name());
-            let count = metrics
-                .schema()
-                .fields()
-                .iter()
-                .filter(|field| field.name().starts_with(&prefix))
-                .count();
-            assert_eq!(count, group.value_count(), "{group}");
+            assert_eq!(group_width(&metrics, group), group.value_count(), "{group}");
             for column in group.columns() {
                 let values = float_column(&metrics, column.name);
                 assert_eq!(values.null_count(), 0, "{}", column.name);

@@ -3,9 +3,12 @@
 //! its column's declared physical range. Run with `--nocapture` to see each column's observed
 //! span next to its declared range.
 
+mod support;
+use support::{float_column, group_width};
+
 use std::path::Path;
 
-use arrow::array::{Array, Float64Array, RecordBatch};
+use arrow::array::{Array, RecordBatch};
 use graspx::engine::parquet_io::read_parquet;
 use graspx::engine::{ProgressFactory, RunOptions, StageId};
 use graspx::extract::registry::{COLUMN_COUNT, MetricGroup, all_columns};
@@ -13,15 +16,6 @@ use graspx::extract::stage::{EPISODES_FILE, METRICS_FILE};
 use graspx::extract::table::{IDENTITY_COLUMNS, metrics_batch};
 use graspx::manifest::{Manifest, Moment};
 use graspx::pipeline;
-
-fn float_column<'a>(batch: &'a RecordBatch, name: &str) -> &'a Float64Array {
-    batch
-        .column_by_name(name)
-        .unwrap_or_else(|| panic!("no column {name}"))
-        .as_any()
-        .downcast_ref::<Float64Array>()
-        .unwrap_or_else(|| panic!("{name} is not Float64"))
-}
 
 /// Every value finite and in range; returns the violations as text (empty when none).
 fn violations(metrics: &RecordBatch, moment: Moment) -> Vec<String> {
@@ -75,14 +69,7 @@ fn smoke_metrics_are_complete_finite_and_inside_their_physical_ranges() {
         "the smoke manifest extracts all groups"
     );
     for group in MetricGroup::ALL {
-        let prefix = format!("{}.", group.name());
-        let count = metrics
-            .schema()
-            .fields()
-            .iter()
-            .filter(|field| field.name().starts_with(&prefix))
-            .count();
-        assert_eq!(count, group.value_count(), "{group}");
+        assert_eq!(group_width(&metrics, group), group.value_count(), "{group}");
     }
 
     // The published table is the after-closing moment; the near-contact one comes from the same

@@ -17,3 +17,33 @@ pub fn python_with(modules: &str) -> Option<String> {
         None
     }
 }
+
+/// The Float64 column `name` of a metrics table (panics naming the column if it is absent or of
+/// another type).
+#[allow(dead_code)]
+pub fn float_column<'a>(
+    batch: &'a arrow::array::RecordBatch,
+    name: &str,
+) -> &'a arrow::array::Float64Array {
+    batch
+        .column_by_name(name)
+        .unwrap_or_else(|| panic!("no column {name}"))
+        .as_any()
+        .downcast_ref::<arrow::array::Float64Array>()
+        .unwrap_or_else(|| panic!("{name} is not Float64"))
+}
+
+/// How many columns of a metrics table belong to `group` (named `group.item`).
+#[allow(dead_code)]
+pub fn group_width(
+    batch: &arrow::array::RecordBatch,
+    group: graspx::extract::registry::MetricGroup,
+) -> usize {
+    let prefix = format!("{}.", group.name());
+    batch
+        .schema()
+        .fields()
+        .iter()
+        .filter(|field| field.name().starts_with(&prefix))
+        .count()
+}
