@@ -92,21 +92,8 @@ pub struct ImportanceRow {
     pub importance: f64,
 }
 
-/// One noise repeat of one feature set at one level (`noise.parquet`).
-#[derive(Debug, Clone, PartialEq)]
-pub struct NoiseRow {
-    pub mode: String,
-    pub feature_set: String,
-    pub groups: String,
-    pub metric_count: u32,
-    /// Noise level p as a fraction of each column's range width.
-    pub level: f64,
-    pub repeat: u32,
-    pub accuracy: f64,
-    pub auc: f64,
-    /// Accuracy of always predicting failure on the repeat's test split.
-    pub baseline_accuracy: f64,
-}
+/// One noise repeat of one feature set at one level: the noise stage's own row type.
+pub use crate::noise::artifacts::NoiseRow;
 
 /// Typed, located access to the columns of one batch.
 struct Columns<'a> {

@@ -11,7 +11,8 @@ pub const NOISE_FILE: &str = "noise.parquet";
 /// One classifier scored at one noise level.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NoiseRow {
-    pub mode: &'static str,
+    /// `train_and_test` or `test_only` (a `NoiseMode` name).
+    pub mode: String,
     pub feature_set: String,
     /// Comma-joined, registry order.
     pub groups: String,
@@ -55,7 +56,7 @@ pub fn noise_batch(rows: &[NoiseRow]) -> Result<RecordBatch, ArrowError> {
     RecordBatch::try_new(
         noise_schema(),
         vec![
-            strings(|row| row.mode),
+            strings(|row| &row.mode),
             strings(|row| &row.feature_set),
             strings(|row| &row.groups),
             counts(|row| row.metric_count),

@@ -122,7 +122,7 @@ impl NoiseStage {
         score: Score,
     ) -> NoiseRow {
         NoiseRow {
-            mode: mode.name(),
+            mode: mode.name().to_owned(),
             feature_set: set.set.name.clone(),
             groups: join_groups(&set.set.groups),
             metric_count: metric_count(&set.set.groups),
