@@ -116,6 +116,7 @@ impl ProgressFactory {
             label: label.to_owned(),
             unit: unit.to_owned(),
             total,
+            resumed: 0,
             started: now,
             log: log.map(|sink| {
                 (
@@ -173,6 +174,8 @@ pub struct StageProgress {
     label: String,
     unit: String,
     total: u64,
+    /// Units done before this run (a resumed stage): counted, but not in the rate or ETA.
+    resumed: u64,
     started: Instant,
     log: Option<(LogSink, Mutex<LogState>)>,
 }
@@ -186,6 +189,19 @@ impl std::fmt::Debug for LogState {
 }
 
 impl StageProgress {
+    /// Starts the count at `done` units finished by an earlier, interrupted run, so that the
+    /// rate and the ETA reflect only this run's work. Call before the first [`Self::inc`].
+    pub fn resume_from(&mut self, done: u64) {
+        self.resumed = done;
+        self.bar.set_position(done);
+        self.bar.reset_eta();
+        if let Some((_, state)) = &self.log
+            && let Ok(mut state) = state.lock()
+        {
+            state.logged_decile = done.saturating_mul(10).checked_div(self.total).unwrap_or(0);
+        }
+    }
+
     /// Records `n` more units done.
     pub fn inc(&self, n: u64) {
         self.bar.inc(n);
@@ -234,29 +250,47 @@ impl StageProgress {
                 self.total,
                 self.unit,
                 format_duration(elapsed.as_secs_f64()),
-                format_rate(rate(position, elapsed)),
+                format_rate(rate(position.saturating_sub(self.resumed), elapsed)),
             ));
         }
     }
 
     fn line(&self, position: u64, elapsed: Duration) -> String {
-        progress_line(&self.label, &self.unit, position, self.total, elapsed)
+        progress_line(
+            &self.label,
+            &self.unit,
+            Counts {
+                position,
+                total: self.total,
+                resumed: self.resumed,
+            },
+            elapsed,
+        )
     }
 }
 
-/// `label: pos/total unit (pct %), rate/s, eta t` — the plain-text progress line.
-pub fn progress_line(
-    label: &str,
-    unit: &str,
-    position: u64,
-    total: u64,
-    elapsed: Duration,
-) -> String {
+/// Where a bar stands: units done (including `resumed`, those an earlier run finished) of
+/// `total`.
+#[derive(Clone, Copy, Debug)]
+pub struct Counts {
+    pub position: u64,
+    pub total: u64,
+    pub resumed: u64,
+}
+
+/// `label: pos/total unit (pct %), rate/s, eta t` — the plain-text progress line. The rate
+/// counts only this run's units (`position − resumed`).
+pub fn progress_line(label: &str, unit: &str, counts: Counts, elapsed: Duration) -> String {
+    let Counts {
+        position,
+        total,
+        resumed,
+    } = counts;
     let percent = position
         .saturating_mul(100)
         .checked_div(total)
         .unwrap_or(100);
-    let per_sec = rate(position, elapsed);
+    let per_sec = rate(position.saturating_sub(resumed), elapsed);
     let eta = if per_sec > 0.0 {
         format_duration(total.saturating_sub(position) as f64 / per_sec)
     } else {
@@ -301,13 +335,55 @@ mod tests {
 
     #[test]
     fn plain_line_has_counts_percent_rate_and_eta() {
-        let line = progress_line("simulate", "attempts", 1200, 2700, Duration::from_secs(4));
+        let counts = |position, total, resumed| Counts {
+            position,
+            total,
+            resumed,
+        };
+        let line = progress_line(
+            "simulate",
+            "attempts",
+            counts(1200, 2700, 0),
+            Duration::from_secs(4),
+        );
         assert_eq!(
             line,
             "simulate: 1200/2700 attempts (44 %), 300/s, eta 5.0 s"
         );
-        let stalled = progress_line("extract", "episodes", 0, 10, Duration::ZERO);
+        let stalled = progress_line("extract", "episodes", counts(0, 10, 0), Duration::ZERO);
         assert_eq!(stalled, "extract: 0/10 episodes (0 %), 0.0/s, eta ?");
+    }
+
+    #[test]
+    fn a_resumed_bar_rates_only_this_runs_work() {
+        let line = progress_line(
+            "simulate",
+            "attempts",
+            Counts {
+                position: 1500,
+                total: 2700,
+                resumed: 1200,
+            },
+            Duration::from_secs(10),
+        );
+        assert_eq!(
+            line,
+            "simulate: 1500/2700 attempts (55 %), 30.0/s, eta 40 s"
+        );
+        let (factory, lines) = ProgressFactory::capture();
+        let mut bar = factory.bar("simulate", "attempts", 100);
+        bar.resume_from(60);
+        for _ in 0..40 {
+            bar.inc(1);
+        }
+        bar.finish();
+        let text = lines.text();
+        assert_eq!(bar.position(), 100);
+        assert_eq!(
+            text.lines().filter(|l| l.contains("eta")).count(),
+            3,
+            "one line per new tenth (70, 80, 90 %), none for the resumed ones: {text}"
+        );
     }
 
     #[test]

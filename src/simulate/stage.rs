@@ -103,9 +103,9 @@ impl Stage for SimulateStage {
                 .map(|&i| chunks.range(i).map(|r| r.end - r.start).unwrap_or(0))
                 .sum()
         };
-        let progress = ctx.progress("attempts", attempts(indices));
+        let mut progress = ctx.progress("attempts", attempts(indices));
         let done = attempts(indices) - attempts(&pending);
-        progress.inc(done);
+        progress.resume_from(done);
         if pending.len() < indices.len() {
             progress.println(&format!(
                 "simulate: resuming: {} of {} chunks ({done} attempts) already done",
