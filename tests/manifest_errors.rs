@@ -259,7 +259,25 @@ fn a_range_pair_must_be_ordered_and_have_two_ends() {
     assert_eq!(reversed.found.as_deref(), Some("[0.9, 0.3]"));
     assert_eq!(
         reversed.allowed.as_deref(),
-        Some("[min, max] with 0 < min ≤ max, in rad/s")
+        Some("[min, max] with 0 < min ≤ max ≤ 1.5, in rad/s")
+    );
+
+    // Faster than the finger actuators can go would saturate silently.
+    let too_fast = error_after_header("[simulate]\nclosing_speed = [0.5, 2.0]\n");
+    assert_at(
+        &too_fast,
+        ErrorKind::InvalidValue,
+        4,
+        17,
+        "simulate.closing_speed",
+    );
+    assert_eq!(too_fast.message, "out of range");
+    let too_fast = error_after_header("[simulate]\nrandom_motion_speed = 3.0\n");
+    assert_eq!(too_fast.message, "out of range", "{too_fast}");
+    assert_eq!(
+        too_fast.allowed.as_deref(),
+        Some("a number in [0, 1.5] rad/s"),
+        "{too_fast}"
     );
 
     let three = error_after_header("[simulate]\nclosing_speed = [0.3, 0.5, 0.8]\n");

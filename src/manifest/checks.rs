@@ -69,17 +69,6 @@ impl Interval {
         }
     }
 
-    /// `[min, ∞)`.
-    pub(crate) const fn at_least(min: f64, unit: &'static str) -> Self {
-        Self {
-            min,
-            min_open: false,
-            max: f64::INFINITY,
-            max_open: true,
-            unit,
-        }
-    }
-
     /// `(min, ∞)`.
     pub(crate) const fn above(min: f64, unit: &'static str) -> Self {
         Self {
@@ -238,11 +227,12 @@ where
 /// `[min, max]` with `0 < min ≤ max`, both in `unit`.
 pub(crate) fn positive_range<'de, D: Deserializer<'de>>(
     deserializer: D,
+    limit: f64,
     unit: &'static str,
 ) -> Result<[f64; 2], D::Error> {
-    let allowed = format!("[min, max] with 0 < min ≤ max, in {unit}");
+    let allowed = format!("[min, max] with 0 < min ≤ max ≤ {limit}, in {unit}");
     let [min, max] = exactly::<D, 2>(deserializer, &allowed)?;
-    if !(min.is_finite() && max.is_finite() && min > 0.0) {
+    if !(min.is_finite() && max.is_finite() && min > 0.0 && max <= limit) {
         return Err(problem("out of range", allowed));
     }
     if min > max {

@@ -6,6 +6,7 @@ use serde::{Deserialize, Deserializer, Serialize};
 
 use super::checks::{self, Interval};
 use crate::extract::registry::RANGEFINDER_MAX_RANGE;
+use crate::scene::hand::FINGER_CTRL_LIMIT;
 use crate::vocabulary::{Orientation, Shape, Size};
 
 /// The paper's standard deviation of the hand's tilt noise: 5°.
@@ -53,14 +54,15 @@ pub struct SimulateSection {
     #[schemars(range(min = 0.0, max = 1.0))]
     pub random_motion_fraction: f64,
     /// Finger closing speed in rad/s as `[min, max]`, drawn uniformly per finger and attempt
-    /// (default [0.5, 1.5]; the finger actuators saturate at 1.5 rad/s). The open fingers lean
+    /// (default [0.5, 1.5]; at most 1.5, the finger actuators' limit). The open fingers lean
     /// 0.6 rad outward, so a finger closing at 0.5 rad/s has not reached a medium object when
     /// the state is saved after 1 s, and one at 1.5 rad/s has closed on it.
     #[serde(deserialize_with = "closing_speed")]
     pub closing_speed: [f64; 2],
-    /// Largest magnitude of the random finger motion in rad/s (default 1.5, the actuators' limit).
-    #[serde(deserialize_with = "non_negative_speed")]
-    #[schemars(range(min = 0.0))]
+    /// Largest magnitude of the random finger motion in rad/s (default 1.5; at most 1.5, the
+    /// actuators' limit).
+    #[serde(deserialize_with = "finger_speed")]
+    #[schemars(extend("minimum" = 0.0, "maximum" = FINGER_CTRL_LIMIT))]
     pub random_motion_speed: f64,
     /// Lift speed in m/s (default 0.2).
     #[serde(deserialize_with = "positive_linear_speed")]
@@ -139,8 +141,12 @@ fn positive_linear_speed<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f
     checks::number(deserializer, Interval::above(0.0, "m/s"))
 }
 
-fn non_negative_speed<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
-    checks::number(deserializer, Interval::at_least(0.0, "rad/s"))
+/// Finger speeds stop at the actuators' limit: a faster request would saturate silently.
+fn finger_speed<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
+    checks::number(
+        deserializer,
+        Interval::closed(0.0, FINGER_CTRL_LIMIT, "rad/s"),
+    )
 }
 
 fn fraction<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
@@ -148,7 +154,7 @@ fn fraction<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error>
 }
 
 fn closing_speed<'de, D: Deserializer<'de>>(deserializer: D) -> Result<[f64; 2], D::Error> {
-    checks::positive_range(deserializer, "rad/s")
+    checks::positive_range(deserializer, FINGER_CTRL_LIMIT, "rad/s")
 }
 
 fn tilt<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
