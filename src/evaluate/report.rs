@@ -27,6 +27,8 @@ pub struct ReportContext<'a> {
     /// Stage → wall time (see [`TIMINGS_BEGIN`]).
     pub timings: Table,
     pub plot_formats: &'a [PlotFormat],
+    /// The `[evaluate] discussion` file's Markdown, shown after the headline numbers.
+    pub discussion: Option<&'a str>,
 }
 
 /// Captions under the figures, by stem.
@@ -89,6 +91,10 @@ pub fn report_markdown(evaluation: &Evaluation, context: &ReportContext<'_>) -> 
     table_section(&mut out, Some(&evaluation.headline));
     for note in &evaluation.notes {
         let _ = writeln!(out, "> Note: {note}\n");
+    }
+    if let Some(discussion) = context.discussion {
+        let _ = writeln!(out, "## Where and why ours differ from the paper\n");
+        let _ = writeln!(out, "{}\n", discussion.trim_end());
     }
     let _ = writeln!(out, "## Configuration\n");
     let _ = writeln!(out, "{}", context.configuration.to_markdown());
@@ -161,6 +167,7 @@ mod tests {
             configuration: timings.clone(),
             timings,
             plot_formats: &[PlotFormat::Png],
+            discussion: None,
         };
         let evaluation = crate::evaluate::assemble::assemble(
             "smoke",
@@ -204,5 +211,18 @@ mod tests {
         assert!(markdown[begin..end].contains("| simulate | 12.3 |"));
         assert!(markdown[end..].trim_end() == TIMINGS_END);
         assert!(markdown.contains("Figure 7 was not made"));
+        assert!(!markdown.contains("Where and why"));
+
+        let discussed = report_markdown(
+            &empty,
+            &ReportContext {
+                discussion: Some("Our hand is not the paper's.\n\n"),
+                ..context.clone()
+            },
+        );
+        let heading = discussed
+            .find("## Where and why ours differ from the paper\n\nOur hand is not the paper's.\n\n## Configuration")
+            .expect("the discussion sits between the headline numbers and the configuration");
+        assert!(heading > discussed.find("## Headline numbers").unwrap());
     }
 }

@@ -17,6 +17,7 @@ use super::inputs;
 use super::report::{ReportContext, report_markdown};
 use super::summary::AttemptCounts;
 use super::table::{Cell, Column, Table};
+use super::tables::level_percent;
 use crate::dataset::MetricsTable;
 use crate::dataset::model::classifier_parameters;
 use crate::engine::atomic::write_file_atomic;
@@ -54,6 +55,33 @@ impl ExternalDataset {
     }
 }
 
+/// The `[evaluate] discussion` file, read when the stage is built so that its text is part of
+/// the stage's key.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Discussion {
+    pub path: PathBuf,
+    pub text: Result<String, String>,
+}
+
+impl Discussion {
+    pub fn read(path: &Path) -> Discussion {
+        Discussion {
+            path: path.to_path_buf(),
+            text: std::fs::read_to_string(path)
+                .map_err(|error| format!("cannot read {}: {error}", path.display())),
+        }
+    }
+
+    /// The text, or an error naming the manifest key and the fix.
+    fn text(&self) -> anyhow::Result<&str> {
+        self.text.as_deref().map_err(|problem| {
+            anyhow::anyhow!(
+                "[evaluate] discussion: {problem}\n  help: create the file, or correct or remove the key (paths are relative to the current directory)"
+            )
+        })
+    }
+}
+
 /// The evaluate stage of one experiment.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EvaluateStage {
@@ -66,6 +94,7 @@ pub struct EvaluateStage {
     pub noise: NoiseSection,
     pub classifier: ClassifierSection,
     pub external: Option<ExternalDataset>,
+    pub discussion: Option<Discussion>,
 }
 
 impl EvaluateStage {
@@ -84,6 +113,11 @@ impl EvaluateStage {
                 .external_dataset
                 .as_deref()
                 .map(ExternalDataset::hash),
+            discussion: manifest
+                .evaluate
+                .discussion
+                .as_deref()
+                .map(Discussion::read),
         }
     }
 
@@ -129,8 +163,8 @@ impl EvaluateStage {
                 format!(
                     "modes {}; levels 0 to {} % in steps of {} % ({} levels); {} repeats",
                     list(self.noise.modes.iter().map(|m| m.name()).collect()),
-                    levels.last().copied().unwrap_or(0.0) * 100.0,
-                    self.noise.step * 100.0,
+                    level_percent(levels.last().copied().unwrap_or(0.0)),
+                    level_percent(self.noise.step),
                     levels.len(),
                     self.noise.repeats
                 ),
@@ -356,8 +390,9 @@ impl Stage for EvaluateStage {
     }
 
     /// 2: legend columns fitted to the labels; Figure 7 titled by the file name.
+    /// 3: the `[evaluate] discussion` section; noise levels without float residue.
     fn code_version(&self) -> u32 {
-        2
+        3
     }
 
     fn parameters(&self) -> serde_json::Value {
@@ -366,6 +401,10 @@ impl Stage for EvaluateStage {
             "evaluate": self.evaluate,
             "external_dataset_blake3": self.external.as_ref().map(|e| match &e.blake3 {
                 Ok(hash) => hash.clone(),
+                Err(problem) => format!("unreadable: {problem}"),
+            }),
+            "discussion_blake3": self.discussion.as_ref().map(|d| match &d.text {
+                Ok(text) => blake3::hash(text.as_bytes()).to_hex().to_string(),
                 Err(problem) => format!("unreadable: {problem}"),
             }),
             // What Figure 7 trains with; only matters with an external dataset.
@@ -380,6 +419,7 @@ impl Stage for EvaluateStage {
 
     fn run(&self, ctx: &StageContext) -> anyhow::Result<StageOutput> {
         let started = Instant::now();
+        let discussion = self.discussion.as_ref().map(Discussion::text).transpose()?;
         let table = MetricsTable::read(&ctx.input_file(StageId::Extract, METRICS_FILE)?)?;
         let successes = table.labels.iter().filter(|&&l| l).count();
         let attempts = AttemptCounts {
@@ -403,6 +443,7 @@ impl Stage for EvaluateStage {
             configuration: self.configuration(),
             timings: Self::timings(ctx, started)?,
             plot_formats: &self.evaluate.plot_formats,
+            discussion,
         };
         let report = report_markdown(&evaluation, &context);
         let written = self.write(ctx, &evaluation, &report)?;

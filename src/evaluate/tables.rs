@@ -353,6 +353,11 @@ pub fn level_key(level: f64) -> i64 {
     (level * 1e6).round() as i64
 }
 
+/// A noise level in percent without binary-fraction residue (0.30000000000000004 → 30).
+pub fn level_percent(level: f64) -> f64 {
+    level_key(level) as f64 / 1e4
+}
+
 /// Accuracy, AUC and the always-failure baseline of one feature set at one noise level.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NoisePoint {
@@ -486,7 +491,7 @@ pub fn noise_overview_table(points: &[NoisePoint]) -> Table {
         stem: "noise_overview".into(),
         title: "Accuracy under noise at a glance (mean over repeats; columns: noise level p)"
             .into(),
-        note: "Every level, with sd, AUC and the baseline: tables/noise.md.".into(),
+        note: "Every level, with sd, AUC and the baseline, is in the noise table (noise.md, noise.csv).".into(),
         columns,
         rows,
     }

@@ -51,6 +51,17 @@ pub struct EvaluateSection {
     /// run that was not selected, the first forward set is used and the report says so.
     #[serde(deserialize_with = "feature_set_name")]
     pub reference_feature_set: String,
+    /// Optional Markdown file the report shows under "Where and why ours differ from the
+    /// paper": the authors' reading of this experiment's numbers, kept under version control
+    /// beside the manifest (report.md itself is rewritten by every run; editing the file
+    /// re-runs only evaluate). Relative to the current directory.
+    #[serde(
+        default,
+        deserialize_with = "markdown_path",
+        skip_serializing_if = "Option::is_none"
+    )]
+    #[schemars(with = "PathBuf")]
+    pub discussion: Option<PathBuf>,
 }
 
 /// The default of `external_feature_set` and `reference_feature_set`.
@@ -64,12 +75,17 @@ impl Default for EvaluateSection {
             snapshot_precision: 4,
             external_feature_set: DEFAULT_EVALUATE_FEATURE_SET.to_owned(),
             reference_feature_set: DEFAULT_EVALUATE_FEATURE_SET.to_owned(),
+            discussion: None,
         }
     }
 }
 
 fn dataset_path<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<PathBuf>, D::Error> {
     checks::path_with_extension(deserializer, &["csv", "parquet"]).map(Some)
+}
+
+fn markdown_path<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<PathBuf>, D::Error> {
+    checks::path_with_extension(deserializer, &["md"]).map(Some)
 }
 
 fn precision<'de, D: Deserializer<'de>>(deserializer: D) -> Result<u32, D::Error> {
