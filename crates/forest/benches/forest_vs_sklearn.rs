@@ -32,6 +32,9 @@ const SEED: u64 = 20_240_611;
 const TRAIN_ROWS: usize = 108_000;
 const TEST_ROWS: usize = 27_000;
 const THREADS: [usize; 2] = [1, 2];
+/// Fits per configuration; the table keeps the fastest (the run least disturbed by other jobs
+/// on a shared machine), on both sides.
+const REPEATS: usize = 3;
 
 struct DataSet {
     name: String,
@@ -46,6 +49,9 @@ struct Row {
     implementation: String,
     threads: usize,
     fit_s: f64,
+    /// Process CPU time of the fit (user + system, all threads): unlike wall time, barely
+    /// moved by other jobs competing for the cores.
+    fit_cpu_s: f64,
     predict_s: f64,
     accuracy: f64,
     auc: f64,
@@ -116,6 +122,14 @@ fn main() {
                 notes.push(line);
             }
         }
+    }
+    if sets.len() > 2 {
+        notes.push(
+            "the smoke metrics have a few hundred training rows: both sides fit them in \
+             milliseconds, so their ratio measures fixed per-fit costs (thread pool, Python \
+             call overhead), not tree growing; the ≥ 10× target is for the synthetic sets"
+                .to_owned(),
+        );
     }
     notes.push(format!(
         "load average (1, 5, 15 min) at start: {load_at_start}; at end: {}",
@@ -228,9 +242,17 @@ fn ours(set: &DataSet, threads: usize) -> Row {
     pool.install(|| {
         let params = RandomForestParams::new().trees(20).seed(SEED);
         let data = linfa::DatasetBase::new(set.train_x.view(), set.train_y.view());
-        let start = Instant::now();
-        let forest = params.fit(&data).expect("fit");
-        let fit_s = start.elapsed().as_secs_f64();
+        let mut fit_s = f64::INFINITY;
+        let mut fit_cpu_s = f64::INFINITY;
+        let mut forest = None;
+        for _ in 0..REPEATS {
+            let (cpu, start) = (process_cpu_seconds(), Instant::now());
+            let fitted = params.fit(&data).expect("fit");
+            fit_s = fit_s.min(start.elapsed().as_secs_f64());
+            fit_cpu_s = fit_cpu_s.min(process_cpu_seconds() - cpu);
+            forest = Some(fitted);
+        }
+        let forest = forest.expect("REPEATS > 0");
         let start = Instant::now();
         let p = forest.predict_proba(set.test_x.view());
         let predict_s = start.elapsed().as_secs_f64();
@@ -240,11 +262,32 @@ fn ours(set: &DataSet, threads: usize) -> Row {
             implementation: "graspx-forest".into(),
             threads,
             fit_s,
+            fit_cpu_s,
             predict_s,
             accuracy,
             auc,
         }
     })
+}
+
+/// This process's CPU time so far (user + system, every thread), from /proc/self/stat.
+fn process_cpu_seconds() -> f64 {
+    let stat = fs::read_to_string("/proc/self/stat").expect("/proc/self/stat (Linux)");
+    // Fields after the parenthesised command name: state is the first, utime the 12th.
+    let after_name = &stat[stat.rfind(')').expect("stat format") + 2..];
+    let fields: Vec<&str> = after_name.split_whitespace().collect();
+    let ticks: f64 = fields[11].parse::<f64>().unwrap() + fields[12].parse::<f64>().unwrap();
+    ticks / clock_ticks_per_second()
+}
+
+/// `getconf CLK_TCK` (100 on every Linux this runs on, but asked rather than assumed).
+fn clock_ticks_per_second() -> f64 {
+    Command::new("getconf")
+        .arg("CLK_TCK")
+        .output()
+        .ok()
+        .and_then(|o| String::from_utf8_lossy(&o.stdout).trim().parse().ok())
+        .unwrap_or(100.0)
 }
 
 fn scores(p: &[f64], truth: &[bool]) -> (f64, f64) {
@@ -304,8 +347,15 @@ fn load_average() -> String {
 
 fn print_row(row: &Row) {
     println!(
-        "{:<28} {:<14} threads {}  fit {:>7.2} s  predict {:>6.3} s  accuracy {:.4}  AUC {:.4}",
-        row.data, row.implementation, row.threads, row.fit_s, row.predict_s, row.accuracy, row.auc
+        "{:<28} {:<14} threads {}  fit {:>7.2} s (CPU {:>7.2} s)  predict {:>6.3} s  accuracy {:.4}  AUC {:.4}",
+        row.data,
+        row.implementation,
+        row.threads,
+        row.fit_s,
+        row.fit_cpu_s,
+        row.predict_s,
+        row.accuracy,
+        row.auc
     );
 }
 
@@ -358,6 +408,7 @@ fn sklearn(
         .arg(prefix)
         .arg(SEED.to_string())
         .arg(threads.join(","))
+        .arg(REPEATS.to_string())
         .output()
         .map_err(|e| format!("cannot run {python}: {e}"))?;
     let stdout = String::from_utf8_lossy(&output.stdout);
@@ -382,6 +433,7 @@ fn sklearn(
             implementation: "scikit-learn".into(),
             threads: number("threads") as usize,
             fit_s: number("fit_s"),
+            fit_cpu_s: number("fit_cpu_s"),
             predict_s: number("predict_s"),
             accuracy: number("accuracy"),
             auc: number("auc"),
@@ -401,34 +453,49 @@ fn report(rows: &[Row], latency: &str, notes: &[String]) -> String {
         md,
         "20 trees, max_features = sqrt, gini, bootstrap, fully grown (both sides' defaults). \
          Generated by `cargo bench -p graspx-forest --bench forest_vs_sklearn`; machine: {} \
-         logical CPUs (shared with other jobs while measured).\n",
+         logical CPUs (shared with other jobs while measured). Fit times are the fastest of {} \
+         fits per row on both sides; *fit CPU* is the process's CPU time during that fit \
+         (all threads), which other jobs on the machine barely change, so its ratio is the \
+         steadier one.\n",
         std::thread::available_parallelism()
             .map(|n| n.get())
-            .unwrap_or(0)
+            .unwrap_or(0),
+        REPEATS
     )
     .unwrap();
-    writeln!(md, "| data | implementation | threads | fit (s) | predict (s) | accuracy | AUC | fit speed-up |").unwrap();
-    writeln!(md, "|---|---|---:|---:|---:|---:|---:|---:|").unwrap();
+    writeln!(md, "| data | implementation | threads | fit (s) | fit CPU (s) | predict (s) | accuracy | AUC | fit speed-up | CPU speed-up |").unwrap();
+    writeln!(md, "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|").unwrap();
     for row in rows {
-        let speedup = rows
+        let sklearn_row = rows
             .iter()
             .find(|r| {
                 r.data == row.data && r.threads == row.threads && r.implementation == "scikit-learn"
             })
-            .filter(|_| row.implementation == "graspx-forest")
-            .map(|sk| format!("{:.1}×", sk.fit_s / row.fit_s))
-            .unwrap_or_default();
+            .filter(|_| row.implementation == "graspx-forest");
+        // CPU time comes in clock ticks (10 ms): a ratio of a few ticks says nothing.
+        let ratio = |of: fn(&Row) -> f64, shortest: f64| {
+            sklearn_row
+                .map(|sk| match (of(sk), of(row)) {
+                    (theirs, ours) if theirs.min(ours) >= shortest => {
+                        format!("{:.1}×", theirs / ours)
+                    }
+                    _ => "–".to_owned(),
+                })
+                .unwrap_or_default()
+        };
         writeln!(
             md,
-            "| {} | {} | {} | {:.2} | {:.3} | {:.4} | {:.4} | {} |",
+            "| {} | {} | {} | {:.3} | {:.2} | {:.3} | {:.4} | {:.4} | {} | {} |",
             row.data,
             row.implementation,
             row.threads,
             row.fit_s,
+            row.fit_cpu_s,
             row.predict_s,
             row.accuracy,
             row.auc,
-            speedup
+            ratio(|r| r.fit_s, 0.0),
+            ratio(|r| r.fit_cpu_s, 0.1),
         )
         .unwrap();
     }
