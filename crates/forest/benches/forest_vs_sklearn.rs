@@ -4,8 +4,10 @@
 //!
 //! Data: a fixed-seed synthetic set (135 000 rows, 108 000 train / 27 000 test, a non-linear
 //! label with ~25 % positives) with 76 and with its first 12 features, and — when
-//! `results/smoke/metrics.parquet` exists — the smoke experiment's stable rows (label
-//! `success`, every Float64 metric). Rust writes each set once as .npy; the Python script
+//! `results/paper/metrics.parquet` or `results/smoke/metrics.parquet` exists — those
+//! experiments' stable rows (label `success`, every Float64 metric): the data the forests are
+//! for, where binned and exact split search may not agree as closely as on the synthetic set.
+//! Rust writes each set once as .npy; the Python script
 //! (`sklearn_forest.py`, interpreter from `GRASPX_PYTHON` or `python3`) reads the same files.
 //! The table goes to stdout and `results/benchmarks/forest_vs_sklearn.md`.
 //!
@@ -32,8 +34,8 @@ const SEED: u64 = 20_240_611;
 const TRAIN_ROWS: usize = 108_000;
 const TEST_ROWS: usize = 27_000;
 const THREADS: [usize; 2] = [1, 2];
-/// Fits per configuration; the table keeps the fastest (the run least disturbed by other jobs
-/// on a shared machine), on both sides.
+/// Fits per configuration and side, alternating between the sides; the table keeps each
+/// side's fastest (the fit least disturbed by other jobs on a shared machine).
 const REPEATS: usize = 3;
 
 struct DataSet {
@@ -70,13 +72,15 @@ fn main() {
         &x.slice(s![.., ..12]).to_owned(),
         &y,
     ));
-    let smoke = repo.join("results/smoke/metrics.parquet");
-    match smoke_metrics(&smoke) {
-        Some(set) => sets.push(set),
-        None => println!(
-            "smoke metrics: SKIPPED ({} not found or unreadable)",
-            smoke.display()
-        ),
+    for experiment in ["paper", "smoke"] {
+        let path = repo.join(format!("results/{experiment}/metrics.parquet"));
+        match experiment_metrics(experiment, &path) {
+            Some(set) => sets.push(set),
+            None => println!(
+                "{experiment} metrics: SKIPPED ({} not found or unreadable)",
+                path.display()
+            ),
+        }
     }
 
     let python = std::env::var("GRASPX_PYTHON").unwrap_or_else(|_| "python3".into());
@@ -95,35 +99,44 @@ fn main() {
             set.train_x.ncols(),
             100.0 * positives
         );
-        for threads in THREADS {
-            let row = ours(set, threads);
-            print_row(&row);
-            rows.push(row);
-        }
         if index == 0 {
             latency_line = single_row_latency(set);
             println!("{latency_line}");
         }
         let prefix = scratch.join(format!("set{index}"));
         write_set(&prefix, set);
-        match sklearn(&python, &script, &prefix, &set.name) {
-            Ok((sk_rows, version)) => {
-                for row in sk_rows {
-                    print_row(&row);
-                    rows.push(row);
+        // The two sides take turns, fit by fit, so that both see the same spells of load on
+        // a shared machine; each keeps its fastest fit.
+        let mut sklearn_skipped = None;
+        for threads in THREADS {
+            let (mut our_best, mut their_best) = (None, None);
+            for _ in 0..REPEATS {
+                our_best = Some(fastest(our_best, ours(set, threads)));
+                if sklearn_skipped.is_some() {
+                    continue;
                 }
-                if !notes.iter().any(|n: &String| n.contains("scikit-learn")) {
-                    notes.push(format!("scikit-learn {version} via `{python}`"));
+                match sklearn(&python, &script, &prefix, &set.name, threads) {
+                    Ok((row, version)) => {
+                        their_best = Some(fastest(their_best, row));
+                        if !notes.iter().any(|n: &String| n.contains("scikit-learn")) {
+                            notes.push(format!("scikit-learn {version} via `{python}`"));
+                        }
+                    }
+                    Err(reason) => sklearn_skipped = Some(reason),
                 }
             }
-            Err(reason) => {
-                let line = format!("scikit-learn on {}: SKIPPED ({reason})", set.name);
-                println!("{line}");
-                notes.push(line);
+            for row in [our_best, their_best].into_iter().flatten() {
+                print_row(&row);
+                rows.push(row);
             }
         }
+        if let Some(reason) = sklearn_skipped {
+            let line = format!("scikit-learn on {}: SKIPPED ({reason})", set.name);
+            println!("{line}");
+            notes.push(line);
+        }
     }
-    if sets.len() > 2 {
+    if sets.iter().any(|set| set.name.starts_with("smoke")) {
         notes.push(
             "the smoke metrics have a few hundred training rows: both sides fit them in \
              milliseconds, so their ratio measures fixed per-fit costs (thread pool, Python \
@@ -188,9 +201,8 @@ fn split_in_order(name: &str, x: &Array2<f64>, y: &Array1<bool>) -> DataSet {
     }
 }
 
-/// The smoke experiment's stable rows: every Float64 column, label `success`, a seeded 80/20
-/// split.
-fn smoke_metrics(path: &Path) -> Option<DataSet> {
+/// An experiment's stable rows: every Float64 column, label `success`, a seeded 80/20 split.
+fn experiment_metrics(experiment: &str, path: &Path) -> Option<DataSet> {
     let file = File::open(path).ok()?;
     let reader = ParquetRecordBatchReaderBuilder::try_new(file)
         .ok()?
@@ -226,7 +238,7 @@ fn smoke_metrics(path: &Path) -> Option<DataSet> {
     let y: Array1<bool> = keep.iter().map(|&i| success[i]).collect();
     let train = keep.len() * 4 / 5;
     Some(DataSet {
-        name: format!("smoke metrics ({} columns)", metric_columns.len()),
+        name: format!("{experiment} metrics ({} columns)", metric_columns.len()),
         train_x: x.slice(s![..train, ..]).to_owned(),
         train_y: y.slice(s![..train]).to_owned(),
         test_x: x.slice(s![train.., ..]).to_owned(),
@@ -242,17 +254,10 @@ fn ours(set: &DataSet, threads: usize) -> Row {
     pool.install(|| {
         let params = RandomForestParams::new().trees(20).seed(SEED);
         let data = linfa::DatasetBase::new(set.train_x.view(), set.train_y.view());
-        let mut fit_s = f64::INFINITY;
-        let mut fit_cpu_s = f64::INFINITY;
-        let mut forest = None;
-        for _ in 0..REPEATS {
-            let (cpu, start) = (process_cpu_seconds(), Instant::now());
-            let fitted = params.fit(&data).expect("fit");
-            fit_s = fit_s.min(start.elapsed().as_secs_f64());
-            fit_cpu_s = fit_cpu_s.min(process_cpu_seconds() - cpu);
-            forest = Some(fitted);
-        }
-        let forest = forest.expect("REPEATS > 0");
+        let (cpu, start) = (process_cpu_seconds(), Instant::now());
+        let forest = params.fit(&data).expect("fit");
+        let fit_s = start.elapsed().as_secs_f64();
+        let fit_cpu_s = process_cpu_seconds() - cpu;
         let start = Instant::now();
         let p = forest.predict_proba(set.test_x.view());
         let predict_s = start.elapsed().as_secs_f64();
@@ -268,6 +273,18 @@ fn ours(set: &DataSet, threads: usize) -> Row {
             auc,
         }
     })
+}
+
+/// `new`, with the shorter of the two fit times (wall and CPU, each) if there was a `best`.
+fn fastest(best: Option<Row>, new: Row) -> Row {
+    match best {
+        None => new,
+        Some(best) => Row {
+            fit_s: best.fit_s.min(new.fit_s),
+            fit_cpu_s: best.fit_cpu_s.min(new.fit_cpu_s),
+            ..new
+        },
+    }
 }
 
 /// This process's CPU time so far (user + system, every thread), from /proc/self/stat.
@@ -401,14 +418,14 @@ fn sklearn(
     script: &Path,
     prefix: &Path,
     name: &str,
-) -> Result<(Vec<Row>, String), String> {
-    let threads: Vec<String> = THREADS.iter().map(|t| t.to_string()).collect();
+    threads: usize,
+) -> Result<(Row, String), String> {
     let output = Command::new(python)
         .arg(script)
         .arg(prefix)
         .arg(SEED.to_string())
-        .arg(threads.join(","))
-        .arg(REPEATS.to_string())
+        .arg(threads.to_string())
+        .arg("1")
         .output()
         .map_err(|e| format!("cannot run {python}: {e}"))?;
     let stdout = String::from_utf8_lossy(&output.stdout);
@@ -439,7 +456,10 @@ fn sklearn(
             auc: number("auc"),
         });
     }
-    Ok((rows, version))
+    let row = rows
+        .pop()
+        .ok_or_else(|| format!("{python} printed no result"))?;
+    Ok((row, version))
 }
 
 fn report(rows: &[Row], latency: &str, notes: &[String]) -> String {
@@ -453,10 +473,9 @@ fn report(rows: &[Row], latency: &str, notes: &[String]) -> String {
         md,
         "20 trees, max_features = sqrt, gini, bootstrap, fully grown (both sides' defaults). \
          Generated by `cargo bench -p graspx-forest --bench forest_vs_sklearn`; machine: {} \
-         logical CPUs (shared with other jobs while measured). Fit times are the fastest of {} \
-         fits per row on both sides; *fit CPU* is the process's CPU time during that fit \
-         (all threads), which other jobs on the machine barely change, so its ratio is the \
-         steadier one.\n",
+         logical CPUs (shared with other jobs while measured). The two sides take turns fit by fit \
+         and each row keeps its side's fastest of {} fits; *fit CPU* is the process's CPU \
+         time during a fit (all threads).\n",
         std::thread::available_parallelism()
             .map(|n| n.get())
             .unwrap_or(0),
