@@ -224,7 +224,7 @@ where
         .collect())
 }
 
-/// `[min, max]` with `0 < min ≤ max`, both in `unit`.
+/// `[min, max]` with `0 < min ≤ max ≤ limit`, both in `unit`.
 pub(crate) fn positive_range<'de, D: Deserializer<'de>>(
     deserializer: D,
     limit: f64,
