@@ -18,6 +18,7 @@ use std::fs::{self, File};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::sync::OnceLock;
 use std::time::Instant;
 
 use arrow::array::AsArray;
@@ -297,14 +298,18 @@ fn process_cpu_seconds() -> f64 {
     ticks / clock_ticks_per_second()
 }
 
-/// `getconf CLK_TCK` (100 on every Linux this runs on, but asked rather than assumed).
+/// `getconf CLK_TCK` (100 on every Linux this runs on, but asked rather than assumed), asked
+/// once per run.
 fn clock_ticks_per_second() -> f64 {
-    Command::new("getconf")
-        .arg("CLK_TCK")
-        .output()
-        .ok()
-        .and_then(|o| String::from_utf8_lossy(&o.stdout).trim().parse().ok())
-        .unwrap_or(100.0)
+    static TICKS: OnceLock<f64> = OnceLock::new();
+    *TICKS.get_or_init(|| {
+        Command::new("getconf")
+            .arg("CLK_TCK")
+            .output()
+            .ok()
+            .and_then(|o| String::from_utf8_lossy(&o.stdout).trim().parse().ok())
+            .unwrap_or(100.0)
+    })
 }
 
 fn scores(p: &[f64], truth: &[bool]) -> (f64, f64) {
@@ -425,7 +430,6 @@ fn sklearn(
         .arg(prefix)
         .arg(SEED.to_string())
         .arg(threads.to_string())
-        .arg("1")
         .output()
         .map_err(|e| format!("cannot run {python}: {e}"))?;
     let stdout = String::from_utf8_lossy(&output.stdout);

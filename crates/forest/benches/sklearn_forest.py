@@ -2,8 +2,9 @@
 
 Reads DATA_train_x.npy, DATA_train_y.npy, DATA_test_x.npy, DATA_test_y.npy written by the Rust
 bench, fits RandomForestClassifier(n_estimators=20, max_features="sqrt") with each requested
-n_jobs (the fastest of REPEATS fits; fit_cpu_s is the process CPU time of that fit, all threads),
-and prints one JSON object per n_jobs: threads, fit_s, fit_cpu_s, predict_s, accuracy, auc.
+n_jobs once (the Rust bench alternates calls with its own fits and keeps the fastest), and
+prints one JSON object per n_jobs: threads, fit_s, fit_cpu_s (process CPU time of the fit, all
+threads), predict_s, accuracy, auc.
 Prints "SKIPPED: <reason>" if scikit-learn is not importable.
 """
 
@@ -23,21 +24,18 @@ except ImportError as error:  # the Rust bench reports the sklearn rows as skipp
 def main():
     prefix, seed = sys.argv[1], int(sys.argv[2])
     threads = [int(t) for t in sys.argv[3].split(",")]
-    repeats = int(sys.argv[4]) if len(sys.argv) > 4 else 1
     train_x = np.load(prefix + "_train_x.npy")
     train_y = np.load(prefix + "_train_y.npy").astype(bool)
     test_x = np.load(prefix + "_test_x.npy")
     test_y = np.load(prefix + "_test_y.npy").astype(bool)
     for n_jobs in threads:
-        fit_s = fit_cpu_s = float("inf")
-        for _ in range(repeats):
-            forest = RandomForestClassifier(
-                n_estimators=20, max_features="sqrt", n_jobs=n_jobs, random_state=seed
-            )
-            cpu, start = time.process_time(), time.perf_counter()
-            forest.fit(train_x, train_y)
-            fit_s = min(fit_s, time.perf_counter() - start)
-            fit_cpu_s = min(fit_cpu_s, time.process_time() - cpu)
+        forest = RandomForestClassifier(
+            n_estimators=20, max_features="sqrt", n_jobs=n_jobs, random_state=seed
+        )
+        cpu, start = time.process_time(), time.perf_counter()
+        forest.fit(train_x, train_y)
+        fit_s = time.perf_counter() - start
+        fit_cpu_s = time.process_time() - cpu
         start = time.perf_counter()
         proba = forest.predict_proba(test_x)[:, 1]
         predict_s = time.perf_counter() - start
