@@ -1,16 +1,17 @@
-//! Benchmark: the simulate stage's physics steps per second per core against a bare `mj_step`
-//! loop on the same scenes, measured side by side in one run (alternating, median of rounds).
-//!
-//! Target: the framework's overhead (placement, near-contact checks, state capture, Arrow and
-//! Parquet, caching) is at most 10 % of the physics. Run with `cargo bench --bench simulate_overhead`.
+//! Benchmark, side by side in one run (alternating rounds, medians): the attempt loop's attempts
+//! per second per core against the same loop without this version's shortcuts (sensors only at
+//! captured moments, failed lifts ending once decided), and the simulate stage's physics steps
+//! per second against a bare `mj_step` loop on the same scenes (the framework's overhead:
+//! placement, checks, captures, Arrow and Parquet, caching; target ≤ 10 %).
+//! Run with `cargo bench --bench simulate_overhead`.
 
 use std::time::Instant;
 
 use graspx::engine::{ProgressFactory, RunOptions, StageId};
-use graspx::geometry;
 use graspx::manifest::Manifest;
 use graspx::pipeline;
-use graspx::scene::{hand, pose};
+use graspx::simulate::attempt::run_attempt;
+use graspx::simulate::plan::AttemptKey;
 use graspx::simulate::stage::SimulateStage;
 use graspx::simulate::world::World;
 use mujoco_rs::prelude::*;
@@ -54,64 +55,74 @@ fn total_steps(path: &std::path::Path) -> u64 {
         .sum()
 }
 
-/// Steps/s of a bare `mj_step` loop replaying the same attempts: the same start poses and finger
-/// commands, the same step counts, none of the framework (no near-contact checks, no state
-/// capture, no tables, no files).
-fn bare_rate(manifest: &Manifest) -> f64 {
-    let design = SimulateStage::new(manifest).design();
-    let mut worlds: Vec<World> = manifest
-        .configurations()
-        .map(|c| World::new(c.shape, c.size, manifest.simulate.timestep).expect("scene"))
-        .collect();
-    let dt = manifest.simulate.timestep;
-    let close_steps = (manifest.simulate.close_duration / dt).round() as u64;
-    let lift_steps = (manifest.simulate.lift_duration / dt).round() as u64;
-    let setups: Vec<_> = (0..design.total_attempts())
-        .map(|g| design.setup(g))
-        .collect();
-    let mut steps = 0;
-    let started = Instant::now();
-    for setup in &setups {
-        let world = &mut worlds[setup.config_index];
-        let start = pose::place_palm(
-            setup.orientation,
-            world.object.dimensions,
-            setup.plan.tilt,
-            setup.plan.offset,
-            setup.protocol.max_depth_offset,
-        );
-        let (hand, palm) = (world.ids.hand_body, world.ids.palm_body);
-        world.model.body_pos_mut()[hand] = start.position;
-        world.model.body_quat_mut()[palm] = geometry::mat_to_quat(&start.rotation);
-        let ids = world.ids.clone();
-        let mut data = MjData::new(&world.model);
-        for (f, &a) in ids.finger_actuators.iter().enumerate() {
-            data.ctrl_mut()[a] = setup.plan.finger_speed[f];
+/// The attempts of the benchmark design, in order.
+fn keys(manifest: &Manifest) -> Vec<AttemptKey> {
+    let s = &manifest.simulate;
+    let mut keys = Vec::new();
+    for &shape in &s.shapes {
+        for &size in &s.sizes {
+            for &orientation in &s.orientations {
+                for attempt in 0..s.attempts_per_configuration {
+                    keys.push(AttemptKey {
+                        shape,
+                        size,
+                        orientation,
+                        attempt,
+                    });
+                }
+            }
         }
-        for _ in 0..close_steps {
-            data.step();
-        }
-        for &a in &ids.finger_actuators {
-            data.ctrl_mut()[a] = hand::FINGER_CTRL_LIMIT;
-        }
-        data.ctrl_mut()[ids.slide_actuators[2]] = manifest.simulate.lift_speed;
-        for _ in 0..lift_steps {
-            data.step();
-        }
-        steps += close_steps + lift_steps;
     }
-    steps as f64 / started.elapsed().as_secs_f64()
+    keys
 }
 
-/// Steps/s of the attempt loop alone (`Design::simulate`), without tables, files or caching.
-fn loop_rate(manifest: &Manifest) -> f64 {
+/// (attempts/s, steps/s) of the attempt loop on one thread, without tables, files or caching.
+/// `shortcuts` = this version's loop (sensors read only when captured, failed lifts ending once
+/// decided); without, the loop as it was before them (sensors at every step, every failed lift
+/// run until the wrist limit or the time limit).
+fn loop_rate(manifest: &Manifest, shortcuts: bool) -> (f64, f64) {
     let design = SimulateStage::new(manifest).design();
+    let keys = keys(manifest);
     let started = Instant::now();
-    let rows = design
-        .simulate(0..design.total_attempts(), &|| {})
-        .expect("simulate");
-    let steps: u64 = rows.iter().map(|r| r.episode.steps).sum();
-    steps as f64 / started.elapsed().as_secs_f64()
+    let mut steps = 0;
+    let mut world: Option<World> = None;
+    for key in &keys {
+        let fits = world
+            .as_ref()
+            .is_some_and(|w| w.object.shape == key.shape && w.object.size == key.size);
+        if !fits {
+            world = Some(if shortcuts {
+                World::new(key.shape, key.size, design.timestep).expect("scene")
+            } else {
+                World::sensing_every_step(key.shape, key.size, design.timestep).expect("scene")
+            });
+        }
+        let (plan, mut protocol) = design.setup(*key);
+        protocol.end_when_decided = shortcuts;
+        let w = world.as_mut().expect("set above");
+        steps += run_attempt(w, key.orientation, &plan, &protocol).steps;
+    }
+    let seconds = started.elapsed().as_secs_f64();
+    (keys.len() as f64 / seconds, steps as f64 / seconds)
+}
+
+/// Steps/s of a bare `mj_step` loop on the same scenes: no checks, no captures, no files.
+fn bare_rate(manifest: &Manifest) -> f64 {
+    let design = SimulateStage::new(manifest).design();
+    let keys = keys(manifest);
+    let steps_each = 2000;
+    let started = Instant::now();
+    for key in &keys {
+        let world = World::new(key.shape, key.size, design.timestep).expect("scene");
+        let mut data = MjData::new(&world.model);
+        for &a in &world.ids.finger_actuators {
+            data.ctrl_mut()[a] = 0.2;
+        }
+        for _ in 0..steps_each {
+            data.step();
+        }
+    }
+    (keys.len() * steps_each) as f64 / started.elapsed().as_secs_f64()
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -121,25 +132,39 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 fn main() {
     let manifest = Manifest::from_str(MANIFEST, "bench.toml").expect("manifest");
-    let rounds = 5;
-    let (mut stage, mut bare, mut attempt_loop) = (Vec::new(), Vec::new(), Vec::new());
+    let rounds = 3;
+    let mut stage = Vec::new();
+    let (mut new_attempts, mut new_steps) = (Vec::new(), Vec::new());
+    let (mut old_attempts, mut old_steps) = (Vec::new(), Vec::new());
+    let mut bare = Vec::new();
     for round in 0..rounds {
         let (rate, steps) = stage_rate(&manifest);
-        stage.push(rate);
         assert!(steps > 0);
+        stage.push(rate);
+        let (a, s) = loop_rate(&manifest, true);
+        new_attempts.push(a);
+        new_steps.push(s);
+        let (a, s) = loop_rate(&manifest, false);
+        old_attempts.push(a);
+        old_steps.push(s);
         bare.push(bare_rate(&manifest));
-        attempt_loop.push(loop_rate(&manifest));
         eprintln!(
-            "round {}: stage {:.0}, attempt loop {:.0}, bare mj_step {:.0} steps/s",
+            "round {}: loop {:.1} attempts/s, loop without shortcuts {:.1} attempts/s, stage {:.0} \
+             steps/s, bare mj_step {:.0} steps/s",
             round + 1,
+            new_attempts[round],
+            old_attempts[round],
             rate,
-            attempt_loop[round],
             bare[round]
         );
     }
-    let (s, b, l) = (median(stage), median(bare), median(attempt_loop));
-    println!("simulate stage : {s:>9.0} physics steps/s per core (median of {rounds})");
-    println!("attempt loop   : {l:>9.0} physics steps/s per core (no tables, files, cache)");
+    let (n, o) = (median(new_attempts), median(old_attempts));
+    let (ns, os) = (median(new_steps), median(old_steps));
+    let (s, b) = (median(stage), median(bare));
+    println!("attempt loop, this version      : {n:>7.2} attempts/s per core ({ns:.0} steps/s)");
+    println!("attempt loop, before its shortcuts: {o:>7.2} attempts/s per core ({os:.0} steps/s)");
+    println!("speed-up of the loop = {:.2}x (median of {rounds} alternating rounds)", n / o);
+    println!("simulate stage : {s:>9.0} physics steps/s per core");
     println!("bare mj_step   : {b:>9.0} physics steps/s per core");
     println!(
         "ratio stage/bare = {:.3}; framework overhead = {:.1} % (target <= 10 %)",

@@ -138,9 +138,43 @@ pub fn mat_to_quat(m: &Mat3) -> Quat {
     ]
 }
 
+/// The rotation matrix of a quaternion (w x y z); the quaternion is normalised first.
+pub fn quat_to_mat(q: Quat) -> Mat3 {
+    let n = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).sqrt();
+    let [w, x, y, z] = [q[0] / n, q[1] / n, q[2] / n, q[3] / n];
+    [
+        1.0 - 2.0 * (y * y + z * z),
+        2.0 * (x * y - z * w),
+        2.0 * (x * z + y * w),
+        2.0 * (x * y + z * w),
+        1.0 - 2.0 * (x * x + z * z),
+        2.0 * (y * z - x * w),
+        2.0 * (x * z - y * w),
+        2.0 * (y * z + x * w),
+        1.0 - 2.0 * (x * x + y * y),
+    ]
+}
+
+/// The transpose of a rotation: its inverse.
+pub fn transpose(m: &Mat3) -> Mat3 {
+    [m[0], m[3], m[6], m[1], m[4], m[7], m[2], m[5], m[8]]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn quaternion_round_trips_through_its_matrix() {
+        let m = mat_mul(
+            &axis_angle([1.0, 0.0, 0.0], 0.7),
+            &axis_angle([0.0, 0.0, 1.0], -1.9),
+        );
+        let back = quat_to_mat(mat_to_quat(&m));
+        for i in 0..9 {
+            assert!((back[i] - m[i]).abs() < 1e-12, "{back:?} vs {m:?}");
+        }
+    }
 
     #[test]
     fn quaternion_of_axis_angle_matches_the_half_angle_formula() {

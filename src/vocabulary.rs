@@ -194,6 +194,13 @@ named_enum! {
     }
 }
 
+impl Shape {
+    /// The two open bowls, which the reference gives a longer first phase.
+    pub const fn is_bowl(self) -> bool {
+        matches!(self, Shape::RectangularBowl | Shape::RoundedBowl)
+    }
+}
+
 named_enum! {
     /// An object size: every shape's nominal (large) dimensions are multiplied by [`Size::scale`].
     pub enum Size ("size") {

@@ -9,24 +9,22 @@ use graspx::extract::registry::{
 use graspx::geometry;
 use graspx::scene::pose;
 use graspx::simulate::attempt::{Protocol, start_state};
-use graspx::simulate::plan::{AttemptPlan, FingerMotion};
+use graspx::simulate::plan::{AttemptKey, AttemptPlan, FingerCommand, FingerMotion};
 use graspx::simulate::table::SavedMoment;
 use graspx::simulate::world::World;
 use graspx::vocabulary::{Orientation, Shape, Size};
+
+mod support;
 
 /// The large tall bottle: a 0.066 m wide cylinder whose bounding-box centre sits in its body,
 /// tall enough that the hand needs no lifting off the table in the side approaches.
 const BOTTLE_RADIUS: f64 = 0.033;
 
+/// The paper's protocol with the hand placed exactly where the test puts it (no back-off).
 fn protocol() -> Protocol {
-    Protocol {
-        close_duration: 1.0,
-        lift_speed: 0.2,
-        lift_duration: 1.5,
-        success_height: 0.195,
-        near_contact_distance: 0.05,
-        max_depth_offset: 0.0,
-    }
+    let mut protocol = support::default_design().protocol;
+    protocol.start_clearance = 0.0;
+    protocol
 }
 
 /// A placed pose: the saved moment at the start and its metrics by column name.
@@ -67,13 +65,22 @@ fn place(
     let dims = world.object.dimensions;
     let approach = geometry::mat_vec(&pose::nominal_rotation(orientation), [0.0, 1.0, 0.0]);
     let half_depth = 0.5 * (0..3).map(|i| approach[i].abs() * dims[i]).sum::<f64>();
+    let still = FingerCommand {
+        motion: FingerMotion::Closing,
+        speed: [0.0; 3],
+    };
     let plan = AttemptPlan {
         seed: 0,
-        attempt: 0,
+        key: AttemptKey {
+            shape,
+            size: Size::Large,
+            orientation,
+            attempt: 0,
+        },
         tilt,
         offset: [across, ahead - half_depth - pose::CLEARANCE, 0.0],
-        motion: FingerMotion::Closing,
-        finger_speed: [0.0; 3],
+        start: still,
+        closing: still,
     };
     let moment = SavedMoment::from(&start_state(&mut world, orientation, &plan, &protocol()));
     let context = RowContext {

@@ -18,48 +18,32 @@ use graspx::extract::registry::{COLUMN_COUNT, MetricGroup};
 use graspx::extract::stage::{EPISODES_FILE, ExtractStage, METRICS_FILE};
 use graspx::extract::table::{IDENTITY_COLUMNS, metrics_batch, metrics_schema};
 use graspx::manifest::{ExtractSection, Moment};
-use graspx::simulate::attempt::Protocol;
-use graspx::simulate::design::{Design, NQ, NV};
-use graspx::simulate::plan::PlanRanges;
-use graspx::simulate::table::{bool_column, to_batch};
-use graspx::vocabulary::{Orientation, Shape, Size};
+use graspx::manifest::Manifest;
+use graspx::simulate::design::Design;
+use graspx::simulate::stage::SimulateStage;
+use graspx::simulate::table::bool_column;
 
+/// Two shapes that both succeed and fail under the paper's protocol, at the large size, from
+/// all three orientations, 4 attempts each: 24 attempts.
 fn design() -> Design {
-    let mut configurations = Vec::new();
-    for shape in [Shape::TallBottle, Shape::RoundedBowl] {
-        for orientation in Orientation::ALL {
-            configurations.push((shape, Size::Medium, orientation));
-        }
-    }
-    Design {
-        seed: 2024,
-        configurations,
-        attempts_per_configuration: 4,
-        timestep: 0.002,
-        ranges: PlanRanges {
-            tilt_sigma: 0.0873,
-            tilt_clip: 0.1745,
-            offset_half: [0.03, 0.03, 0.0],
-            closing_speed: [0.5, 1.5],
-            random_motion_speed: 1.5,
-            random_motion_fraction: 0.2,
-        },
-        protocol: Protocol {
-            close_duration: 1.0,
-            lift_speed: 0.2,
-            lift_duration: 1.5,
-            success_height: 0.195,
-            near_contact_distance: 0.05,
-            max_depth_offset: 0.0,
-        },
-    }
+    let manifest = Manifest::from_str(
+        r#"
+[experiment]
+name = "extract-sample"
+seed = 2024
+[simulate]
+shapes = ["box", "hourglass"]
+sizes = ["large"]
+attempts_per_configuration = 4
+"#,
+        "extract-sample.toml",
+    )
+    .expect("valid manifest");
+    SimulateStage::new(&manifest).design()
 }
 
 fn simulate_batch(design: &Design) -> RecordBatch {
-    let rows = design
-        .simulate(0..design.total_attempts(), &|| {})
-        .expect("scenes compile");
-    to_batch(&rows, NQ, NV).expect("episodes batch")
+    design.simulate_all().expect("scenes compile")
 }
 
 /// The sample's episodes, simulated once per test binary.

@@ -1,57 +1,94 @@
-//! A 2 % sample of the paper's design (every 50th attempt of experiments/paper.toml): the hand
-//! neither never nor always lifts — the success rate lies in 10–45 % and every shape and every
-//! orientation has both successes and failures.
+//! A 2 % sample of the paper's design (experiments/paper.toml with 38 recorded attempts per
+//! configuration instead of 1875, the class balance on): the saved states are near the object but
+//! not grasping it, and the balance records a paper-like share of successes.
 
 use std::collections::BTreeMap;
 
+use arrow::array::{Array, BooleanArray, Float64Array, StringArray, UInt32Array};
 use graspx::manifest::Manifest;
 use graspx::simulate::stage::SimulateStage;
+use graspx::simulate::store::AttemptStore;
 use rayon::prelude::*;
 
+fn typed<'a, T: 'static>(batch: &'a arrow::array::RecordBatch, name: &str) -> &'a T {
+    batch
+        .column_by_name(name)
+        .unwrap_or_else(|| panic!("no column {name}"))
+        .as_any()
+        .downcast_ref::<T>()
+        .unwrap_or_else(|| panic!("{name} has another type"))
+}
+
 #[test]
-fn a_two_percent_sample_of_the_paper_design_has_a_plausible_success_rate() {
+fn a_two_percent_sample_is_near_not_grasping_and_balanced_like_the_paper() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/paper.toml");
-    let manifest = Manifest::load(&path).unwrap();
+    let mut manifest = Manifest::load(&path).unwrap();
     assert_eq!(manifest.total_attempts(), 135_000);
+    assert!(manifest.simulate.balance.enabled, "paper.toml records by the balance");
+    manifest.simulate.attempts_per_configuration = 38;
     let design = SimulateStage::new(&manifest).design();
-    let sample: Vec<u64> = (0..design.total_attempts()).step_by(50).collect();
-    assert_eq!(sample.len(), 2700);
-    let rows: Vec<_> = sample
-        .par_chunks(90)
-        .flat_map_iter(|chunk| {
-            design
-                .simulate(chunk.iter().copied(), &|| {})
-                .expect("simulate")
-        })
+    let dir = tempfile::tempdir().unwrap();
+    let store = AttemptStore::new(dir.path(), "sample");
+    let files: Vec<_> = design
+        .files()
+        .into_par_iter()
+        .map(|file| design.run_file(file, &store, &|| {}).expect("simulate"))
         .collect();
-    let unstable = rows.iter().filter(|r| r.episode.unstable).count();
-    assert!(unstable * 100 <= rows.len(), "{unstable} unstable attempts");
-    let rate = rows.iter().filter(|r| r.episode.success).count() as f64 / rows.len() as f64;
+
+    let (mut recorded, mut successes, mut touching, mut near, mut unstable) = (0, 0, 0, 0, 0);
     let mut by: BTreeMap<String, (usize, usize)> = BTreeMap::new();
-    for r in &rows {
-        for key in [
-            format!("shape {}", r.shape),
-            format!("orientation {}", r.orientation),
-        ] {
-            let entry = by.entry(key).or_default();
-            entry.0 += r.episode.success as usize;
-            entry.1 += 1;
+    for file in &files {
+        for batch in &file.batches {
+            let kept = typed::<BooleanArray>(batch, "recorded");
+            let success = typed::<BooleanArray>(batch, "success");
+            let contacts = typed::<UInt32Array>(batch, "closed.finger_contacts");
+            let gap = typed::<Float64Array>(batch, "closed.distal_gap");
+            let shape = typed::<StringArray>(batch, "shape");
+            let orientation = typed::<StringArray>(batch, "orientation");
+            unstable += typed::<BooleanArray>(batch, "unstable").true_count();
+            for row in (0..batch.num_rows()).filter(|&row| kept.value(row)) {
+                recorded += 1;
+                successes += usize::from(success.value(row));
+                touching += usize::from(contacts.value(row) > 0);
+                near += usize::from(gap.value(row) < 0.05);
+                for key in [
+                    format!("shape {}", shape.value(row)),
+                    format!("orientation {}", orientation.value(row)),
+                ] {
+                    let entry = by.entry(key).or_default();
+                    entry.0 += usize::from(success.value(row));
+                    entry.1 += 1;
+                }
+            }
         }
     }
+    let share = |n: usize| n as f64 / recorded as f64;
     let table: Vec<String> = by
         .iter()
         .map(|(k, (s, n))| format!("{k}: {s}/{n}"))
         .collect();
-    println!("success rate {rate:.3}\n{}", table.join("\n"));
-    assert!(
-        (0.10..=0.45).contains(&rate),
-        "success rate {rate:.3}\n{}",
+    println!(
+        "recorded {recorded}, positives {:.3}, touching {:.3}, distal within 5 cm {:.3}\n{}",
+        share(successes),
+        share(touching),
+        share(near),
         table.join("\n")
     );
-    for (key, (successes, n)) in &by {
-        assert!(
-            *successes > 0 && successes < n,
-            "{key}: {successes} of {n} succeeded"
-        );
+    assert!(unstable * 100 <= recorded, "{unstable} unstable attempts");
+    assert!(share(touching) <= 0.05, "{touching} of {recorded} saved states touch");
+    assert!(share(near) >= 0.90, "{near} of {recorded} saved states are near");
+    assert!(
+        (0.20..=0.30).contains(&share(successes)),
+        "recorded positives {:.3}",
+        share(successes)
+    );
+    // Every orientation and every shape but the two bowls has both outcomes; the bowls, 12.5 to
+    // 17.8 cm wide, are beyond this hand's reach from every start pose (models/jaco2_3f/README.md).
+    for (key, (s, n)) in &by {
+        if key.ends_with("bowl") {
+            assert_eq!(*s, 0, "{key}: {s} of {n} succeeded; update the README and this test");
+        } else {
+            assert!(*s > 0 && s < n, "{key}: {s} of {n} succeeded");
+        }
     }
 }

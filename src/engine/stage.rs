@@ -61,6 +61,7 @@ pub struct StageContext {
     pub(crate) inputs: BTreeMap<StageId, PathBuf>,
     pub(crate) output_dir: PathBuf,
     pub(crate) chunks_dir: PathBuf,
+    pub(crate) reuse_dir: PathBuf,
     pub(crate) output_root: PathBuf,
     pub(crate) jobs: usize,
     pub(crate) progress: ProgressFactory,
@@ -106,6 +107,13 @@ impl StageContext {
     /// creates it on first use. Removed once the run succeeds.
     pub fn chunks_dir(&self) -> &Path {
         &self.chunks_dir
+    }
+
+    /// A directory of this stage shared by all its keys, kept across runs: for work that
+    /// depends on less than the whole key (one configuration's attempts, say), stored under a
+    /// content key of exactly what it depends on, so a changed manifest reuses what still holds.
+    pub fn reuse_dir(&self) -> &Path {
+        &self.reuse_dir
     }
 
     /// The experiment's output directory (where results are published).

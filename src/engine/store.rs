@@ -55,6 +55,13 @@ impl ArtifactStore {
         self.stage_dir(stage).join(format!("{key}{CHUNKS_SUFFIX}"))
     }
 
+    /// Persistent directory of `stage` shared by all its keys, for work that depends on less
+    /// than the whole key and is named by its own content key inside (see
+    /// `StageContext::reuse_dir`).
+    pub fn reuse_dir(&self, stage: StageId) -> PathBuf {
+        self.stage_dir(stage).join("reuse")
+    }
+
     /// Every chunks directory of `stage`, whatever its key (shards of other manifests included).
     pub fn all_chunks_dirs(&self, stage: StageId) -> Result<Vec<PathBuf>, EngineError> {
         let dir = self.stage_dir(stage);

@@ -5,7 +5,10 @@
 //! because that is the frame a hand-mounted sensor reports in. The values of a group are written
 //! in the order of [`MetricGroup::columns`], so the registry's column names label them.
 
-use crate::extract::registry::{MetricGroup, PALM_RANGEFINDER_LIFT, RANGEFINDER_MAX_RANGE};
+use crate::extract::registry::{
+    MetricGroup, PALM_RANGEFINDER_LIFT, RANGE_LOCATION_NONE, RANGE_LOCATION_THRESHOLD,
+    RANGEFINDER_MAX_RANGE,
+};
 use crate::geometry::{self, Mat3, Vec3};
 use crate::scene::hand;
 use crate::simulate::table::SavedMoment;
@@ -19,9 +22,8 @@ const LINK_RANGEFINDER_COUNT: usize = hand::FINGERS.len() * hand::LINK_RANGEFIND
 /// the real triangle above 9e-4 m²; the floor only keeps a degenerate hand-made input finite.
 pub const TRIANGLE_AREA_FLOOR: f64 = 1e-6;
 
-/// Where range_location points when no palm rangefinder hits anything within range, palm frame:
-/// "nothing within range straight ahead".
-pub const RANGE_LOCATION_MISS: Vec3 = [0.0, RANGEFINDER_MAX_RANGE, 0.0];
+/// Where range_location points when no palm rangefinder reads under the threshold, palm frame.
+pub const RANGE_LOCATION_MISS: Vec3 = RANGE_LOCATION_NONE;
 
 /// What a row's metrics need besides its saved moment: fixed facts of the attempt.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -64,21 +66,22 @@ fn angle_from_y(across: f64, along: f64) -> f64 {
     (along / length).clamp(-1.0, 1.0).acos()
 }
 
-/// The palm frame's hit point of each palm rangefinder that reads under the maximum range.
+/// The palm frame's hit point of each palm rangefinder that reads under the range_location
+/// threshold.
 pub fn palm_hit_points(readings: &[f64]) -> Vec<Vec3> {
     hand::PALM_RANGEFINDERS
         .iter()
         .zip(readings)
         .filter_map(|((_, site), &raw)| {
             let range = range_reading(raw);
-            (range < RANGEFINDER_MAX_RANGE)
+            (range < RANGE_LOCATION_THRESHOLD)
                 .then(|| [site[0], site[1] + PALM_RANGEFINDER_LIFT + range, site[2]])
         })
         .collect()
 }
 
 /// The object position estimated from the five palm rangefinders (palm frame): the mean of their
-/// hit points, or [`RANGE_LOCATION_MISS`] when none reads under the maximum range.
+/// hit points, or [`RANGE_LOCATION_MISS`] when none reads under the threshold.
 pub fn range_location(readings: &[f64]) -> Vec3 {
     let hits = palm_hit_points(readings);
     if hits.is_empty() {
@@ -117,11 +120,6 @@ fn saturated(group: MetricGroup, joints: Vec3, out: &mut Vec<f64>) {
     );
 }
 
-/// The transpose of a rotation: its inverse.
-fn transpose(m: &Mat3) -> Mat3 {
-    [m[0], m[3], m[6], m[1], m[4], m[7], m[2], m[5], m[8]]
-}
-
 /// One moment seen from the palm.
 struct PalmView<'a> {
     moment: &'a SavedMoment,
@@ -156,15 +154,36 @@ impl PalmView<'_> {
         }
     }
 
-    /// The object's silhouette seen along palm axis `axis`, over the proximal finger triangle.
+    /// The reference's top area (`kinova_gripper_env.py`:221-228 @ d2a2f04): seen from the palm
+    /// centre, the triangles of f1's links with f2's (p1 d1, d1 d2, p2 d2) or with f3's (p1 d1,
+    /// p3 d3, d1 d3), whichever pair spans more; p and d are link centres in the palm frame.
+    fn top_area(&self) -> f64 {
+        let link = |finger: usize, l: usize| self.to_palm(self.moment.link_centres[finger][l]);
+        let origin = [0.0; 3];
+        let (p1, d1) = (link(0, 0), link(0, 1));
+        let (p2, d2) = (link(1, 0), link(1, 1));
+        let (p3, d3) = (link(2, 0), link(2, 1));
+        let shared = triangle_area(origin, p1, d1);
+        let with_f2 = shared + triangle_area(origin, d1, d2) + triangle_area(origin, p2, d2);
+        let with_f3 = shared + triangle_area(origin, p3, d3) + triangle_area(origin, d1, d3);
+        with_f2.max(with_f3)
+    }
+
+    /// The object's silhouette seen along palm axis `axis`, over the proximal finger triangle
+    /// (side, along X) or the reference's top area (top, along Z).
     fn object_ratio(&self, axis: usize) -> f64 {
         let object_axes =
-            geometry::mat_mul(&transpose(&self.moment.palm_mat), &self.moment.object_mat);
+            geometry::mat_mul(&geometry::transpose(&self.moment.palm_mat), &self.moment.object_mat);
         let mut view = [0.0; 3];
         view[axis] = 1.0;
         let silhouette = box_silhouette_area(self.context.object_size, &object_axes, view);
-        let [f1, f2, f3] = self.moment.link_centres.map(|finger| finger[0]);
-        silhouette / triangle_area(f1, f2, f3).max(TRIANGLE_AREA_FLOOR)
+        let area = if axis == 2 {
+            self.top_area()
+        } else {
+            let [f1, f2, f3] = self.moment.link_centres.map(|finger| finger[0]);
+            triangle_area(f1, f2, f3)
+        };
+        silhouette / area.max(TRIANGLE_AREA_FLOOR)
     }
 
     fn ranges(&self, readings: std::ops::Range<usize>, out: &mut Vec<f64>) {

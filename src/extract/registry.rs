@@ -31,8 +31,17 @@ use std::fmt::Write as _;
 use crate::scene::hand;
 use crate::vocabulary::named_enum;
 
-/// The reading of a rangefinder whose ray hits nothing (m); also its maximum reading.
-pub const RANGEFINDER_MAX_RANGE: f64 = 0.5;
+/// The reading of a rangefinder whose ray hits nothing (m); also its maximum reading. The
+/// reference replaces MuJoCo's −1 by 6 (`kinova_gripper_env.py`:359-368 @ d2a2f04); it keeps
+/// any longer reading as it is, which we clamp to 6 m so that every column has a physical range
+/// (Equation 3's clamp needs one); a ray that long grazes the far table.
+pub const RANGEFINDER_MAX_RANGE: f64 = 6.0;
+/// range_location counts a palm rangefinder as seeing the object when it reads under this many
+/// metres (the reference's `< 0.06`, `kinova_gripper_env.py`:231-252 @ d2a2f04).
+pub const RANGE_LOCATION_THRESHOLD: f64 = 0.06;
+/// range_location when no palm rangefinder reads under the threshold (palm frame, m): the
+/// reference's `[0.2, 0.2, 0.2]` (same lines).
+pub const RANGE_LOCATION_NONE: [f64; 3] = [0.2, 0.2, 0.2];
 /// Offset of the ±X palm rangefinders from the palm centre (m), from the hand model.
 pub const PALM_RANGEFINDER_OFFSET_X: f64 = hand::PALM_RANGEFINDERS[1].1[0];
 /// Offset of the ±Z palm rangefinders from the palm centre (m), from the hand model.
@@ -53,13 +62,13 @@ pub const FINGER_POSITION_RANGE: (f64, f64) = (-0.12, 0.12);
 /// 1.5 m.
 pub const OBJECT_POSITION_RANGE: (f64, f64) = (-1.5, 1.5);
 /// The wrist's displacement from its start (m): the slides move it at most
-/// ‖(0.2, 0.2, 0.3)‖ = 0.41 m (their limits); ±0.45 m leaves room for the soft limits' give.
-pub const WRIST_POSITION_RANGE: (f64, f64) = (-0.45, 0.45);
+/// ‖(0.5, 0.5, 0.5)‖ = 0.87 m (their limits); ±0.9 m leaves room for the soft limits' give.
+pub const WRIST_POSITION_RANGE: (f64, f64) = (-0.9, 0.9);
 /// The hand's horizontal slide joints (m): their limits in the scene. Slide readings saturate
 /// at the limits, as a real axis's would at its end stop (MuJoCo's soft limits let a joint pass
 /// its limit by a fraction of a millimetre, which a hard stop does not).
 pub const HAND_SLIDE_XY_RANGE: (f64, f64) = (hand::SLIDE_RANGES[0][0], hand::SLIDE_RANGES[0][1]);
-/// The hand's vertical (lift) slide joint (m): it only moves up, at most 0.3 m; saturated at
+/// The hand's vertical (lift) slide joint (m): it only moves up, at most 0.5 m; saturated at
 /// its limits as the horizontal slides are.
 pub const HAND_SLIDE_Z_RANGE: (f64, f64) = (hand::SLIDE_RANGES[2][0], hand::SLIDE_RANGES[2][1]);
 /// Finger joints (rad): the KG-3's joint limit from open (0) to fully closed (2). Readings
@@ -79,18 +88,19 @@ pub const ANGLE_RANGE: (f64, f64) = (0.0, PI);
 pub const RANGEFINDER_RANGE: (f64, f64) = (0.0, RANGEFINDER_MAX_RANGE);
 /// Components of a unit vector.
 pub const UNIT_VECTOR_RANGE: (f64, f64) = (-1.0, 1.0);
-/// range_location X (m): a mean of the palm rangefinders' X offsets.
-pub const RANGE_LOCATION_X_RANGE: (f64, f64) =
-    (-PALM_RANGEFINDER_OFFSET_X, PALM_RANGEFINDER_OFFSET_X);
-/// range_location Y (m): a hit lies between the sites and the maximum range ahead of them; a
-/// miss reads [`RANGEFINDER_MAX_RANGE`].
-pub const RANGE_LOCATION_Y_RANGE: (f64, f64) = (0.0, RANGEFINDER_MAX_RANGE + PALM_RANGEFINDER_LIFT);
-/// range_location Z (m): a mean of the palm rangefinders' Z offsets.
-pub const RANGE_LOCATION_Z_RANGE: (f64, f64) =
-    (-PALM_RANGEFINDER_OFFSET_Z, PALM_RANGEFINDER_OFFSET_Z);
+/// range_location X (m): a mean of the palm rangefinders' X offsets, or the reference's 0.2 when
+/// none sees the object.
+pub const RANGE_LOCATION_X_RANGE: (f64, f64) = (-PALM_RANGEFINDER_OFFSET_X, RANGE_LOCATION_NONE[0]);
+/// range_location Y (m): a hit lies between the sites and the threshold ahead of them, or the
+/// reference's 0.2 when none sees the object.
+pub const RANGE_LOCATION_Y_RANGE: (f64, f64) = (0.0, RANGE_LOCATION_NONE[1]);
+/// range_location Z (m): a mean of the palm rangefinders' Z offsets, or the reference's 0.2 when
+/// none sees the object.
+pub const RANGE_LOCATION_Z_RANGE: (f64, f64) = (-PALM_RANGEFINDER_OFFSET_Z, RANGE_LOCATION_NONE[2]);
 /// Object silhouette over finger-triangle area: the largest silhouette of any object's bounding
 /// box (0.035 m², the large rounded bowl) over the smallest triangle the proximal link centres
 /// can span (9.0e-4 m²) is under 39; the smallest ratio is above 0.4.
+/// The top ratio's denominator, the reference's top area, stays above 1e-3 m², so it is under 35.
 pub const RATIO_RANGE: (f64, f64) = (0.0, 50.0);
 
 const PALM: &str = "palm";
@@ -455,10 +465,10 @@ static COLUMNS: [MetricColumn; COLUMN_COUNT] = [
     column("gravity.y", UnitVector, PALM, UNIT_VECTOR_RANGE, "Gravity direction, Y component."),
     column("gravity.z", UnitVector, PALM, UNIT_VECTOR_RANGE, "Gravity direction, Z component."),
     // range_location
-    column("range_location.x", Metre, PALM, RANGE_LOCATION_X_RANGE, "Mean X of the palm rangefinders' hit points (0 when none hits)."),
-    column("range_location.y", Metre, PALM, RANGE_LOCATION_Y_RANGE, "Mean Y of the palm rangefinders' hit points (the maximum range when none hits)."),
-    column("range_location.z", Metre, PALM, RANGE_LOCATION_Z_RANGE, "Mean Z of the palm rangefinders' hit points (0 when none hits)."),
+    column("range_location.x", Metre, PALM, RANGE_LOCATION_X_RANGE, "Mean X of the hit points of the palm rangefinders reading under 0.06 m (0.2 when none does)."),
+    column("range_location.y", Metre, PALM, RANGE_LOCATION_Y_RANGE, "Mean Y of the hit points of the palm rangefinders reading under 0.06 m (0.2 when none does)."),
+    column("range_location.z", Metre, PALM, RANGE_LOCATION_Z_RANGE, "Mean Z of the hit points of the palm rangefinders reading under 0.06 m (0.2 when none does)."),
     // obj_ratio_side, obj_ratio_top
     column("obj_ratio_side.ratio", Dimensionless, PALM, RATIO_RANGE, "Object bounding-box silhouette seen along palm X, over the proximal-link triangle's area."),
-    column("obj_ratio_top.ratio", Dimensionless, PALM, RATIO_RANGE, "Object bounding-box silhouette seen along palm Z, over the proximal-link triangle's area."),
+    column("obj_ratio_top.ratio", Dimensionless, PALM, RATIO_RANGE, "Object bounding-box silhouette seen along palm Z, over the open area the links span seen from the palm (the reference's top area)."),
 ];

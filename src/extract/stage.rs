@@ -44,7 +44,11 @@ impl Stage for ExtractStage {
 
     fn run(&self, ctx: &StageContext) -> anyhow::Result<StageOutput> {
         let input = ctx.input_file(StageId::Simulate, EPISODES_FILE)?;
-        let episodes = read_parquet(&input)?;
+        let all = read_parquet(&input)?;
+        // Attempts the class balance did not record are kept in episodes.parquet for the
+        // natural success rates; they are not data.
+        let recorded = bool_column(&all, "recorded")?;
+        let episodes = arrow::compute::filter_record_batch(&all, recorded)?;
         let metrics = metrics_batch(&episodes, &self.section.groups, self.section.moment)
             .with_context(|| format!("computing metrics from {}", input.display()))?;
         let schema = metrics_schema(&self.section.groups);

@@ -224,35 +224,21 @@ where
         .collect())
 }
 
-/// `[min, max]` with `0 < min ≤ max ≤ limit`, both in `unit`.
-pub(crate) fn positive_range<'de, D: Deserializer<'de>>(
+/// `[min, max]` with `0 ≤ min ≤ max ≤ limit`, both in `unit`.
+pub(crate) fn nonnegative_range<'de, D: Deserializer<'de>>(
     deserializer: D,
     limit: f64,
     unit: &'static str,
 ) -> Result<[f64; 2], D::Error> {
-    let allowed = format!("[min, max] with 0 < min ≤ max ≤ {limit}, in {unit}");
+    let allowed = format!("[min, max] with 0 ≤ min ≤ max ≤ {limit}, in {unit}");
     let [min, max] = exactly::<D, 2>(deserializer, &allowed)?;
-    if !(min.is_finite() && max.is_finite() && min > 0.0 && max <= limit) {
+    if !(min.is_finite() && max.is_finite() && min >= 0.0 && max <= limit) {
         return Err(problem("out of range", allowed));
     }
     if min > max {
         return Err(problem("minimum above maximum", allowed));
     }
     Ok([min, max])
-}
-
-/// Three numbers, each inside `interval`.
-pub(crate) fn triple<'de, D: Deserializer<'de>>(
-    deserializer: D,
-    interval: Interval,
-) -> Result<[f64; 3], D::Error> {
-    let allowed = format!("three numbers, each {interval}");
-    let values = exactly::<D, 3>(deserializer, &allowed)?;
-    if values.iter().all(|value| interval.contains(*value)) {
-        Ok(values)
-    } else {
-        Err(problem("out of range", allowed))
-    }
 }
 
 /// An array of exactly `N` numbers. (serde's own `[f64; N]` ignores extra elements from a

@@ -5,16 +5,98 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Deserializer, Serialize};
 
 use super::checks::{self, Interval};
-use crate::extract::registry::RANGEFINDER_MAX_RANGE;
 use crate::scene::hand::FINGER_CTRL_LIMIT;
+use crate::simulate::plan::ObjectOffsetModel;
 use crate::vocabulary::{Orientation, Shape, Size};
 
-/// The paper's standard deviation of the hand's tilt noise: 5°.
-pub const PAPER_TILT_NOISE_SIGMA: f64 = 5.0 * std::f64::consts::PI / 180.0;
-/// The paper's clip of the hand's tilt noise: 10°.
-pub const PAPER_TILT_NOISE_CLIP: f64 = 10.0 * std::f64::consts::PI / 180.0;
+/// The reference's spread of the hand's tilt noise, 0.087 rad ≈ 5° (`kinova_gripper_env.py`:720
+/// @ d2a2f04).
+pub const PAPER_TILT_NOISE_SIGMA: f64 = 0.087;
+/// The paper's bound on the hand's tilt: "up to ±5 degrees tilt in all axes" (Section III-B).
+pub const PAPER_TILT_NOISE_CLIP: f64 = 5.0 * std::f64::consts::PI / 180.0;
 
-/// Simulation design and grasp-attempt parameters (SI units). The defaults reproduce the paper:
+/// Where the object sits relative to the nominal grasp point, per orientation, as functions of
+/// the object's half-width s (m): the reference's model (`kinova_gripper_env.py`:660-674 @
+/// d2a2f04). Normal: across the palm (T − ½)·2·(`across` − s) with T ~ Triangular(0, 1, ½), and
+/// toward the palm U(0, 1)·max(0, (`depth` + s) − k·|x|) with k = (`depth_taper` − √2·s)/(`across`
+/// − s). Rotated: none. Top-down: a radius U(0, `top_down_radius`·s) at a uniform angle.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(default, deny_unknown_fields)]
+pub struct ObjectOffsetSection {
+    /// m (default 0.08).
+    #[serde(deserialize_with = "offset_length")]
+    #[schemars(range(min = 0.0, max = 0.3))]
+    pub across: f64,
+    /// m (default 0.03).
+    #[serde(deserialize_with = "offset_length")]
+    #[schemars(range(min = 0.0, max = 0.3))]
+    pub depth: f64,
+    /// m (default 0.07).
+    #[serde(deserialize_with = "offset_length")]
+    #[schemars(range(min = 0.0, max = 0.3))]
+    pub depth_taper: f64,
+    /// Fraction of the object's half-width (default 0.5).
+    #[serde(deserialize_with = "fraction")]
+    #[schemars(range(min = 0.0, max = 1.0))]
+    pub top_down_radius: f64,
+}
+
+impl Default for ObjectOffsetSection {
+    fn default() -> Self {
+        let r = ObjectOffsetModel::REFERENCE;
+        Self {
+            across: r.across,
+            depth: r.depth,
+            depth_taper: r.depth_taper,
+            top_down_radius: r.top_down_radius,
+        }
+    }
+}
+
+impl ObjectOffsetSection {
+    pub fn model(&self) -> ObjectOffsetModel {
+        ObjectOffsetModel {
+            across: self.across,
+            depth: self.depth,
+            depth_taper: self.depth_taper,
+            top_down_radius: self.top_down_radius,
+        }
+    }
+}
+
+/// The reference's class balance (`data_collection_modified_weight.py`:192, 245-255 @ 6e58e23):
+/// per (shape, size) file, failures are recorded only while fewer than `failure_fraction` of
+/// the file's target rows are failures, then only successes, until the target rows are recorded
+/// or `attempt_limit` × target attempts were made.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(default, deny_unknown_fields)]
+pub struct BalanceSection {
+    /// Record by the reference's rule (default false: every attempt is recorded).
+    pub enabled: bool,
+    /// Largest share of a file's target that may be failures (default 0.75).
+    #[serde(deserialize_with = "fraction")]
+    #[schemars(range(min = 0.0, max = 1.0))]
+    pub failure_fraction: f64,
+    /// Attempts allowed per file, as a multiple of its target (default 2: the reference's
+    /// `range(episode_num*2)`).
+    #[serde(deserialize_with = "attempt_limit")]
+    #[schemars(range(min = 1.0, max = 100.0))]
+    pub attempt_limit: f64,
+}
+
+impl Default for BalanceSection {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            failure_fraction: 0.75,
+            attempt_limit: 2.0,
+        }
+    }
+}
+
+/// Simulation design and grasp-attempt parameters (SI units). The defaults reproduce the paper,
+/// and where it is silent the authors' reference implementation (OSUrobotics/KinovaGrasping,
+/// `gym-kinova-gripper/`, cited per key; models/jaco2_3f/README.md lists every value):
 /// 8 shapes × 3 sizes × 3 orientations × 1875 attempts = 135 000 attempts.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
@@ -31,70 +113,137 @@ pub struct SimulateSection {
     #[serde(deserialize_with = "checks::canonical_set")]
     #[schemars(length(min = 1), extend("uniqueItems" = true))]
     pub orientations: Vec<Orientation>,
-    /// Grasp attempts per (shape, size, orientation) configuration (default 1875).
+    /// Grasp attempts per (shape, size, orientation) configuration (default 1875). With
+    /// `balance.enabled`, the rows to record per configuration instead: a (shape, size) file's
+    /// target is this times the number of orientations.
     #[serde(deserialize_with = "at_least_one")]
     #[schemars(range(min = 1))]
     pub attempts_per_configuration: u64,
-    /// Attempts per cached chunk: the unit of work, caching and resumption (default 250).
+    /// Attempts per cached chunk: the unit of work and resumption (default 250). It changes no
+    /// value, so it is not part of the stage's cache key.
     #[serde(deserialize_with = "at_least_one")]
     #[schemars(range(min = 1))]
     pub chunk_size: u64,
-    /// Physics timestep in s (default 0.002; allowed 0.0005 to 0.01).
+    /// Physics timestep in s (default 0.004, from the convergence study in
+    /// models/jaco2_3f/README.md; allowed 0.0005 to 0.01).
     #[serde(deserialize_with = "timestep")]
     #[schemars(range(min = 0.0005, max = 0.01))]
     pub timestep: f64,
-    /// Duration of the finger-closing phase in s (default 1.0).
+    /// First phase, in s: the hand holds still while the fingers move at a first random
+    /// command, randomising their starting angles before the measured motion (default 0). The
+    /// reference runs 4.04 s (101 steps of 0.04 s, `data_collection_modified_weight.py`:184,
+    /// 212-219 @ 6e58e23), but the paper saves the state "after 1 second of motion" and
+    /// describes that motion as the fingers' starting-angle noise (Section III-B, III-C); with
+    /// the reference's first phase 46 % of saved states have a finger touching the object
+    /// (540 attempts, models/jaco2_3f/README.md), not "near, but not quite grasping".
+    #[serde(deserialize_with = "nonnegative_seconds")]
+    #[schemars(range(min = 0.0))]
+    pub finger_start_duration: f64,
+    /// The first phase for the two bowls, in s (default 0, as `finger_start_duration`; the
+    /// reference's is 6.04 s, 151 steps, `data_collection_modified_weight.py`:283-285, 304-306).
+    #[serde(deserialize_with = "nonnegative_seconds")]
+    #[schemars(range(min = 0.0))]
+    pub finger_start_duration_bowls: f64,
+    /// Pause with every finger command at zero after the first phase, in s (default 0; the
+    /// reference's 9 steps, 0.36 s, `data_collection_modified_weight.py`:223-224, settle its
+    /// first phase, which we do not run).
+    #[serde(deserialize_with = "nonnegative_seconds")]
+    #[schemars(range(min = 0.0))]
+    pub settle_duration: f64,
+    /// The measured finger motion before the state is saved, in s (default 1.0: the paper's
+    /// "after 1 second of motion, the state was saved", Section III-C).
     #[serde(deserialize_with = "positive_seconds")]
     #[schemars(extend("exclusiveMinimum" = 0.0))]
     pub close_duration: f64,
+    /// How long the same finger commands go on after the save, completing the grasp, in s
+    /// (default 6.04: the reference commands the fingers for 4.04 s of first phase and 3 s of
+    /// closing before its lift, `data_collection_modified_weight.py`:212-229, and we give them
+    /// the same 7.04 s in all, one before the save and the rest after).
+    #[serde(deserialize_with = "nonnegative_seconds")]
+    #[schemars(range(min = 0.0))]
+    pub grasp_duration: f64,
     /// Fraction of attempts whose fingers, instead of closing, each move at a random speed in
-    /// or out (uniform in ±`random_motion_speed`) for the whole closing phase, in [0, 1]
-    /// (default 0.2, the paper's 20 %). The others close at random speeds from `closing_speed`.
+    /// or out (uniform in ±`random_motion_speed`), in [0, 1] (default 0.2, the paper's 20 %).
+    /// The others close at random speeds from `closing_speed`. Drawn once per attempt for all
+    /// three fingers, separately for the first phase and the measured motion (reference
+    /// `data_collection_modified_weight.py`:169-182, 203-204).
     #[serde(deserialize_with = "fraction")]
     #[schemars(range(min = 0.0, max = 1.0))]
     pub random_motion_fraction: f64,
-    /// Finger closing speed in rad/s as `[min, max]`, drawn uniformly per finger and attempt
-    /// (default [0.5, 1.5]; at most 1.5, the finger actuators' limit). The open fingers lean
-    /// 0.6 rad outward, so a finger closing at 0.5 rad/s has not reached a medium object when
-    /// the state is saved after 1 s, and one at 1.5 rad/s has closed on it.
+    /// Finger closing speed in rad/s as `[min, max]`, drawn uniformly per finger (default
+    /// [0.0, 0.4], the reference's `np.random.uniform(0.0, 0.4)`; at most 0.8, the actuators'
+    /// limit).
     #[serde(deserialize_with = "closing_speed")]
     pub closing_speed: [f64; 2],
-    /// Largest magnitude of the random finger motion in rad/s (default 1.5; at most 1.5, the
-    /// actuators' limit).
+    /// Largest magnitude of the random finger motion in rad/s (default 0.4, the reference's
+    /// `np.random.uniform(-0.4, 0.4)`; at most 0.8, the actuators' limit).
     #[serde(deserialize_with = "finger_speed")]
     #[schemars(extend("minimum" = 0.0, "maximum" = FINGER_CTRL_LIMIT))]
     pub random_motion_speed: f64,
-    /// Lift speed in m/s (default 0.2).
+    /// Lift speed in m/s, straight up (default 0.15: the reference's lift action,
+    /// `data_collection_modified_weight.py`:230-232).
     #[serde(deserialize_with = "positive_linear_speed")]
     #[schemars(extend("exclusiveMinimum" = 0.0))]
     pub lift_speed: f64,
-    /// Duration of the lift phase in s (default 1.5).
+    /// Finger closing command during the lift in rad/s (default 0.05, the reference's, same
+    /// lines).
+    #[serde(deserialize_with = "finger_speed")]
+    #[schemars(extend("minimum" = 0.0, "maximum" = FINGER_CTRL_LIMIT))]
+    pub lift_finger_speed: f64,
+    /// Longest lift in s (default 3.0). Our choice: the reference ends a failed lift only by its
+    /// wrist height (`lift_end_height`) or its gym time limit, whose registered 100 steps
+    /// contradict its own schedule; 3 s lets the wrist rise 0.45 m at the default speed.
     #[serde(deserialize_with = "positive_seconds")]
     #[schemars(extend("exclusiveMinimum" = 0.0))]
     pub lift_duration: f64,
-    /// How far in m the object's centre must rise above where it rested for the grasp to count
-    /// as a success (default 0.195: the reference implementation's 0.195 m test of the paper's
-    /// "20 cm above the table"). Measured at the end of the lift, so a dropped object fails.
+    /// Height in m above the table the object's centre must reach, at any moment of the lift,
+    /// for a success, which ends the attempt (default 0.195: the reference's test
+    /// `abs(z - 0.2) < 0.005 or z >= 0.2`, `kinova_gripper_env.py`:394-399 @ d2a2f04, of the
+    /// paper's "20 cm above the table").
     #[serde(deserialize_with = "positive_metres")]
     #[schemars(extend("exclusiveMinimum" = 0.0))]
     pub success_height: f64,
-    /// Standard deviation in rad of the hand's random tilt (default 5° = 0.0873).
+    /// Height in m above the table of the wrist (the reference's `j2s7s300_link_7` origin,
+    /// 0.11 m behind the palm centre) past which a lift has failed (default 0.4: the
+    /// reference's `obs[20] > obj_target + 0.2`, `kinova_gripper_env.py`:400-405).
+    #[serde(deserialize_with = "positive_metres")]
+    #[schemars(extend("exclusiveMinimum" = 0.0))]
+    pub lift_end_height: f64,
+    /// End a failed lift as soon as its outcome is decided (default true): the object touches
+    /// no part of the hand and even its ballistic apex stays below the success height and the
+    /// hand's lowest reachable point. Labels are identical to running the lift out (tested);
+    /// only time is saved.
+    pub end_when_decided: bool,
+    /// Standard deviation in rad of the hand's random tilt about each palm axis (default 0.087,
+    /// the reference's spread).
     #[serde(deserialize_with = "tilt")]
     #[schemars(range(min = 0.0, max = 0.5))]
     pub tilt_noise_sigma: f64,
-    /// The hand's random tilt is clipped to ± this many rad (default 10° = 0.1745).
+    /// Bound in rad of the hand's random tilt; draws beyond it are redrawn (default 5° =
+    /// 0.0873, the paper's "up to ±5 degrees").
     #[serde(deserialize_with = "tilt")]
     #[schemars(range(min = 0.0, max = 0.5))]
     pub tilt_noise_clip: f64,
-    /// Half-extents `[x, y, z]` in m of the box the object's offset from the nominal grasp
-    /// point is drawn from uniformly, scaled by the object's size (default [0.03, 0.03, 0.0]).
-    #[serde(deserialize_with = "object_offset")]
-    pub object_offset: [f64; 3],
-    /// Distance in m between hand and object at which contact is "near" (default 0.05; at
-    /// most the rangefinders' maximum range, 0.5).
+    /// The object's offset from the nominal grasp point, per orientation.
+    pub object_offset: ObjectOffsetSection,
+    /// Distance in m between a distal link and the object at which contact is "near" (default
+    /// 0.05, the paper's "less than 5 cm away").
     #[serde(deserialize_with = "near_contact_distance")]
-    #[schemars(extend("exclusiveMinimum" = 0.0, "maximum" = RANGEFINDER_MAX_RANGE))]
+    #[schemars(extend("exclusiveMinimum" = 0.0, "maximum" = 0.25))]
     pub near_contact_distance: f64,
+    /// Smallest distance in m between any part of the open hand and the object when an attempt
+    /// starts (default 0.03): after placing the hand at the orientation's pose, tilt and offset,
+    /// it is backed off along the approach until no part of it is closer. Our choice: the
+    /// reference's fixed start poses can put an open finger, or the palm, inside a large object
+    /// (its palm sits 7 cm from the object's axis while a large hourglass reaches 4.25 cm and
+    /// its depth offset another 7 cm), so its saved states are often already grasping. 3 cm is
+    /// the smallest of 1, 2 and 3 cm that keeps saved states off the object: 22 %, 11 % and
+    /// 0.7 % of them had a finger touching it (540 attempts, models/jaco2_3f/README.md).
+    #[serde(deserialize_with = "start_clearance")]
+    #[schemars(range(min = 0.0, max = 0.1))]
+    pub start_clearance: f64,
+    /// The reference's class balance (off by default; on in `experiments/paper.toml`).
+    pub balance: BalanceSection,
 }
 
 impl Default for SimulateSection {
@@ -105,18 +254,38 @@ impl Default for SimulateSection {
             orientations: Orientation::ALL.to_vec(),
             attempts_per_configuration: 1875,
             chunk_size: 250,
-            timestep: 0.002,
+            timestep: 0.004,
+            finger_start_duration: 0.0,
+            finger_start_duration_bowls: 0.0,
+            settle_duration: 0.0,
             close_duration: 1.0,
+            grasp_duration: 6.04,
             random_motion_fraction: 0.2,
-            closing_speed: [0.5, 1.5],
-            random_motion_speed: 1.5,
-            lift_speed: 0.2,
-            lift_duration: 1.5,
+            closing_speed: [0.0, 0.4],
+            random_motion_speed: 0.4,
+            lift_speed: 0.15,
+            lift_finger_speed: 0.05,
+            lift_duration: 3.0,
             success_height: 0.195,
+            lift_end_height: 0.4,
+            end_when_decided: true,
             tilt_noise_sigma: PAPER_TILT_NOISE_SIGMA,
             tilt_noise_clip: PAPER_TILT_NOISE_CLIP,
-            object_offset: [0.03, 0.03, 0.0],
+            object_offset: ObjectOffsetSection::default(),
             near_contact_distance: 0.05,
+            start_clearance: 0.03,
+            balance: BalanceSection::default(),
+        }
+    }
+}
+
+impl SimulateSection {
+    /// The first phase's duration for `shape` (s).
+    pub fn finger_start_duration_of(&self, shape: Shape) -> f64 {
+        if shape.is_bowl() {
+            self.finger_start_duration_bowls
+        } else {
+            self.finger_start_duration
         }
     }
 }
@@ -127,6 +296,22 @@ fn at_least_one<'de, D: Deserializer<'de>>(deserializer: D) -> Result<u64, D::Er
 
 fn timestep<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
     checks::number(deserializer, Interval::closed(0.0005, 0.01, "s"))
+}
+
+fn nonnegative_seconds<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
+    checks::number(deserializer, Interval::closed(0.0, 60.0, "s"))
+}
+
+fn start_clearance<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
+    checks::number(deserializer, Interval::closed(0.0, 0.1, "m"))
+}
+
+fn attempt_limit<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
+    checks::number(deserializer, Interval::closed(1.0, 100.0, ""))
+}
+
+fn offset_length<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
+    checks::number(deserializer, Interval::closed(0.0, 0.3, "m"))
 }
 
 fn positive_seconds<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
@@ -154,20 +339,16 @@ fn fraction<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error>
 }
 
 fn closing_speed<'de, D: Deserializer<'de>>(deserializer: D) -> Result<[f64; 2], D::Error> {
-    checks::positive_range(deserializer, FINGER_CTRL_LIMIT, "rad/s")
+    checks::nonnegative_range(deserializer, FINGER_CTRL_LIMIT, "rad/s")
 }
 
 fn tilt<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
     checks::number(deserializer, Interval::closed(0.0, 0.5, "rad"))
 }
 
-fn object_offset<'de, D: Deserializer<'de>>(deserializer: D) -> Result<[f64; 3], D::Error> {
-    checks::triple(deserializer, Interval::closed(0.0, 0.2, "m"))
-}
-
 fn near_contact_distance<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
     checks::number(
         deserializer,
-        Interval::open_closed(0.0, RANGEFINDER_MAX_RANGE, "m"),
+        Interval::open_closed(0.0, 0.25, "m"),
     )
 }

@@ -6,18 +6,51 @@
 //! Palm frame (every spatial metric is expressed in it): origin at the centre of the palm's front
 //! face; +Y out of the palm along the approach direction; +X the axis along which finger 1 opposes
 //! fingers 2 and 3 (f1 at −X, f2 and f3 at +X); +Z = X × Y (f2 at −Z, f3 at +Z). Units: m, rad.
+//!
+//! The finger layout, open angle, actuators and sensors are the reference implementation's
+//! (OSUrobotics/KinovaGrasping, `gym-kinova-gripper/gym_kinova_gripper/envs/kinova_description/
+//! j2s7s300_end_effector_v1_mbox.xml` @ d2a2f04, cited per constant); the links are capsules
+//! where the reference has meshes.
+
+use crate::geometry::{self, Mat3, Vec3};
 
 /// Half-extents of the palm box (x, y, z). The palm is 10.5 × 9.3 × 12.1 cm; its front face is
 /// the palm frame's XZ plane, so the box centre sits at −PALM_HALF.1 along Y.
 pub const PALM_HALF: [f64; 3] = [0.0525, 0.0465, 0.0605];
 /// Mass of the palm (kg). Gravity compensation makes it irrelevant for placing, not for contacts.
 pub const PALM_MASS: f64 = 0.5;
-/// Where each finger's proximal joint sits on the palm face (palm frame).
-pub const FINGER_BASES: [[f64; 3]; 3] =
-    [[-0.04, 0.0, 0.0], [0.04, 0.0, -0.025], [0.04, 0.0, 0.025]];
-/// Outward splay of an open finger (rad): at joint angle 0 the link leans this far away from the
-/// grasp axis, which opens the hand wide enough (≈ 20 cm at the tips) for the large bowls.
-pub const FINGER_SPLAY: f64 = 0.6;
+/// The reference MJCF's palm frame, the body `j2s7s300_link_7`, seen from ours: our palm-frame
+/// axes X, Y, Z are its −y, −z and +x, and our origin is its palm rangefinder site
+/// `palm` at (0, 0, −0.11) (`j2s7s300_end_effector_v1_mbox.xml`:68 @ d2a2f04).
+pub const REFERENCE_TO_PALM: [f64; 9] = [0.0, -1.0, 0.0, 0.0, 0.0, -1.0, 1.0, 0.0, 0.0];
+/// The reference's palm rangefinder site in its `j2s7s300_link_7` frame (m).
+pub const REFERENCE_PALM_ORIGIN: [f64; 3] = [0.0, 0.0, -0.11];
+/// The finger bodies of the reference MJCF in its `j2s7s300_link_7` frame: position (m) and
+/// orientation (w x y z), `j2s7s300_end_effector_v1_mbox.xml`:82, 105, 126 @ d2a2f04. In each
+/// finger body the link runs along +x, the joint turns about +z and closing swings the link
+/// toward +y. Listed in our finger order: the reference's finger 2 sits at palm +Z, which is our
+/// f3 (the convention of the real-robot table, experiments/real-robot/README.md).
+pub const REFERENCE_FINGER_MOUNTS: [([f64; 3], [f64; 4]); 3] = [
+    (
+        [0.00279, 0.03126, -0.11467],
+        [0.379408, -0.662973, -0.245899, 0.596699],
+    ),
+    (
+        [-0.02226, -0.02707, -0.11482],
+        [0.601679, -0.254671, 0.659653, -0.37146],
+    ),
+    (
+        [0.02226, -0.02707, -0.11482],
+        [0.659653, -0.37146, 0.601679, -0.254671],
+    ),
+];
+/// How far (m) the reference's wrist point, the origin of `j2s7s300_link_7`, sits behind our
+/// palm-frame origin along the approach axis: its success test ends a failed lift by this
+/// point's height (`kinova_gripper_env.py`:400-405 @ d2a2f04).
+pub const WRIST_BEHIND_PALM: f64 = -REFERENCE_PALM_ORIGIN[2];
+/// The distal body's offset in its proximal body (m), `…_mbox.xml`:91 @ d2a2f04; the distal
+/// body keeps the proximal body's orientation.
+pub const DISTAL_MOUNT: [f64; 3] = [0.044, -0.003, 0.0];
 /// Distance from the proximal joint to the distal joint (m), as on the KG-3.
 pub const PROXIMAL_LENGTH: f64 = 0.044;
 /// Length of the distal link's capsule axis (m); with its radius the link is ≈ 5.3 cm long.
@@ -32,24 +65,29 @@ pub const DISTAL_COUPLING: f64 = 0.5;
 /// Finger joint damping (N·m·s/rad) and armature (kg·m²).
 pub const FINGER_DAMPING: f64 = 0.2;
 pub const FINGER_ARMATURE: f64 = 0.01;
-/// Velocity-actuator gains and control limits.
+/// Velocity-actuator gains and control limits: kv 2.5 and ±0.8 rad/s on the proximal joints
+/// (`…_mbox.xml`:220-222 @ d2a2f04), kv 150 and ±0.5 m/s on the slides (:214-219).
 pub const FINGER_KV: f64 = 2.5;
-pub const FINGER_CTRL_LIMIT: f64 = 1.5;
+pub const FINGER_CTRL_LIMIT: f64 = 0.8;
 pub const SLIDE_KV: f64 = 150.0;
 pub const SLIDE_CTRL_LIMIT: f64 = 0.5;
-/// Ranges of the hand's world-axis slide joints (m): x, y, z.
-pub const SLIDE_RANGES: [[f64; 2]; 3] = [[-0.2, 0.2], [-0.2, 0.2], [0.0, 0.3]];
+/// Ranges of the hand's world-axis slide joints (m): x, y, z. ±0.5 m as in 32 of the reference's
+/// 33 object scenes (e.g. `j2s7s300_end_effector_v1_bbox.xml`:60-62 @ d2a2f04; only the medium
+/// box's file has ±0.2 / 0–0.2), so the lift can carry the palm to the reference's 0.4 m end.
+pub const SLIDE_RANGES: [[f64; 2]; 3] = [[-0.5, 0.5], [-0.5, 0.5], [0.0, 0.5]];
 /// Friction of the palm and finger links against the object (sliding, torsional, rolling).
 pub const HAND_FRICTION: [f64; 3] = [1.0, 0.005, 0.0001];
 /// Rangefinder sites on each link, measured along the link from its joint (m).
 pub const LINK_RANGEFINDER_OFFSETS: [f64; 2] = [0.02, 0.03];
-/// Palm rangefinder sites in the palm frame: centre, ±2 cm in x, ±1.5 cm in z, all looking +Y.
+/// Palm rangefinder sites in the palm frame, all looking +Y: the reference's `palm`, `palm_3`,
+/// `palm_4` (±1.5 cm along the finger-opposition axis X) and `palm_1`, `palm_2` (±2 cm along Z),
+/// `…_mbox.xml`:68-72 @ d2a2f04.
 pub const PALM_RANGEFINDERS: [(&str, [f64; 3]); 5] = [
     ("centre", [0.0, 0.0, 0.0]),
-    ("x_pos", [0.02, 0.0, 0.0]),
-    ("x_neg", [-0.02, 0.0, 0.0]),
-    ("z_pos", [0.0, 0.0, 0.015]),
-    ("z_neg", [0.0, 0.0, -0.015]),
+    ("x_pos", [0.015, 0.0, 0.0]),
+    ("x_neg", [-0.015, 0.0, 0.0]),
+    ("z_pos", [0.0, 0.0, 0.02]),
+    ("z_neg", [0.0, 0.0, -0.02]),
 ];
 
 /// The two link kinds of a finger, proximal first.
@@ -60,6 +98,31 @@ pub const FINGERS: [&str; 3] = ["f1", "f2", "f3"];
 /// Sign of a finger's closing direction along palm X: f1 closes toward +X, f2/f3 toward −X.
 pub fn closing_sign(finger: usize) -> f64 {
     if finger == 0 { 1.0 } else { -1.0 }
+}
+
+/// Finger `finger`'s proximal body in the palm frame: the position of its joint (m) and its
+/// axes as columns (link direction at joint angle 0, closing direction, joint axis), converted
+/// from [`REFERENCE_FINGER_MOUNTS`]. At angle 0 each link leans 0.92 rad (52.8°) away from the
+/// approach axis, which opens the tips about 21 cm wide.
+pub fn finger_mount(finger: usize) -> (Vec3, Mat3) {
+    let (position, quat) = REFERENCE_FINGER_MOUNTS[finger];
+    let from_reference = |v: Vec3| geometry::mat_vec(&REFERENCE_TO_PALM, v);
+    let rotation = geometry::mat_mul(&REFERENCE_TO_PALM, &geometry::quat_to_mat(quat));
+    (
+        from_reference(geometry::sub(position, REFERENCE_PALM_ORIGIN)),
+        rotation,
+    )
+}
+
+/// Where each finger's proximal joint sits (palm frame, m).
+pub fn finger_base(finger: usize) -> Vec3 {
+    finger_mount(finger).0
+}
+
+/// The direction (palm frame, unit) of finger `finger`'s links when the hand is open.
+pub fn open_link_direction(finger: usize) -> Vec3 {
+    let (_, r) = finger_mount(finger);
+    [r[0], r[3], r[6]]
 }
 
 /// Capsule length (joint to tip, without the end cap) of a link.
@@ -103,57 +166,49 @@ fn fmt3(v: [f64; 3]) -> String {
     format!("{} {} {}", v[0], v[1], v[2])
 }
 
-/// The rotation (rad, about palm +Z) of finger `finger`'s open proximal link. The link runs
-/// along its body's +Y, and a rotation by θ about +Z takes +Y to (−sin θ, cos θ, 0): θ = +splay
-/// leans f1 (at −X, closing toward +X) out to −X, θ = −splay leans f2 and f3 (at +X) out to +X,
-/// so the open hand is wide, away from the grasp axis.
-pub fn open_lean(finger: usize) -> f64 {
-    closing_sign(finger) * FINGER_SPLAY
-}
-
 fn finger_xml(finger: usize, out: &mut String) {
-    let sign = closing_sign(finger);
-    let base = FINGER_BASES[finger];
-    let splay = open_lean(finger);
-    let axis = [0.0, 0.0, -sign];
-    let inward = [sign, 0.0, 0.0];
+    let (base, rotation) = finger_mount(finger);
+    let quat = geometry::mat_to_quat(&rotation);
     let mut indent = String::from("        ");
     for link in 0..LINKS.len() {
         let name = link_name(finger, link);
         let length = link_length(link);
         let radius = link_radius(link);
-        let (pos, euler) = if link == 0 {
-            (base, format!(" euler=\"0 0 {splay}\""))
+        let (pos, orientation) = if link == 0 {
+            (
+                base,
+                format!(
+                    " quat=\"{} {} {} {}\"",
+                    quat[0], quat[1], quat[2], quat[3]
+                ),
+            )
         } else {
-            ([0.0, PROXIMAL_LENGTH, 0.0], String::new())
+            (DISTAL_MOUNT, String::new())
         };
         out.push_str(&format!(
-            "{indent}<body name=\"{name}\" pos=\"{}\"{euler} gravcomp=\"1\">\n",
+            "{indent}<body name=\"{name}\" pos=\"{}\"{orientation} gravcomp=\"1\">\n",
             fmt3(pos)
         ));
         out.push_str(&format!(
-            "{indent}  <joint name=\"{name}\" axis=\"{}\" range=\"{} {}\"/>\n",
-            fmt3(axis),
-            FINGER_RANGE[0],
-            FINGER_RANGE[1]
+            "{indent}  <joint name=\"{name}\" axis=\"0 0 1\" range=\"{} {}\"/>\n",
+            FINGER_RANGE[0], FINGER_RANGE[1]
         ));
         out.push_str(&format!(
-            "{indent}  <geom name=\"{name}\" type=\"capsule\" fromto=\"0 0 0 0 {length} 0\" size=\"{radius}\" mass=\"0.02\"/>\n"
+            "{indent}  <geom name=\"{name}\" type=\"capsule\" fromto=\"0 0 0 {length} 0 0\" size=\"{radius}\" mass=\"0.01\"/>\n"
         ));
         out.push_str(&format!(
-            "{indent}  <site name=\"{name}_centre\" pos=\"0 {} 0\"/>\n",
+            "{indent}  <site name=\"{name}_centre\" pos=\"{} 0 0\"/>\n",
             length / 2.0
         ));
         out.push_str(&format!(
-            "{indent}  <site name=\"{name}_tip\" pos=\"0 {} 0\"/>\n",
+            "{indent}  <site name=\"{name}_tip\" pos=\"{} 0 0\"/>\n",
             length + radius
         ));
         for offset in LINK_RANGEFINDER_OFFSETS {
             let site = link_rangefinder_name(finger, link, offset);
             out.push_str(&format!(
-                "{indent}  <site name=\"{site}\" class=\"rangefinder\" pos=\"{} {offset} 0\" zaxis=\"{}\"/>\n",
-                sign * (radius + 0.0005),
-                fmt3(inward)
+                "{indent}  <site name=\"{site}\" class=\"rangefinder\" pos=\"{offset} {} 0\" zaxis=\"0 1 0\"/>\n",
+                radius + 0.0005
             ));
         }
         indent.push_str("  ");

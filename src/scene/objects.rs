@@ -10,6 +10,11 @@ use crate::vocabulary::{Shape, Size};
 
 /// Mass of every object (kg).
 pub const OBJECT_MASS: f64 = 0.1;
+/// Damping (N·s/m, N·m·s/rad) and armature of the object's free joint: the reference scenes'
+/// default joint class applies to the object too (`j2s7s300_end_effector_v1_mbox.xml`:40 @
+/// d2a2f04), which damps a released or slipping object.
+pub const OBJECT_DAMPING: f64 = 0.2;
+pub const OBJECT_ARMATURE: f64 = 0.01;
 /// Friction of the object (sliding, torsional, rolling). MuJoCo takes the larger of two geoms'
 /// frictions, so this gives 0.3 against the table and the hand's 1.0 against the fingers.
 pub const OBJECT_FRICTION: [f64; 3] = [0.3, 0.005, 0.0001];
@@ -174,6 +179,12 @@ impl ObjectGeometry {
         }
     }
 
+    /// Radius (m) of the sphere about the bounding-box centre that holds the whole object.
+    pub fn bounding_radius(&self) -> f64 {
+        let [x, y, z] = self.dimensions;
+        0.5 * (x * x + y * y + z * z).sqrt()
+    }
+
     /// The object's body (free joint, inertia of a solid bounding cylinder/box, geoms) resting on
     /// the table with its bounding-box centre at `centre`.
     pub fn body_xml(&self, centre: [f64; 3]) -> String {
@@ -186,7 +197,7 @@ impl ObjectGeometry {
         ];
         let f = OBJECT_FRICTION;
         let mut out = format!(
-            "    <body name=\"object\" pos=\"{} {} {}\">\n      <freejoint name=\"object\"/>\n      <inertial pos=\"0 0 0\" mass=\"{m}\" diaginertia=\"{} {} {}\"/>\n",
+            "    <body name=\"object\" pos=\"{} {} {}\">\n      <joint name=\"object\" type=\"free\" damping=\"{OBJECT_DAMPING}\" armature=\"{OBJECT_ARMATURE}\"/>\n      <inertial pos=\"0 0 0\" mass=\"{m}\" diaginertia=\"{} {} {}\"/>\n",
             centre[0], centre[1], centre[2], inertia[0], inertia[1], inertia[2]
         );
         for (i, piece) in self.pieces.iter().enumerate() {

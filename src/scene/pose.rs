@@ -15,7 +15,14 @@ pub const CLEARANCE: f64 = 0.01;
 /// Lowest height any part of the open hand may start at (m above the table).
 pub const TABLE_CLEARANCE: f64 = 0.004;
 
-/// The nominal palm orientation (palm axes as columns, in world coordinates).
+/// How far (rad) the rotated approach points below the horizontal: the reference's rotated pose
+/// is its top-down pose turned by 1.2 rad about the palm's Z axis, so π/2 − 1.2.
+pub const ROTATED_PITCH: f64 = std::f64::consts::FRAC_PI_2 - 1.2;
+
+/// The nominal palm orientation (palm axes as columns, in world coordinates). Normal and
+/// top-down are the reference's `[-1.57, 0, -1.57]` and `[0, 0, 0]` Euler poses of
+/// `j2s7s300_link_7` (`kinova_gripper_env.py`:823-830 @ d2a2f04), up to a turn of the world
+/// about the vertical, which changes nothing for an object standing on the table.
 pub fn nominal_rotation(orientation: Orientation) -> Mat3 {
     match orientation {
         // Side approach along world +Y, fingers opposing horizontally.
@@ -24,9 +31,12 @@ pub fn nominal_rotation(orientation: Orientation) -> Mat3 {
         Orientation::TopDown => {
             geometry::from_columns([1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0])
         }
-        // Side approach rolled 90° about the approach axis: f1 below, f2/f3 above.
+        // Side approach rolled 90° about the approach axis (f1 below, f2/f3 above) and pitched
+        // down: the reference's `[-1.2, 0, 0]` Euler pose (`kinova_gripper_env.py`:823-830 @
+        // d2a2f04) tilts the approach ROTATED_PITCH below horizontal.
         Orientation::Rotated => {
-            geometry::from_columns([0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0])
+            let (down, up) = (ROTATED_PITCH.sin(), ROTATED_PITCH.cos());
+            geometry::from_columns([0.0, down, up], [0.0, up, -down], [-1.0, 0.0, 0.0])
         }
     }
 }
@@ -54,12 +64,12 @@ fn open_hand_points() -> Vec<Vec3> {
             }
         }
     }
-    for (finger, base) in hand::FINGER_BASES.iter().enumerate() {
-        let lean = hand::open_lean(finger);
-        let direction = [-lean.sin(), lean.cos(), 0.0];
+    for finger in 0..hand::FINGERS.len() {
+        let base = hand::finger_base(finger);
+        let direction = hand::open_link_direction(finger);
         let reach = hand::PROXIMAL_LENGTH + hand::DISTAL_LENGTH + hand::PROXIMAL_RADIUS;
-        points.push(*base);
-        points.push(geometry::add(*base, geometry::scale(direction, reach)));
+        points.push(base);
+        points.push(geometry::add(base, geometry::scale(direction, reach)));
     }
     points
 }

@@ -1,11 +1,26 @@
-//! One grasp attempt in MuJoCo: place the hand, close the fingers, save the state, lift, label.
+//! One grasp attempt in MuJoCo: place the hand, randomise the fingers, move them, save the
+//! state, complete the grasp, lift, label.
 //!
-//! The protocol follows the source paper: the fingers move for `close_duration` (closing at
-//! random speeds, or moving randomly in or out), the state is saved, then the hand rises straight
-//! up while the fingers keep closing; the attempt succeeds when the object's centre rose at least
-//! `success_height`. The first moment a distal link comes within `near_contact_distance` of the
-//! object is saved too, for metrics taken before contact.
+//! The phases (durations from the [`Protocol`]):
+//! 1. *finger start*: the hand holds still while the fingers move at the plan's first-phase
+//!    speeds, which randomises their starting angles (the reference's "prelims").
+//! 2. *settle*: every finger command is zero.
+//! 3. *measured motion*: the fingers move at the plan's closing speeds for `close_duration`
+//!    (the paper: "after 1 second of motion, the state was saved"); the state is saved.
+//! 4. *grasp*: the same commands go on for `grasp_duration`, completing the grasp.
+//! 5. *lift*: the hand rises at `lift_speed` while the fingers keep a gentle closing command.
+//!    The attempt ends as soon as its outcome is decided: success when the object's centre
+//!    reaches `success_height` above the table; failure when the reference's wrist point rises
+//!    past `lift_end_height`, or, with `end_when_decided`, as soon as the hand has left the object
+//!    behind (no contact, and even the object's ballistic apex stays below both the success
+//!    height and the hand's lowest point), or when `lift_duration` runs out.
+//!
+//! Sensors (the 17 rangefinder ray casts) are evaluated only at the captured moments: the
+//! stepping model has MuJoCo's sensor stage disabled, and a capture runs `mj_forward` with the
+//! sensing model, compiled from the same scene. Sensors never feed back into the dynamics, so the
+//! trajectory and the readings are identical to stepping with sensors on (tested).
 
+use mujoco_rs::mujoco_c::{mj_forward, mjContact};
 use mujoco_rs::prelude::*;
 
 use crate::geometry::{self, Mat3, Vec3};
@@ -16,15 +31,37 @@ use crate::vocabulary::Orientation;
 
 type Data<'a> = MjData<&'a MjModel>;
 
+/// Rounds and tolerance (m) of backing the hand off to its start clearance.
+const BACK_OFF_ROUNDS: usize = 8;
+const BACK_OFF_TOLERANCE: f64 = 1e-4;
+/// Standard gravity (m/s²) for the ballistic bound of a released object.
+const GRAVITY: f64 = 9.81;
+/// Beyond this distance (m) the smallest distal-link–object distance is reported as this value.
+pub const DISTAL_GAP_CUTOFF: f64 = 0.25;
+/// How far (m) a finger still closing during the lift could reach below the hand's current
+/// lowest point before the lift ends: at most 0.15 rad of further closing on a 0.1 m finger.
+const FINGER_LIFT_REACH: f64 = 0.02;
+
 /// The timing and thresholds of the protocol (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Protocol {
+    pub finger_start_duration: f64,
+    pub settle_duration: f64,
     pub close_duration: f64,
+    pub grasp_duration: f64,
     pub lift_speed: f64,
+    pub lift_finger_speed: f64,
     pub lift_duration: f64,
+    /// Height (m above the table) the object's centre must reach.
     pub success_height: f64,
+    /// Height (m above the table) of the wrist point past which a lift has failed.
+    pub lift_end_height: f64,
+    pub end_when_decided: bool,
     pub near_contact_distance: f64,
-    /// Largest depth offset (palm y) the experiment draws at this size; the stand-off absorbs it.
+    /// Smallest distance (m) between any part of the open hand and the object at the start.
+    pub start_clearance: f64,
+    /// Largest depth offset toward the palm the experiment draws for this object and
+    /// orientation; the stand-off absorbs it.
     pub max_depth_offset: f64,
 }
 
@@ -50,8 +87,45 @@ pub struct Moment {
     pub link_tips: [[Vec3; 2]; 3],
     /// Raw rangefinder readings in `hand::rangefinder_names()` order (m; −1 = no hit).
     pub rangefinders: Vec<f64>,
+    /// MuJoCo contacts between a finger link and the object, and between the palm and it.
+    pub finger_contacts: u32,
+    pub palm_contacts: u32,
+    /// Smallest distance (m) between a distal link's surface and the object's, capped at
+    /// [`DISTAL_GAP_CUTOFF`]; negative when they overlap.
+    pub distal_gap: f64,
     pub qpos: Vec<f64>,
     pub qvel: Vec<f64>,
+}
+
+/// How an attempt's lift ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LiftEnd {
+    /// The object's centre reached the success height.
+    Success,
+    /// The wrist rose past the lift's end height without the object.
+    HandRose,
+    /// The hand had left the object behind: the outcome could no longer change.
+    Decided,
+    /// The lift's time ran out.
+    TimeLimit,
+}
+
+impl LiftEnd {
+    pub const ALL: [LiftEnd; 4] = [
+        LiftEnd::Success,
+        LiftEnd::HandRose,
+        LiftEnd::Decided,
+        LiftEnd::TimeLimit,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            LiftEnd::Success => "success",
+            LiftEnd::HandRose => "hand_rose",
+            LiftEnd::Decided => "decided",
+            LiftEnd::TimeLimit => "time_limit",
+        }
+    }
 }
 
 /// Everything one attempt produced.
@@ -61,15 +135,18 @@ pub struct Episode {
     /// The palm's starting pose in the world.
     pub start_palm_pos: Vec3,
     pub start_palm_mat: Mat3,
-    /// State after closing, before the lift.
+    /// The saved state: after the measured motion, before the grasp completes.
     pub closed: Moment,
-    /// First moment a distal link was within the near-contact distance (the closed state when
-    /// none ever was; see `near_found`).
+    /// First moment before the save at which a distal link was within the near-contact
+    /// distance (the saved state when none ever was; see `near_found`).
     pub near: Moment,
     pub near_found: bool,
-    /// Rise of the object's centre at the end of the lift (m).
-    pub object_rise: f64,
+    /// Highest height (m above the table) the object's centre reached during the lift.
+    pub object_peak_height: f64,
     pub success: bool,
+    pub end: LiftEnd,
+    /// Duration of the lift until the outcome was decided (s).
+    pub lift_time: f64,
     /// The simulation produced non-finite values or MuJoCo warnings.
     pub unstable: bool,
     pub warnings: u32,
@@ -80,8 +157,57 @@ fn steps_for(duration: f64, timestep: f64) -> u64 {
     (duration / timestep).round().max(0.0) as u64
 }
 
+fn contacts<'d>(data: &'d Data<'_>) -> &'d [mjContact] {
+    let raw = data.ffi();
+    let count = raw.ncon.max(0) as usize;
+    if count == 0 || raw.contact.is_null() {
+        return &[];
+    }
+    // SAFETY: MuJoCo keeps `ncon` initialised contacts at `contact` until the next step, and the
+    // slice borrows `data`, so no step can run while it lives.
+    unsafe { std::slice::from_raw_parts(raw.contact, count) }
+}
+
+/// (finger–object, palm–object) contact counts.
+fn hand_object_contacts(world: &World, data: &Data<'_>) -> (u32, u32) {
+    let ids = &world.ids;
+    let mut finger = 0;
+    let mut palm = 0;
+    for contact in contacts(data) {
+        let [a, b] = [contact.geom[0] as usize, contact.geom[1] as usize];
+        let other = if ids.is_object_geom(a) {
+            b
+        } else if ids.is_object_geom(b) {
+            a
+        } else {
+            continue;
+        };
+        if other == ids.palm_geom {
+            palm += 1;
+        } else if ids.finger_geoms.contains(&other) {
+            finger += 1;
+        }
+    }
+    (finger, palm)
+}
+
+fn distal_gap(world: &World, data: &mut Data<'_>) -> f64 {
+    let ids = &world.ids;
+    let mut gap = DISTAL_GAP_CUTOFF;
+    for &link in &ids.distal_geoms {
+        for &piece in &ids.object_geoms {
+            gap = gap.min(data.geom_distance(link, piece, DISTAL_GAP_CUTOFF, None));
+        }
+    }
+    gap
+}
+
 fn capture(world: &World, data: &mut Data<'_>) -> Moment {
-    data.forward();
+    // SAFETY: the sensing model is compiled from the same scene as the stepping model `data`
+    // was made for, so every array has the same size; it differs only in computing sensors.
+    unsafe { mj_forward(world.sensing_model.ffi(), data.ffi_mut()) };
+    let (finger_contacts, palm_contacts) = hand_object_contacts(world, data);
+    let gap = distal_gap(world, data);
     let ids = &world.ids;
     let qpos = data.qpos().to_vec();
     let xpos = data.xpos();
@@ -109,6 +235,9 @@ fn capture(world: &World, data: &mut Data<'_>) -> Moment {
         link_centres,
         link_tips,
         rangefinders: ids.rangefinder_adr.iter().map(|&a| sensors[a]).collect(),
+        finger_contacts,
+        palm_contacts,
+        distal_gap: gap,
         qpos,
         qvel: data.qvel().to_vec(),
     }
@@ -137,11 +266,35 @@ fn distal_within(world: &World, data: &mut Data<'_>, distance: f64) -> bool {
     false
 }
 
+/// Whether the lift's outcome can no longer become a success: the object touches no part of
+/// the hand, and neither its centre nor its top can rise, ballistically, to the success height
+/// or to the hand's lowest reachable point, while the hand only goes up.
+fn hand_left_object_behind(world: &World, data: &Data<'_>, success_height: f64) -> bool {
+    let ids = &world.ids;
+    if hand_object_contacts(world, data) != (0, 0) {
+        return false;
+    }
+    let z = data.xpos()[ids.object_body][2];
+    let vz = data.qvel()[ids.object_dof + 2];
+    let apex = z + vz.max(0.0).powi(2) / (2.0 * GRAVITY);
+    if apex >= success_height {
+        return false;
+    }
+    let xpos = data.geom_xpos();
+    let rbound = world.model.geom_rbound();
+    let hand_lowest = ids
+        .hand_geoms
+        .iter()
+        .map(|&g| xpos[g][2] - rbound[g])
+        .fold(f64::INFINITY, f64::min);
+    apex + world.object_bounding_radius < hand_lowest - FINGER_LIFT_REACH
+}
+
 fn warning_count(data: &Data<'_>) -> u32 {
     data.warning().iter().map(|w| w.number.max(0) as u32).sum()
 }
 
-/// Moves the hand of `world`'s model to the attempt's starting pose.
+/// Moves the hand of `world`'s models to the attempt's starting pose.
 fn place_hand(
     world: &mut World,
     orientation: Orientation,
@@ -155,11 +308,39 @@ fn place_hand(
         plan.offset,
         protocol.max_depth_offset,
     );
+    let quat = geometry::mat_to_quat(&start.rotation);
+    let approach = [start.rotation[1], start.rotation[4], start.rotation[7]];
+    let mut position = start.position;
+    // Back the open hand off along the approach until every part of it clears the object by
+    // `start_clearance`. Distances change at most one-for-one with the hand's displacement, so
+    // each correction is at most what is needed and a few rounds converge.
+    for _ in 0..BACK_OFF_ROUNDS {
+        world.set_hand_pose(position, quat);
+        let mut data = MjData::new(&world.model);
+        data.forward();
+        let gap = hand_object_gap(world, &mut data, protocol.start_clearance);
+        if gap >= protocol.start_clearance - BACK_OFF_TOLERANCE {
+            break;
+        }
+        let step = protocol.start_clearance - gap + BACK_OFF_TOLERANCE;
+        position = geometry::sub(position, geometry::scale(approach, step));
+    }
+    pose::PalmPose {
+        position,
+        rotation: start.rotation,
+    }
+}
+
+/// The smallest distance (m) between any hand geom and the object, capped at `cutoff`.
+fn hand_object_gap(world: &World, data: &mut Data<'_>, cutoff: f64) -> f64 {
     let ids = &world.ids;
-    let (hand_body, palm_body) = (ids.hand_body, ids.palm_body);
-    world.model.body_pos_mut()[hand_body] = start.position;
-    world.model.body_quat_mut()[palm_body] = geometry::mat_to_quat(&start.rotation);
-    start
+    let mut gap = cutoff;
+    for &part in &ids.hand_geoms {
+        for &piece in &ids.object_geoms {
+            gap = gap.min(data.geom_distance(part, piece, cutoff, None));
+        }
+    }
+    gap
 }
 
 /// The state at the start of an attempt, before anything moves: for tests and hand-placed poses.
@@ -174,50 +355,92 @@ pub fn start_state(
     capture(world, &mut data)
 }
 
-/// Runs one attempt of `orientation` in `world` (whose model is adjusted to the attempt's pose).
+/// Steps `data` `count` times, stopping early (returning false) once the state is not finite.
+fn run_phase(data: &mut Data<'_>, count: u64, steps: &mut u64, mut each: impl FnMut(&mut Data<'_>)) {
+    for _ in 0..count {
+        each(data);
+        data.step();
+        *steps += 1;
+    }
+}
+
+/// Runs one attempt of `orientation` in `world` (whose models are adjusted to the attempt's pose).
 pub fn run_attempt(
     world: &mut World,
     orientation: Orientation,
     plan: &AttemptPlan,
     protocol: &Protocol,
 ) -> Episode {
-    let ids = world.ids.clone();
     let start = place_hand(world, orientation, plan, protocol);
+    let world: &World = world;
+    let ids = &world.ids;
     let timestep = world.model.opt().timestep;
-    let model = &world.model;
-    let mut data = MjData::new(model);
-    let world_ref: &World = world;
+    let mut data = MjData::new(&world.model);
     data.forward();
-    let rest_height = data.xpos()[ids.object_body][2];
-
-    for (f, &speed) in plan.finger_speed.iter().enumerate() {
-        data.ctrl_mut()[ids.finger_actuators[f]] = speed;
-    }
-    let mut near = None;
     let mut steps = 0;
-    let mut finite = true;
-    for _ in 0..steps_for(protocol.close_duration, timestep) {
-        if near.is_none() && distal_within(world_ref, &mut data, protocol.near_contact_distance) {
-            near = Some(capture(world_ref, &mut data));
+    let mut near = None;
+    let set_fingers = |data: &mut Data<'_>, speed: Vec3| {
+        for (f, &v) in speed.iter().enumerate() {
+            data.ctrl_mut()[ids.finger_actuators[f]] = v;
         }
-        data.step();
-        steps += 1;
-    }
-    let closed = capture(world_ref, &mut data);
-    finite &= closed.qpos.iter().all(|v| v.is_finite());
+    };
+    let mut watch_near = |data: &mut Data<'_>| {
+        if near.is_none() && distal_within(world, data, protocol.near_contact_distance) {
+            near = Some(capture(world, data));
+        }
+    };
 
-    for &a in &ids.finger_actuators {
-        data.ctrl_mut()[a] = hand::FINGER_CTRL_LIMIT;
-    }
+    set_fingers(&mut data, plan.start.speed);
+    let start_steps = steps_for(protocol.finger_start_duration, timestep);
+    run_phase(&mut data, start_steps, &mut steps, &mut watch_near);
+    set_fingers(&mut data, [0.0; 3]);
+    let settle_steps = steps_for(protocol.settle_duration, timestep);
+    run_phase(&mut data, settle_steps, &mut steps, &mut watch_near);
+    set_fingers(&mut data, plan.closing.speed);
+    let close_steps = steps_for(protocol.close_duration, timestep);
+    run_phase(&mut data, close_steps, &mut steps, &mut watch_near);
+    let closed = capture(world, &mut data);
+    let mut finite = closed.qpos.iter().all(|v| v.is_finite());
+
+    let grasp_steps = steps_for(protocol.grasp_duration, timestep);
+    run_phase(&mut data, grasp_steps, &mut steps, |_| {});
+
+    set_fingers(&mut data, [protocol.lift_finger_speed; 3]);
     data.ctrl_mut()[ids.slide_actuators[2]] = protocol.lift_speed;
-    for _ in 0..steps_for(protocol.lift_duration, timestep) {
+    let approach = [start.rotation[1], start.rotation[4], start.rotation[7]];
+    let wrist_below_palm = hand::WRIST_BEHIND_PALM * approach[2];
+    let mut peak = f64::NEG_INFINITY;
+    let mut end = LiftEnd::TimeLimit;
+    let lift_steps = steps_for(protocol.lift_duration, timestep);
+    let mut lift_taken = 0;
+    for _ in 0..lift_steps {
         data.step();
         steps += 1;
+        lift_taken += 1;
+        let height = data.xpos()[ids.object_body][2];
+        if !height.is_finite() {
+            finite = false;
+            break;
+        }
+        peak = peak.max(height);
+        if height >= protocol.success_height {
+            end = LiftEnd::Success;
+            break;
+        }
+        let wrist_height = data.site_xpos()[ids.palm_site][2] - wrist_below_palm;
+        if wrist_height > protocol.lift_end_height {
+            end = LiftEnd::HandRose;
+            break;
+        }
+        if protocol.end_when_decided
+            && hand_left_object_behind(world, &data, protocol.success_height)
+        {
+            end = LiftEnd::Decided;
+            break;
+        }
     }
-    let final_height = data.xpos()[ids.object_body][2];
-    finite &= data.qpos().iter().all(|v| v.is_finite()) && final_height.is_finite();
+    finite &= data.qpos().iter().all(|v| v.is_finite());
     let warnings = warning_count(&data);
-    let object_rise = final_height - rest_height;
     let near_found = near.is_some();
     Episode {
         plan: *plan,
@@ -226,8 +449,10 @@ pub fn run_attempt(
         near: near.unwrap_or_else(|| closed.clone()),
         closed,
         near_found,
-        object_rise,
-        success: finite && object_rise >= protocol.success_height,
+        object_peak_height: peak,
+        success: finite && end == LiftEnd::Success,
+        end,
+        lift_time: lift_taken as f64 * timestep,
         unstable: !finite || warnings > 0,
         warnings,
         steps,

@@ -1,123 +1,419 @@
-//! The experiment's attempts laid out by global index, and how to simulate any range of them.
+//! The experiment's attempts: which configurations, how many attempts each, and which of them
+//! the class balance records.
 //!
-//! Configurations (shape, size, orientation) come in the manifest's fixed order; attempt `k` of
-//! configuration `c` has global index `c · attempts + k`. Work is split into chunks of indices, so
-//! any chunk can run anywhere (another thread, another node) and give the same rows.
+//! The unit of work is a *file*, one (shape, size), as in the reference's collection script,
+//! which writes one file per shape and size; its attempts come from one stream per orientation,
+//! taken in turn (orientation 0's attempt 0, orientation 1's attempt 0, …, orientation 0's
+//! attempt 1, …), and every attempt's draws depend only on its (shape, size, orientation,
+//! number), see [`crate::simulate::plan`]. Without the balance a file is every orientation's
+//! first `attempts_per_configuration` attempts; with it, the walk of [`Balance`] decides how far
+//! each stream goes and which attempts are recorded.
+//!
+//! Simulated attempts are cached per configuration in an [`AttemptStore`], so a manifest that
+//! adds a shape or raises the attempt count reuses what is already there and simulates only the
+//! new attempts.
+
+use std::ops::Range;
+
+use arrow::record_batch::RecordBatch;
 
 use crate::scene::hand;
+use crate::scene::objects::ObjectGeometry;
 use crate::simulate::attempt::{self, Protocol};
-use crate::simulate::plan::{AttemptPlan, PlanRanges};
-use crate::simulate::table::EpisodeRow;
+use crate::simulate::plan::{AttemptKey, AttemptPlan, PlanRanges};
+use crate::simulate::store::AttemptStore;
+use crate::simulate::table::{self, EpisodeRow};
 use crate::simulate::world::{World, WorldError};
 use crate::vocabulary::{Orientation, Shape, Size};
+
+/// Positions and velocities of every scene: 3 slides + 6 finger joints + the object's free joint.
+pub const NQ: usize = 3 + 2 * hand::FINGERS.len() + 7;
+pub const NV: usize = 3 + 2 * hand::FINGERS.len() + 6;
+
+/// The reference's class balance for one file (see `BalanceSection` in the manifest).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Balance {
+    pub failure_fraction: f64,
+    pub attempt_limit: f64,
+}
+
+/// Where the walk over a file's outcomes stands.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Walk {
+    /// Verdict per walked attempt, in walk order.
+    pub recorded: Vec<bool>,
+    pub recorded_count: u64,
+    pub recorded_failures: u64,
+    pub successes: u64,
+    /// The walk has ended: the target is met or the attempt limit reached.
+    pub finished: bool,
+}
+
+impl Balance {
+    /// The largest number of attempts a file of `target` rows may take.
+    pub fn limit(&self, target: u64) -> u64 {
+        (self.attempt_limit * target as f64).floor() as u64
+    }
+
+    /// Walks `outcomes` (success per attempt, in walk order) by the reference's rule
+    /// (`data_collection_modified_weight.py`:245-255 @ 6e58e23): an attempt is recorded if the
+    /// failures recorded so far are fewer than `failure_fraction` of the target, or if it
+    /// succeeded; the walk stops once `target` rows are recorded or the limit is reached.
+    pub fn walk(&self, target: u64, outcomes: impl IntoIterator<Item = bool>) -> Walk {
+        let limit = self.limit(target);
+        let mut walk = Walk::default();
+        if target == 0 || limit == 0 {
+            walk.finished = true;
+            return walk;
+        }
+        for success in outcomes {
+            let failures_open =
+                (walk.recorded_failures as f64) / (target as f64) < self.failure_fraction;
+            let record = failures_open || success;
+            walk.recorded.push(record);
+            walk.successes += u64::from(success);
+            if record {
+                walk.recorded_count += 1;
+                walk.recorded_failures += u64::from(!success);
+            }
+            if walk.recorded_count >= target || walk.recorded.len() as u64 >= limit {
+                walk.finished = true;
+                break;
+            }
+        }
+        walk
+    }
+}
 
 /// Everything that determines the simulated rows.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Design {
     pub seed: u64,
-    pub configurations: Vec<(Shape, Size, Orientation)>,
+    pub shapes: Vec<Shape>,
+    pub sizes: Vec<Size>,
+    pub orientations: Vec<Orientation>,
     pub attempts_per_configuration: u64,
+    /// Attempts simulated (and cached) together at most.
+    pub chunk_size: u64,
     pub timestep: f64,
-    /// Ranges at the large size; lengths are scaled by each object's size.
     pub ranges: PlanRanges,
-    /// Protocol; `max_depth_offset` is ignored here and derived from the scaled offset range.
+    /// The protocol; `finger_start_duration` and `max_depth_offset` are set per attempt.
     pub protocol: Protocol,
+    pub finger_start_duration_bowls: f64,
+    pub balance: Option<Balance>,
+}
+
+/// One (shape, size) file of the design.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct File {
+    pub shape: Shape,
+    pub size: Size,
+}
+
+/// A file's rows: every walked attempt of each orientation (in the manifest's orientation
+/// order, attempts ascending), with the balance's verdict.
+pub struct FileRows {
+    pub batches: Vec<RecordBatch>,
+    pub attempts: u64,
+    pub recorded: u64,
 }
 
 impl Design {
-    pub fn total_attempts(&self) -> u64 {
-        self.configurations.len() as u64 * self.attempts_per_configuration
+    /// The files in the manifest's order (shapes, then sizes).
+    pub fn files(&self) -> Vec<File> {
+        self.shapes
+            .iter()
+            .flat_map(|&shape| self.sizes.iter().map(move |&size| File { shape, size }))
+            .collect()
     }
 
-    /// (configuration index, attempt within it) of a global index.
-    pub fn locate(&self, global: u64) -> (usize, u64) {
-        (
-            (global / self.attempts_per_configuration) as usize,
-            global % self.attempts_per_configuration,
-        )
+    /// Rows recorded per file: the attempts of every orientation, or the balance's target.
+    pub fn file_target(&self) -> u64 {
+        self.attempts_per_configuration * self.orientations.len() as u64
     }
 
-    fn scaled(&self, size: Size) -> (PlanRanges, Protocol) {
-        let s = size.scale();
-        let mut ranges = self.ranges;
-        ranges.offset_half = [
-            ranges.offset_half[0] * s,
-            ranges.offset_half[1] * s,
-            ranges.offset_half[2] * s,
-        ];
+    /// The index of configuration (file, orientation) in the manifest's configuration order.
+    pub fn config_index(&self, file: File, orientation: usize) -> u32 {
+        let files = self.files();
+        let position = files
+            .iter()
+            .position(|f| *f == file)
+            .expect("the file belongs to the design");
+        (position * self.orientations.len() + orientation) as u32
+    }
+
+    /// The draws and protocol of attempt `key`.
+    pub fn setup(&self, key: AttemptKey) -> (AttemptPlan, Protocol) {
+        let half_width = ObjectGeometry::new(key.shape, key.size).dimensions[0] / 2.0;
+        let plan = AttemptPlan::draw(self.seed, key, half_width, &self.ranges);
         let mut protocol = self.protocol;
-        protocol.max_depth_offset = ranges.offset_half[1];
-        (ranges, protocol)
-    }
-
-    /// What attempt `global` is and how it runs.
-    pub fn setup(&self, global: u64) -> AttemptSetup {
-        let (config_index, attempt_in_config) = self.locate(global);
-        let (shape, size, orientation) = self.configurations[config_index];
-        let (ranges, protocol) = self.scaled(size);
-        AttemptSetup {
-            config_index,
-            attempt_in_config,
-            shape,
-            size,
-            orientation,
-            plan: AttemptPlan::draw(self.seed, global, &ranges),
-            protocol,
+        if key.shape.is_bowl() {
+            protocol.finger_start_duration = self.finger_start_duration_bowls;
         }
+        protocol.max_depth_offset = self.ranges.offsets.max_depth(key.orientation, half_width);
+        (plan, protocol)
     }
 
-    /// Simulates the attempts with the given global indices, in order, calling `tick` after each.
-    /// Consecutive attempts of one (shape, size) share a compiled scene.
-    pub fn simulate(
+    /// Simulates attempts `range` of configuration (shape, size, orientation) in `world` (the
+    /// scene of that shape and size), calling `tick` after each.
+    pub fn simulate_attempts(
         &self,
-        indices: impl IntoIterator<Item = u64>,
+        world: &mut World,
+        orientation: Orientation,
+        range: Range<u64>,
+        tick: &(dyn Fn() + Sync),
+    ) -> Vec<EpisodeRow> {
+        let (shape, size) = (world.object.shape, world.object.size);
+        range
+            .map(|attempt| {
+                let key = AttemptKey {
+                    shape,
+                    size,
+                    orientation,
+                    attempt,
+                };
+                let (plan, protocol) = self.setup(key);
+                let episode = attempt::run_attempt(world, orientation, &plan, &protocol);
+                tick();
+                EpisodeRow {
+                    shape: shape.name(),
+                    size: size.name(),
+                    orientation: orientation.name(),
+                    attempt_in_config: attempt as u32,
+                    object_size: world.object.dimensions,
+                    episode,
+                }
+            })
+            .collect()
+    }
+
+    /// Simulates attempts `range` of configuration (shape, size, orientation) in a scene of its
+    /// own, calling `tick` after each.
+    pub fn simulate_range(
+        &self,
+        (shape, size, orientation): (Shape, Size, Orientation),
+        range: Range<u64>,
         tick: &(dyn Fn() + Sync),
     ) -> Result<Vec<EpisodeRow>, WorldError> {
-        let mut rows = Vec::new();
-        let mut world: Option<(Shape, Size, World)> = None;
-        for global in indices {
-            let AttemptSetup {
-                config_index,
-                attempt_in_config,
-                shape,
-                size,
-                orientation,
-                plan,
-                protocol,
-            } = self.setup(global);
-            let reuse = matches!(&world, Some((s, z, _)) if *s == shape && *z == size);
-            if !reuse {
-                world = Some((shape, size, World::new(shape, size, self.timestep)?));
+        let mut world = World::new(shape, size, self.timestep)?;
+        Ok(self.simulate_attempts(&mut world, orientation, range, tick))
+    }
+
+    /// Every attempt of every configuration, without the class balance, in the layout of
+    /// `episodes.parquet`: for tests and small studies.
+    pub fn simulate_all(&self) -> anyhow::Result<RecordBatch> {
+        let mut files = Vec::new();
+        for file in self.files() {
+            for (o, &orientation) in self.orientations.iter().enumerate() {
+                let rows = self.simulate_range(
+                    (file.shape, file.size, orientation),
+                    0..self.attempts_per_configuration,
+                    &|| {},
+                )?;
+                let attempts = table::to_attempt_batch(&rows, NQ, NV)?;
+                let recorded = vec![true; rows.len()];
+                let config_index = self.config_index(file, o);
+                files.push(table::to_file_batch(&attempts, config_index, &recorded, NQ, NV)?);
             }
-            let (_, _, w) = world.as_mut().expect("set above");
-            let episode = attempt::run_attempt(w, orientation, &plan, &protocol);
-            rows.push(EpisodeRow {
-                shape: shape.name(),
-                size: size.name(),
-                orientation: orientation.name(),
-                config_index: config_index as u32,
-                attempt_in_config: attempt_in_config as u32,
-                object_size: w.object.dimensions,
-                episode,
-            });
-            tick();
         }
-        Ok(rows)
+        let all = arrow::compute::concat_batches(&table::file_schema(NQ, NV), &files)?;
+        Ok(table::to_episodes_batch(&all, 0, NQ, NV)?)
+    }
+
+    /// The file's rows, simulating into `store` whatever attempts it lacks.
+    pub fn run_file(
+        &self,
+        file: File,
+        store: &AttemptStore,
+        tick: &(dyn Fn() + Sync),
+    ) -> anyhow::Result<FileRows> {
+        let orientations = self.orientations.len() as u64;
+        let target = self.file_target();
+        let per_stream = |walked: u64, o: u64| walked / orientations + u64::from(walked % orientations > o);
+        let mut streams: Vec<StreamOutcomes> = self
+            .orientations
+            .iter()
+            .map(|&orientation| StreamOutcomes::new(file, orientation))
+            .collect();
+        let Some(balance) = self.balance else {
+            for stream in &mut streams {
+                stream.extend_to(self, store, self.attempts_per_configuration, tick)?;
+            }
+            let batches = self.file_batches(file, &streams, |_, _| true, |_| self.attempts_per_configuration)?;
+            return Ok(FileRows {
+                batches,
+                attempts: target,
+                recorded: target,
+            });
+        };
+        let limit = balance.limit(target);
+        // First the attempts the target needs at least; then, while the walk is unfinished,
+        // as many more as the observed success rate suggests, bounded by the limit.
+        let mut wanted = target.min(limit);
+        let walk = loop {
+            for (o, stream) in streams.iter_mut().enumerate() {
+                stream.extend_to(self, store, per_stream(wanted, o as u64), tick)?;
+            }
+            let outcomes = (0..wanted).map(|i| {
+                let o = (i % orientations) as usize;
+                streams[o].success[(i / orientations) as usize]
+            });
+            let walk = balance.walk(target, outcomes);
+            if walk.finished || wanted >= limit {
+                break walk;
+            }
+            let walked = walk.recorded.len() as u64;
+            let missing = target - walk.recorded_count;
+            let rate = (walk.successes as f64 / walked.max(1) as f64).max(0.02);
+            let more = ((missing as f64 / rate).ceil() as u64).max(self.chunk_size);
+            wanted = (wanted + more).min(limit);
+        };
+        let walked = walk.recorded.len() as u64;
+        let verdict = |o: usize, k: u64| walk.recorded[(k * orientations + o as u64) as usize];
+        let batches = self.file_batches(file, &streams, verdict, |o| per_stream(walked, o as u64))?;
+        Ok(FileRows {
+            batches,
+            attempts: walked,
+            recorded: walk.recorded_count,
+        })
+    }
+
+    fn file_batches(
+        &self,
+        file: File,
+        streams: &[StreamOutcomes],
+        verdict: impl Fn(usize, u64) -> bool,
+        length: impl Fn(usize) -> u64,
+    ) -> anyhow::Result<Vec<RecordBatch>> {
+        let mut batches = Vec::new();
+        for (o, stream) in streams.iter().enumerate() {
+            let config_index = self.config_index(file, o);
+            let mut offset = 0u64;
+            for batch in stream.take(length(o)) {
+                let rows = batch.num_rows() as u64;
+                let recorded: Vec<bool> = (offset..offset + rows).map(|k| verdict(o, k)).collect();
+                batches.push(table::to_file_batch(&batch, config_index, &recorded, NQ, NV)?);
+                offset += rows;
+            }
+        }
+        Ok(batches)
     }
 }
 
-/// One attempt's place in the design and its draws.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AttemptSetup {
-    pub config_index: usize,
-    pub attempt_in_config: u64,
-    pub shape: Shape,
-    pub size: Size,
-    pub orientation: Orientation,
-    pub plan: AttemptPlan,
-    pub protocol: Protocol,
+/// The attempts of one configuration loaded so far, with their outcomes.
+struct StreamOutcomes {
+    file: File,
+    orientation: Orientation,
+    /// Consecutive attempt batches from attempt 0.
+    batches: Vec<RecordBatch>,
+    success: Vec<bool>,
 }
 
-/// Positions and velocities of every scene: 3 slides + 6 finger joints + the object's free joint.
-pub const NQ: usize = 3 + 2 * hand::FINGERS.len() + 7;
-pub const NV: usize = 3 + 2 * hand::FINGERS.len() + 6;
+impl StreamOutcomes {
+    fn new(file: File, orientation: Orientation) -> StreamOutcomes {
+        StreamOutcomes {
+            file,
+            orientation,
+            batches: Vec::new(),
+            success: Vec::new(),
+        }
+    }
+
+    fn len(&self) -> u64 {
+        self.success.len() as u64
+    }
+
+    /// Loads or simulates attempts until the stream holds at least `count`.
+    fn extend_to(
+        &mut self,
+        design: &Design,
+        store: &AttemptStore,
+        count: u64,
+        tick: &(dyn Fn() + Sync),
+    ) -> anyhow::Result<()> {
+        if self.len() >= count {
+            return Ok(());
+        }
+        let key = (self.file.shape, self.file.size, self.orientation);
+        for batch in store.attempts(design, key, self.len()..count, tick)? {
+            let success = table::bool_column(&batch, "success")?;
+            self.success.extend(success.iter().map(|v| v.unwrap_or(false)));
+            self.batches.push(batch);
+        }
+        Ok(())
+    }
+
+    /// The first `count` attempts, as batches.
+    fn take(&self, count: u64) -> Vec<RecordBatch> {
+        let mut out = Vec::new();
+        let mut left = count as usize;
+        for batch in &self.batches {
+            if left == 0 {
+                break;
+            }
+            let rows = batch.num_rows().min(left);
+            out.push(batch.slice(0, rows));
+            left -= rows;
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn balance() -> Balance {
+        Balance {
+            failure_fraction: 0.75,
+            attempt_limit: 2.0,
+        }
+    }
+
+    /// A stream of outcomes with success rate `rate`, evenly spread.
+    fn stream(rate: f64, n: usize) -> Vec<bool> {
+        (0..n)
+            .map(|i| ((i + 1) as f64 * rate).floor() > (i as f64 * rate).floor())
+            .collect()
+    }
+
+    #[test]
+    fn above_a_quarter_every_attempt_is_recorded() {
+        let walk = balance().walk(100, stream(0.4, 1000));
+        assert!(walk.finished);
+        assert_eq!(walk.recorded.len(), 100);
+        assert!(walk.recorded.iter().all(|&r| r));
+        assert_eq!(walk.recorded_count, 100);
+        assert_eq!(walk.successes, 40);
+    }
+
+    #[test]
+    fn between_an_eighth_and_a_quarter_failures_stop_at_the_cap() {
+        // 20 % natural: failures reach 75 of 100 after ~94 attempts, then only successes.
+        let walk = balance().walk(100, stream(0.2, 1000));
+        assert!(walk.finished);
+        assert_eq!(walk.recorded_count, 100);
+        assert_eq!(walk.recorded_failures, 75);
+        assert_eq!(walk.recorded_count - walk.recorded_failures, 25);
+        let walked = walk.recorded.len();
+        assert!(walked > 100 && walked <= 200, "{walked} attempts");
+    }
+
+    #[test]
+    fn below_an_eighth_the_limit_ends_the_file_short() {
+        // 10 %: 25 successes would need 250 attempts, beyond the limit of 200.
+        let walk = balance().walk(100, stream(0.1, 1000));
+        assert!(walk.finished);
+        assert_eq!(walk.recorded.len(), 200);
+        assert_eq!(walk.recorded_failures, 75);
+        assert_eq!(walk.successes, 20);
+        assert_eq!(walk.recorded_count, 95);
+    }
+
+    #[test]
+    fn an_unfinished_walk_says_so() {
+        let walk = balance().walk(100, stream(0.1, 50));
+        assert!(!walk.finished);
+        assert_eq!(walk.recorded.len(), 50);
+    }
+}

@@ -4,5 +4,6 @@ pub mod attempt;
 pub mod design;
 pub mod plan;
 pub mod stage;
+pub mod store;
 pub mod table;
 pub mod world;

@@ -1,22 +1,31 @@
-//! The `simulate` stage for the engine: the manifest's design, simulated chunk by chunk.
+//! The `simulate` stage for the engine: the manifest's design, simulated file by file.
 //!
-//! Chunks of attempt indices run in parallel on the engine's thread pool and are written as they
-//! finish, so an interrupted run resumes with the chunks still missing; the merged
-//! `episodes.parquet` depends only on the design, never on thread count or order of completion.
+//! A chunk of this stage is one (shape, size) file of the design (see [`Design`]). Files run in
+//! parallel on the engine's thread pool and are written as they finish, so an interrupted run
+//! resumes with the files still missing, and a cluster shard simulates whole files. The
+//! attempts themselves are cached per configuration in the stage's reuse directory
+//! ([`AttemptStore`]), keyed by the physics settings only, so a manifest that differs in its
+//! design lists or attempt counts reuses every attempt it shares. The merged `episodes.parquet`
+//! depends only on the design, never on thread count, order of completion or what was cached.
 
 use rayon::prelude::*;
 use serde_json::json;
 
+use crate::engine::parquet_io::{read_parquet, write_parquet_atomic};
 use crate::engine::{Chunking, Stage, StageContext, StageId, StageOutput};
 use crate::manifest::Manifest;
 use crate::manifest::SimulateSection;
 use crate::simulate::attempt::Protocol;
-use crate::simulate::design::{Design, NQ, NV};
+use crate::simulate::design::{Balance, Design, NQ, NV};
 use crate::simulate::plan::PlanRanges;
+use crate::simulate::store::AttemptStore;
 use crate::simulate::table;
 
 /// File the stage publishes.
 pub const EPISODES_FILE: &str = "episodes.parquet";
+
+/// The stage's code version; part of both the stage key and the attempt cache's key.
+const CODE_VERSION: u32 = 3;
 
 /// The simulate stage of one experiment.
 pub struct SimulateStage {
@@ -35,38 +44,75 @@ impl SimulateStage {
     /// The design the manifest declares, configurations in the manifest's order.
     pub fn design(&self) -> Design {
         let s = &self.section;
-        let manifest_order = Manifest::configurations_of(s);
         Design {
             seed: self.seed,
-            configurations: manifest_order
-                .map(|c| (c.shape, c.size, c.orientation))
-                .collect(),
+            shapes: s.shapes.clone(),
+            sizes: s.sizes.clone(),
+            orientations: s.orientations.clone(),
             attempts_per_configuration: s.attempts_per_configuration,
+            chunk_size: s.chunk_size,
             timestep: s.timestep,
             ranges: PlanRanges {
                 tilt_sigma: s.tilt_noise_sigma,
                 tilt_clip: s.tilt_noise_clip,
-                offset_half: s.object_offset,
+                offsets: s.object_offset.model(),
                 closing_speed: s.closing_speed,
                 random_motion_speed: s.random_motion_speed,
                 random_motion_fraction: s.random_motion_fraction,
             },
             protocol: Protocol {
+                finger_start_duration: s.finger_start_duration,
+                settle_duration: s.settle_duration,
                 close_duration: s.close_duration,
+                grasp_duration: s.grasp_duration,
                 lift_speed: s.lift_speed,
+                lift_finger_speed: s.lift_finger_speed,
                 lift_duration: s.lift_duration,
                 success_height: s.success_height,
+                lift_end_height: s.lift_end_height,
+                end_when_decided: s.end_when_decided,
                 near_contact_distance: s.near_contact_distance,
+                start_clearance: s.start_clearance,
                 max_depth_offset: 0.0,
             },
+            finger_start_duration_bowls: s.finger_start_duration_bowls,
+            balance: s.balance.enabled.then_some(Balance {
+                failure_fraction: s.balance.failure_fraction,
+                attempt_limit: s.balance.attempt_limit,
+            }),
         }
     }
 
-    /// Attempts in chunks of `chunk_size`, by global attempt index.
+    /// What a single attempt depends on: the seed, the code and every physics setting, not the
+    /// design's lists, attempt counts, chunking or balance.
+    fn physics(&self) -> serde_json::Value {
+        let mut section = serde_json::to_value(&self.section).unwrap_or_default();
+        if let Some(map) = section.as_object_mut() {
+            for design_only in [
+                "shapes",
+                "sizes",
+                "orientations",
+                "attempts_per_configuration",
+                "chunk_size",
+                "balance",
+            ] {
+                map.remove(design_only);
+            }
+        }
+        json!({ "code_version": CODE_VERSION, "seed": self.seed, "physics": section })
+    }
+
+    fn attempt_store(&self, ctx: &StageContext) -> AttemptStore {
+        let physics = crate::engine::canonical_json::canonical_json(&self.physics());
+        let key = blake3::hash(physics.as_bytes()).to_hex();
+        AttemptStore::new(&ctx.reuse_dir().join("attempts"), &key[..32])
+    }
+
+    /// One chunk per (shape, size) file.
     fn layout(&self) -> Chunking {
         Chunking {
-            items: self.design().total_attempts(),
-            chunk_size: self.section.chunk_size,
+            items: self.design().files().len() as u64,
+            chunk_size: 1,
         }
     }
 }
@@ -77,12 +123,18 @@ impl Stage for SimulateStage {
     }
 
     fn code_version(&self) -> u32 {
-        // 2: the open fingers lean outward (they leaned inward), finger actuators reach 1.5 rad/s.
-        2
+        // 3: the reference's protocol (first phase, measured motion, grasp, early-ending lift),
+        // hand and offsets; attempts keyed by configuration; files as chunks; class balance.
+        CODE_VERSION
     }
 
     fn parameters(&self) -> serde_json::Value {
-        json!({ "seed": self.seed, "simulate": self.section })
+        let mut section = serde_json::to_value(&self.section).unwrap_or_default();
+        if let Some(map) = section.as_object_mut() {
+            // How the work is cut changes no value.
+            map.remove("chunk_size");
+        }
+        json!({ "seed": self.seed, "simulate": section })
     }
 
     fn chunking(&self) -> Option<Chunking> {
@@ -91,24 +143,20 @@ impl Stage for SimulateStage {
 
     fn run_chunks(&self, ctx: &StageContext, indices: &[u64]) -> anyhow::Result<()> {
         let design = self.design();
+        let files = design.files();
         let chunks = self.layout().chunk_set(ctx.chunks_dir())?;
-        let schema = table::schema(NQ, NV);
+        let store = self.attempt_store(ctx);
+        let schema = table::file_schema(NQ, NV);
         let pending: Vec<u64> = indices
             .iter()
             .copied()
             .filter(|&i| !chunks.is_done(i))
             .collect();
-        let attempts = |list: &[u64]| -> u64 {
-            list.iter()
-                .map(|&i| chunks.range(i).map(|r| r.end - r.start).unwrap_or(0))
-                .sum()
-        };
-        let mut progress = ctx.progress("attempts", attempts(indices));
-        let done = attempts(indices) - attempts(&pending);
-        progress.resume_from(done);
+        let estimate = design.file_target() * pending.len() as u64;
+        let progress = ctx.progress("attempts", estimate);
         if pending.len() < indices.len() {
             progress.println(&format!(
-                "simulate: resuming: {} of {} chunks ({done} attempts) already done",
+                "simulate: resuming: {} of {} (shape, size) files already done",
                 indices.len() - pending.len(),
                 indices.len()
             ));
@@ -116,9 +164,9 @@ impl Stage for SimulateStage {
         pending
             .par_iter()
             .try_for_each(|&index| -> anyhow::Result<()> {
-                let rows = design.simulate(chunks.range(index)?, &|| progress.inc(1))?;
-                let batch = table::to_batch(&rows, NQ, NV)?;
-                chunks.write_chunk(index, &schema, &[batch])?;
+                let file = files[index as usize];
+                let rows = design.run_file(file, &store, &|| progress.inc(1))?;
+                chunks.write_chunk(index, &schema, &rows.batches)?;
                 Ok(())
             })?;
         progress.finish();
@@ -129,9 +177,25 @@ impl Stage for SimulateStage {
         let chunks = self.layout().chunk_set(ctx.chunks_dir())?;
         let all: Vec<u64> = (0..chunks.chunk_count()).collect();
         self.run_chunks(ctx, &all)?;
-        let schema = table::schema(NQ, NV);
-        let rows = chunks.merge(&ctx.output_file(EPISODES_FILE), &schema)?;
-        let summary = summarise(&ctx.output_file(EPISODES_FILE))?;
+        let pending = chunks.pending_chunks();
+        if let Some(first) = pending.first() {
+            anyhow::bail!(
+                "simulate: {} of {} files are missing after the run (first: chunk {first} in {})",
+                pending.len(),
+                chunks.chunk_count(),
+                ctx.chunks_dir().display()
+            );
+        }
+        let mut batches = Vec::new();
+        let mut first = 0u64;
+        for index in all {
+            let file = read_parquet(&chunks.path(index))?;
+            batches.push(table::to_episodes_batch(&file, first, NQ, NV)?);
+            first += file.num_rows() as u64;
+        }
+        let path = ctx.output_file(EPISODES_FILE);
+        let rows = write_parquet_atomic(&path, &table::schema(NQ, NV), &batches)?;
+        let summary = summarise(&path)?;
         if summary.unstable > 0 {
             ctx.note(&format!(
                 "simulate: {} of {} attempts were unstable (flagged in the `unstable` column)",
@@ -142,8 +206,12 @@ impl Stage for SimulateStage {
             .with_file(EPISODES_FILE, rows)
             .with_extra(json!({
                 "attempts": rows,
+                "recorded": summary.recorded,
                 "successes": summary.successes,
-                "success_rate": summary.successes as f64 / rows.max(1) as f64,
+                "natural_success_rate": summary.successes as f64 / rows.max(1) as f64,
+                "recorded_successes": summary.recorded_successes,
+                "recorded_success_rate":
+                    summary.recorded_successes as f64 / summary.recorded.max(1) as f64,
                 "unstable": summary.unstable,
             })))
     }
@@ -151,6 +219,8 @@ impl Stage for SimulateStage {
 
 struct Summary {
     successes: u64,
+    recorded: u64,
+    recorded_successes: u64,
     unstable: u64,
 }
 
@@ -159,8 +229,15 @@ fn summarise(path: &std::path::Path) -> anyhow::Result<Summary> {
     let count = |name: &str| -> anyhow::Result<u64> {
         Ok(table::bool_column(&batch, name)?.true_count() as u64)
     };
+    let success = table::bool_column(&batch, "success")?;
+    let recorded = table::bool_column(&batch, "recorded")?;
+    let recorded_successes = (0..batch.num_rows())
+        .filter(|&row| recorded.value(row) && success.value(row))
+        .count() as u64;
     Ok(Summary {
         successes: count("success")?,
+        recorded: count("recorded")?,
+        recorded_successes,
         unstable: count("unstable")?,
     })
 }

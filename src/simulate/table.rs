@@ -1,9 +1,14 @@
 //! `episodes.parquet`: the Arrow layout of simulated attempts, written and read back.
 //!
-//! One row per attempt. Identifiers and configuration first, then the label, then two saved
-//! states, `closed.*` (after closing, before the lift) and `near.*` (first near-contact moment).
-//! Vectors are fixed-size lists of Float64 in the world frame (m, rad, s); 3×3 matrices are
-//! row-major with the body's axes as columns, as MuJoCo's `xmat`.
+//! One row per attempt. Identifiers and configuration first, then the draws and the label, then
+//! two saved states, `closed.*` (the saved state, after the measured motion) and `near.*` (first
+//! near-contact moment). Vectors are fixed-size lists of Float64 in the world frame (m, rad, s);
+//! 3×3 matrices are row-major with the body's axes as columns, as MuJoCo's `xmat`.
+//!
+//! Three layouts build on each other: an *attempt* batch holds what one configuration's attempts
+//! are, whatever manifest asked for them (the reusable cache); a *file* batch adds the manifest's
+//! `config_index` and whether the class balance `recorded` the attempt; `episodes.parquet` adds
+//! the running `episode` number in front.
 
 use std::sync::Arc;
 
@@ -19,13 +24,12 @@ use crate::simulate::attempt::{Episode, Moment};
 /// The two saved moments, as column prefixes.
 pub const MOMENTS: [&str; 2] = ["closed", "near"];
 
-/// One row's identity: which configuration and attempt it is.
+/// One attempt's row: which configuration and attempt it is, and what happened.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EpisodeRow {
     pub shape: &'static str,
     pub size: &'static str,
     pub orientation: &'static str,
-    pub config_index: u32,
     pub attempt_in_config: u32,
     pub object_size: Vec3,
     pub episode: Episode,
@@ -52,21 +56,24 @@ fn moment_fields(prefix: &str, nq: usize, nv: usize) -> Vec<Field> {
         f("link_centres", fsl(18)),
         f("link_tips", fsl(18)),
         f("rangefinders", fsl(17)),
+        f("finger_contacts", DataType::UInt32),
+        f("palm_contacts", DataType::UInt32),
+        f("distal_gap", DataType::Float64),
         f("qpos", fsl(nq)),
         f("qvel", fsl(nv)),
     ]
 }
 
-/// The schema for a scene with `nq` positions and `nv` velocities.
-pub fn schema(nq: usize, nv: usize) -> SchemaRef {
+/// The attempt layout for a scene with `nq` positions and `nv` velocities.
+pub fn attempt_schema(nq: usize, nv: usize) -> SchemaRef {
     let mut fields = vec![
-        Field::new("episode", DataType::UInt64, false),
         Field::new("shape", DataType::Utf8, false),
         Field::new("size", DataType::Utf8, false),
         Field::new("orientation", DataType::Utf8, false),
-        Field::new("config_index", DataType::UInt32, false),
         Field::new("attempt_in_config", DataType::UInt32, false),
         Field::new("seed", DataType::UInt64, false),
+        Field::new("start_motion", DataType::Utf8, false),
+        Field::new("start_finger_speed", fsl(3), false),
         Field::new("motion", DataType::Utf8, false),
         Field::new("finger_speed", fsl(3), false),
         Field::new("tilt", fsl(3), false),
@@ -75,7 +82,9 @@ pub fn schema(nq: usize, nv: usize) -> SchemaRef {
         Field::new("start_palm_pos", fsl(3), false),
         Field::new("start_palm_mat", fsl(9), false),
         Field::new("success", DataType::Boolean, false),
-        Field::new("object_rise", DataType::Float64, false),
+        Field::new("lift_end", DataType::Utf8, false),
+        Field::new("lift_time", DataType::Float64, false),
+        Field::new("object_peak_height", DataType::Float64, false),
         Field::new("unstable", DataType::Boolean, false),
         Field::new("warnings", DataType::UInt32, false),
         Field::new("steps", DataType::UInt64, false),
@@ -85,6 +94,73 @@ pub fn schema(nq: usize, nv: usize) -> SchemaRef {
         fields.extend(moment_fields(prefix, nq, nv));
     }
     Arc::new(Schema::new(fields))
+}
+
+/// Where a file batch inserts its two columns: after shape, size, orientation.
+const FILE_COLUMNS_AT: usize = 3;
+
+fn file_fields() -> [Field; 2] {
+    [
+        Field::new("config_index", DataType::UInt32, false),
+        Field::new("recorded", DataType::Boolean, false),
+    ]
+}
+
+/// The file layout: the attempt layout with `config_index` and `recorded`.
+pub fn file_schema(nq: usize, nv: usize) -> SchemaRef {
+    let mut fields: Vec<Field> = attempt_schema(nq, nv)
+        .fields()
+        .iter()
+        .map(|f| f.as_ref().clone())
+        .collect();
+    for (i, field) in file_fields().into_iter().enumerate() {
+        fields.insert(FILE_COLUMNS_AT + i, field);
+    }
+    Arc::new(Schema::new(fields))
+}
+
+/// The `episodes.parquet` layout: `episode` (the row number) and the file layout.
+pub fn schema(nq: usize, nv: usize) -> SchemaRef {
+    let mut fields = vec![Field::new("episode", DataType::UInt64, false)];
+    fields.extend(file_schema(nq, nv).fields().iter().map(|f| f.as_ref().clone()));
+    Arc::new(Schema::new(fields))
+}
+
+/// A file batch from an attempt batch: every row of configuration `config_index`, with the
+/// balance's verdict per row.
+pub fn to_file_batch(
+    attempts: &RecordBatch,
+    config_index: u32,
+    recorded: &[bool],
+    nq: usize,
+    nv: usize,
+) -> Result<RecordBatch, arrow::error::ArrowError> {
+    let mut columns = attempts.columns().to_vec();
+    let rows = attempts.num_rows();
+    columns.insert(
+        FILE_COLUMNS_AT,
+        Arc::new(UInt32Array::from(vec![config_index; rows])),
+    );
+    columns.insert(
+        FILE_COLUMNS_AT + 1,
+        Arc::new(BooleanArray::from(recorded.to_vec())),
+    );
+    RecordBatch::try_new(file_schema(nq, nv), columns)
+}
+
+/// An `episodes.parquet` batch from a file batch whose first row is episode `first`.
+pub fn to_episodes_batch(
+    file: &RecordBatch,
+    first: u64,
+    nq: usize,
+    nv: usize,
+) -> Result<RecordBatch, arrow::error::ArrowError> {
+    let rows = file.num_rows() as u64;
+    let mut columns: Vec<ArrayRef> = vec![Arc::new(UInt64Array::from_iter_values(
+        first..first + rows,
+    ))];
+    columns.extend(file.columns().iter().cloned());
+    RecordBatch::try_new(schema(nq, nv), columns)
 }
 
 fn list_column(width: usize, rows: impl Iterator<Item = Vec<f64>>) -> ArrayRef {
@@ -131,68 +207,71 @@ fn moment_columns(
         list_column(18, rows.iter().map(|r| flat_links(&m(r).link_centres))),
         list_column(18, rows.iter().map(|r| flat_links(&m(r).link_tips))),
         list_column(17, rows.iter().map(|r| m(r).rangefinders.clone())),
+        Arc::new(UInt32Array::from_iter_values(
+            rows.iter().map(|r| m(r).finger_contacts),
+        )),
+        Arc::new(UInt32Array::from_iter_values(
+            rows.iter().map(|r| m(r).palm_contacts),
+        )),
+        Arc::new(Float64Array::from_iter_values(
+            rows.iter().map(|r| m(r).distal_gap),
+        )),
         list_column(nq, rows.iter().map(|r| m(r).qpos.clone())),
         list_column(nv, rows.iter().map(|r| m(r).qvel.clone())),
     ]
 }
 
-/// Builds one record batch from rows of one scene layout.
-pub fn to_batch(
+/// Builds one attempt batch from rows of one scene layout.
+pub fn to_attempt_batch(
     rows: &[EpisodeRow],
     nq: usize,
     nv: usize,
 ) -> Result<RecordBatch, arrow::error::ArrowError> {
-    let e = |r: &EpisodeRow| r.episode.clone();
-    let strings = |f: fn(&EpisodeRow) -> &str| {
+    let strings = |f: &dyn Fn(&EpisodeRow) -> &str| {
         Arc::new(StringArray::from_iter_values(rows.iter().map(f))) as ArrayRef
     };
+    let bools = |f: &dyn Fn(&EpisodeRow) -> bool| {
+        Arc::new(BooleanArray::from(rows.iter().map(f).collect::<Vec<_>>())) as ArrayRef
+    };
+    let floats = |f: &dyn Fn(&EpisodeRow) -> f64| {
+        Arc::new(Float64Array::from_iter_values(rows.iter().map(f))) as ArrayRef
+    };
+    let plan = |r: &EpisodeRow| r.episode.plan;
     let mut columns: Vec<ArrayRef> = vec![
-        Arc::new(UInt64Array::from_iter_values(
-            rows.iter().map(|r| r.episode.plan.attempt),
-        )),
-        strings(|r| r.shape),
-        strings(|r| r.size),
-        strings(|r| r.orientation),
-        Arc::new(UInt32Array::from_iter_values(
-            rows.iter().map(|r| r.config_index),
-        )),
+        strings(&|r| r.shape),
+        strings(&|r| r.size),
+        strings(&|r| r.orientation),
         Arc::new(UInt32Array::from_iter_values(
             rows.iter().map(|r| r.attempt_in_config),
         )),
         Arc::new(UInt64Array::from_iter_values(
-            rows.iter().map(|r| r.episode.plan.seed),
+            rows.iter().map(|r| plan(r).seed),
         )),
-        strings(|r| r.episode.plan.motion.name()),
-        list_column(3, rows.iter().map(|r| r.episode.plan.finger_speed.to_vec())),
-        list_column(3, rows.iter().map(|r| r.episode.plan.tilt.to_vec())),
-        list_column(3, rows.iter().map(|r| r.episode.plan.offset.to_vec())),
+        strings(&|r| r.episode.plan.start.motion.name()),
+        list_column(3, rows.iter().map(|r| plan(r).start.speed.to_vec())),
+        strings(&|r| r.episode.plan.closing.motion.name()),
+        list_column(3, rows.iter().map(|r| plan(r).closing.speed.to_vec())),
+        list_column(3, rows.iter().map(|r| plan(r).tilt.to_vec())),
+        list_column(3, rows.iter().map(|r| plan(r).offset.to_vec())),
         list_column(3, rows.iter().map(|r| r.object_size.to_vec())),
         list_column(3, rows.iter().map(|r| r.episode.start_palm_pos.to_vec())),
         list_column(9, rows.iter().map(|r| r.episode.start_palm_mat.to_vec())),
-        Arc::new(BooleanArray::from(
-            rows.iter().map(|r| e(r).success).collect::<Vec<_>>(),
-        )),
-        Arc::new(Float64Array::from_iter_values(
-            rows.iter().map(|r| r.episode.object_rise),
-        )),
-        Arc::new(BooleanArray::from(
-            rows.iter().map(|r| r.episode.unstable).collect::<Vec<_>>(),
-        )),
+        bools(&|r| r.episode.success),
+        strings(&|r| r.episode.end.name()),
+        floats(&|r| r.episode.lift_time),
+        floats(&|r| r.episode.object_peak_height),
+        bools(&|r| r.episode.unstable),
         Arc::new(UInt32Array::from_iter_values(
             rows.iter().map(|r| r.episode.warnings),
         )),
         Arc::new(UInt64Array::from_iter_values(
             rows.iter().map(|r| r.episode.steps),
         )),
-        Arc::new(BooleanArray::from(
-            rows.iter()
-                .map(|r| r.episode.near_found)
-                .collect::<Vec<_>>(),
-        )),
+        bools(&|r| r.episode.near_found),
     ];
     columns.extend(moment_columns(rows, |r| &r.episode.closed, nq, nv));
     columns.extend(moment_columns(rows, |r| &r.episode.near, nq, nv));
-    RecordBatch::try_new(schema(nq, nv), columns)
+    RecordBatch::try_new(attempt_schema(nq, nv), columns)
 }
 
 /// A saved moment read back from `episodes.parquet`: what extract needs, world frame.

@@ -47,3 +47,12 @@ pub fn group_width(
         .filter(|field| field.name().starts_with(&prefix))
         .count()
 }
+
+/// The design of the default (paper) manifest, for tests that place or run single attempts.
+#[allow(dead_code)]
+pub fn default_design() -> graspx::simulate::design::Design {
+    let manifest =
+        graspx::manifest::Manifest::from_str("[experiment]\nname = \"test\"\n", "test.toml")
+            .expect("the defaults are valid");
+    graspx::simulate::stage::SimulateStage::new(&manifest).design()
+}

@@ -1,0 +1,164 @@
+//! The attempt cache: every simulated attempt, stored per configuration, reusable by any manifest
+//! whose physics match.
+//!
+//! An attempt depends on the experiment seed, its configuration, its number and the physics
+//! settings, never on which other configurations or how many attempts a manifest asks for. So
+//! attempts are stored under a key of those settings (`<physics>/<shape>_<size>_<orientation>/`),
+//! in files `attempts-<start>-<end>.parquet` of consecutive attempt numbers. A request for a range
+//! reads what is stored and simulates only the attempts not yet there, so adding a shape, an
+//! orientation or attempts to a manifest simulates only the new ones, and the rows are the same
+//! bytes as a run from scratch.
+
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+use arrow::record_batch::RecordBatch;
+use rayon::prelude::*;
+
+use crate::engine::parquet_io::{read_parquet, write_parquet_atomic};
+use crate::simulate::design::{Design, NQ, NV};
+use crate::simulate::table;
+use crate::vocabulary::{Orientation, Shape, Size};
+
+/// The cached attempts of one physics key.
+#[derive(Debug, Clone)]
+pub struct AttemptStore {
+    dir: PathBuf,
+}
+
+/// A stored file of attempts `[start, end)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Stored {
+    start: u64,
+    end: u64,
+}
+
+fn file_name(range: &Range<u64>) -> String {
+    format!("attempts-{:07}-{:07}.parquet", range.start, range.end)
+}
+
+fn parse_name(name: &str) -> Option<Stored> {
+    let rest = name.strip_prefix("attempts-")?.strip_suffix(".parquet")?;
+    let (start, end) = rest.split_once('-')?;
+    let stored = Stored {
+        start: start.parse().ok()?,
+        end: end.parse().ok()?,
+    };
+    (stored.end > stored.start).then_some(stored)
+}
+
+impl AttemptStore {
+    /// The store under `root` for physics settings hashed to `physics_key`.
+    pub fn new(root: &Path, physics_key: &str) -> AttemptStore {
+        AttemptStore {
+            dir: root.join(physics_key),
+        }
+    }
+
+    fn config_dir(&self, (shape, size, orientation): (Shape, Size, Orientation)) -> PathBuf {
+        self.dir.join(format!("{shape}_{size}_{orientation}"))
+    }
+
+    fn stored(&self, dir: &Path) -> anyhow::Result<Vec<Stored>> {
+        let entries = match std::fs::read_dir(dir) {
+            Ok(entries) => entries,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+            Err(e) => return Err(anyhow::anyhow!("reading {}: {e}", dir.display())),
+        };
+        let mut stored = Vec::new();
+        for entry in entries {
+            let entry = entry?;
+            if let Some(file) = entry.file_name().to_str().and_then(parse_name) {
+                stored.push(file);
+            }
+        }
+        stored.sort_by_key(|s| (s.start, std::cmp::Reverse(s.end)));
+        Ok(stored)
+    }
+
+    /// Attempts `range` of configuration `config`, as consecutive batches: read where stored,
+    /// simulated (in parallel pieces of at most `design.chunk_size`) and stored where not.
+    /// `tick` counts simulated attempts only.
+    pub fn attempts(
+        &self,
+        design: &Design,
+        config: (Shape, Size, Orientation),
+        range: Range<u64>,
+        tick: &(dyn Fn() + Sync),
+    ) -> anyhow::Result<Vec<RecordBatch>> {
+        let dir = self.config_dir(config);
+        let stored = self.stored(&dir)?;
+        enum Piece {
+            Read(Stored, Range<u64>),
+            Simulate(Range<u64>),
+        }
+        let mut pieces = Vec::new();
+        let mut at = range.start;
+        while at < range.end {
+            let covering = stored
+                .iter()
+                .filter(|s| s.start <= at && at < s.end)
+                .max_by_key(|s| s.end);
+            if let Some(&file) = covering {
+                let end = file.end.min(range.end);
+                pieces.push(Piece::Read(file, at..end));
+                at = end;
+            } else {
+                let next_stored = stored
+                    .iter()
+                    .map(|s| s.start)
+                    .filter(|&start| start > at)
+                    .min()
+                    .unwrap_or(u64::MAX);
+                let end = range.end.min(at + design.chunk_size).min(next_stored);
+                pieces.push(Piece::Simulate(at..end));
+                at = end;
+            }
+        }
+        let schema = table::attempt_schema(NQ, NV);
+        pieces
+            .into_par_iter()
+            .map(|piece| -> anyhow::Result<RecordBatch> {
+                match piece {
+                    Piece::Read(file, wanted) => {
+                        let path = dir.join(file_name(&(file.start..file.end)));
+                        let batch = read_parquet(&path)?;
+                        let offset = (wanted.start - file.start) as usize;
+                        let rows = (wanted.end - wanted.start) as usize;
+                        if batch.num_rows() < offset + rows {
+                            anyhow::bail!(
+                                "{} holds {} rows, fewer than its name says; delete it to have \
+                                 those attempts simulated again",
+                                path.display(),
+                                batch.num_rows()
+                            );
+                        }
+                        Ok(batch.slice(offset, rows))
+                    }
+                    Piece::Simulate(wanted) => {
+                        let rows = design.simulate_range(config, wanted.clone(), tick)?;
+                        let batch = table::to_attempt_batch(&rows, NQ, NV)?;
+                        std::fs::create_dir_all(&dir)?;
+                        write_parquet_atomic(&dir.join(file_name(&wanted)), &schema, &[batch.clone()])?;
+                        Ok(batch)
+                    }
+                }
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn file_names_round_trip_and_reject_others() {
+        let name = file_name(&(250..500));
+        assert_eq!(name, "attempts-0000250-0000500.parquet");
+        assert_eq!(parse_name(&name), Some(Stored { start: 250, end: 500 }));
+        assert_eq!(parse_name("attempts-0000250-0000250.parquet"), None);
+        assert_eq!(parse_name("chunk-000001.parquet"), None);
+        assert_eq!(parse_name("attempts-12-x.parquet"), None);
+    }
+}
