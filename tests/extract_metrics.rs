@@ -46,8 +46,10 @@ fn alignment_of_a_zero_length_projection_is_zero() {
 
 #[test]
 fn misses_and_far_readings_read_the_maximum_range() {
+    assert_eq!(RANGEFINDER_MAX_RANGE, 6.0, "the reference's reading of a miss");
     assert_eq!(range_reading(-1.0), RANGEFINDER_MAX_RANGE);
-    assert_eq!(range_reading(0.73), RANGEFINDER_MAX_RANGE);
+    assert_eq!(range_reading(7.3), RANGEFINDER_MAX_RANGE);
+    assert_eq!(range_reading(0.73), 0.73);
     assert_eq!(range_reading(f64::NAN), RANGEFINDER_MAX_RANGE);
     assert_eq!(range_reading(0.123), 0.123);
     assert_eq!(range_reading(0.0), 0.0);
@@ -56,33 +58,34 @@ fn misses_and_far_readings_read_the_maximum_range() {
 
 #[test]
 fn range_location_is_the_mean_hit_point_or_the_declared_miss() {
+    // Readings at or beyond the reference's 0.06 m threshold do not count.
     assert_eq!(
-        range_location(&[-1.0, -1.0, 0.9, -1.0, 0.5]),
+        range_location(&[-1.0, 0.06, 0.9, -1.0, 0.5]),
         RANGE_LOCATION_MISS
     );
-    assert_eq!(RANGE_LOCATION_MISS, [0.0, RANGEFINDER_MAX_RANGE, 0.0]);
+    assert_eq!(RANGE_LOCATION_MISS, [0.2, 0.2, 0.2]);
 
-    // Only the centre sensor hits, 0.1 m ahead of its site.
-    let centre = range_location(&[0.1, -1.0, -1.0, -1.0, -1.0]);
+    // Only the centre sensor sees the object, 0.01 m ahead of its site.
+    let centre = range_location(&[0.01, -1.0, -1.0, -1.0, -1.0]);
     assert!(close(centre[0], 0.0, 1e-15));
-    assert!(close(centre[1], 0.1 + PALM_RANGEFINDER_LIFT, 1e-15));
+    assert!(close(centre[1], 0.01 + PALM_RANGEFINDER_LIFT, 1e-15));
     assert!(close(centre[2], 0.0, 1e-15));
 
-    // x_pos at 0.1 and z_neg at 0.2: the mean of (0.02, 0.1005, 0) and (0, 0.2005, -0.015).
-    let two = range_location(&[-1.0, 0.1, 0.7, -1.0, 0.2]);
+    // x_pos at 0.01 and z_neg at 0.02: the mean of their two hit points.
+    let two = range_location(&[-1.0, 0.01, 0.7, -1.0, 0.02]);
     assert!(
         close(two[0], PALM_RANGEFINDER_OFFSET_X / 2.0, 1e-15),
         "{two:?}"
     );
     assert!(
-        close(two[1], 0.15 + PALM_RANGEFINDER_LIFT, 1e-15),
+        close(two[1], 0.015 + PALM_RANGEFINDER_LIFT, 1e-15),
         "{two:?}"
     );
     assert!(
         close(two[2], -PALM_RANGEFINDER_OFFSET_Z / 2.0, 1e-15),
         "{two:?}"
     );
-    assert_eq!(palm_hit_points(&[-1.0, 0.1, 0.7, -1.0, 0.2]).len(), 2);
+    assert_eq!(palm_hit_points(&[-1.0, 0.01, 0.7, -1.0, 0.02]).len(), 2);
 }
 
 #[test]
@@ -173,8 +176,8 @@ fn finger_positions_fit_the_declared_range_at_any_joint_angle() {
     // palm centre, whatever the joints do.
     let reach = hand::PROXIMAL_LENGTH + hand::DISTAL_LENGTH / 2.0;
     let (min, max) = MetricGroup::FingerPosDistal.columns()[0].range;
-    for base in hand::FINGER_BASES {
-        let farthest = geometry::norm(base) + reach;
+    for finger in 0..hand::FINGERS.len() {
+        let farthest = geometry::norm(hand::finger_base(finger)) + reach;
         assert!(farthest < max && -farthest > min, "{farthest}");
     }
 }

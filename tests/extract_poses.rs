@@ -147,12 +147,13 @@ fn an_object_to_the_side_is_misaligned_by_its_bearing() {
 fn palm_rangefinders_read_the_distance_to_the_near_face() {
     // 10 cm ahead of the open hand (its fingers lean out, clear of the rays): the centre ray and
     // the ±Z rays (along the bottle's axis) meet the near face at 0.10 m minus its radius.
-    let far = place(Shape::TallBottle, Orientation::Normal, 0.10, 0.0, [0.0; 3]);
+    // 8 cm ahead, so the readings fall under range_location's 0.06 m threshold.
+    let far = place(Shape::TallBottle, Orientation::Normal, 0.08, 0.0, [0.0; 3]);
     for name in ["range_palm.centre", "range_palm.z_pos", "range_palm.z_neg"] {
-        assert_close(far.get(name), 0.10 - BOTTLE_RADIUS, 1e-3, name);
+        assert_close(far.get(name), 0.08 - BOTTLE_RADIUS, 1e-3, name);
         assert_close(
             far.get(name),
-            0.10 - BOTTLE_RADIUS - PALM_RANGEFINDER_LIFT,
+            0.08 - BOTTLE_RADIUS - PALM_RANGEFINDER_LIFT,
             1e-6,
             name,
         );
@@ -161,7 +162,7 @@ fn palm_rangefinders_read_the_distance_to_the_near_face() {
     let offset = far.get("range_palm.x_pos");
     assert_close(offset, far.get("range_palm.x_neg"), 1e-6, "±X symmetry");
     assert!(
-        offset > far.get("range_palm.centre") && offset < 0.10,
+        offset > far.get("range_palm.centre") && offset < 0.08,
         "x ray: {offset}"
     );
     // The five hits average to a point straight ahead, between the crest and the centre.
@@ -171,7 +172,7 @@ fn palm_rangefinders_read_the_distance_to_the_near_face() {
         "{location:?}"
     );
     assert!(
-        location[1] >= 0.10 - BOTTLE_RADIUS - 1e-6 && location[1] < 0.10,
+        location[1] >= 0.08 - BOTTLE_RADIUS - 1e-6 && location[1] < 0.08,
         "{location:?}"
     );
 }
@@ -213,8 +214,12 @@ fn gravity_turns_with_the_hand() {
         (Orientation::Normal, [0.0, 0.0, -1.0]),
         // Palm facing down: gravity points along the approach.
         (Orientation::TopDown, [0.0, 1.0, 0.0]),
-        // Rolled 90° about the approach: palm X points up, so gravity points along −X.
-        (Orientation::Rotated, [-1.0, 0.0, 0.0]),
+        // Rolled 90° about the approach and pitched down: palm X points almost up, the approach
+        // a little down, so gravity lies between −X and +Y.
+        (
+            Orientation::Rotated,
+            [-pose::ROTATED_PITCH.cos(), pose::ROTATED_PITCH.sin(), 0.0],
+        ),
     ];
     for (orientation, gravity) in expected {
         let placed = place(Shape::TallBottle, orientation, 0.20, 0.0, [0.0; 3]);
@@ -314,8 +319,13 @@ fn object_ratios_compare_side_and_top_silhouettes_with_the_finger_triangle() {
         (Orientation::Normal, d * h, d * d),
         // Top-down: palm X is world X, palm Z is world Y; both are side views of the bottle.
         (Orientation::TopDown, d * h, d * h),
-        // Rolled: palm X is world up (the footprint), palm Z is world −X (a side view).
-        (Orientation::Rotated, d * d, d * h),
+        // Rolled and pitched: along palm X (nearly up) the footprint and a little of the side;
+        // palm Z is world −X (a side view).
+        (
+            Orientation::Rotated,
+            d * d * pose::ROTATED_PITCH.cos() + d * h * pose::ROTATED_PITCH.sin(),
+            d * h,
+        ),
     ] {
         let placed = place(Shape::TallBottle, orientation, 0.20, 0.0, [0.0; 3]);
         let [f1, f2, f3] = placed.moment.link_centres.map(|finger| finger[0]);
@@ -327,9 +337,23 @@ fn object_ratios_compare_side_and_top_silhouettes_with_the_finger_triangle() {
             1e-9,
             "side ratio",
         );
+        // The top ratio's area is the reference's: the triangles of f1's links with f2's or
+        // f3's seen from the palm centre, whichever pair spans more.
+        let palm = |p: [f64; 3]| {
+            geometry::mat_t_vec(&placed.moment.palm_mat, geometry::sub(p, placed.moment.palm_pos))
+        };
+        let link = |f: usize, l: usize| palm(placed.moment.link_centres[f][l]);
+        let o = [0.0; 3];
+        let shared = triangle_area(o, link(0, 0), link(0, 1));
+        let with_f2 = shared
+            + triangle_area(o, link(0, 1), link(1, 1))
+            + triangle_area(o, link(1, 0), link(1, 1));
+        let with_f3 = shared
+            + triangle_area(o, link(2, 0), link(2, 1))
+            + triangle_area(o, link(0, 1), link(2, 1));
         assert_close(
             placed.get("obj_ratio_top.ratio"),
-            top / triangle,
+            top / with_f2.max(with_f3),
             1e-9,
             "top ratio",
         );

@@ -259,11 +259,11 @@ fn a_range_pair_must_be_ordered_and_have_two_ends() {
     assert_eq!(reversed.found.as_deref(), Some("[0.9, 0.3]"));
     assert_eq!(
         reversed.allowed.as_deref(),
-        Some("[min, max] with 0 < min ≤ max ≤ 1.5, in rad/s")
+        Some("[min, max] with 0 ≤ min ≤ max ≤ 0.8, in rad/s")
     );
 
     // Faster than the finger actuators can go would saturate silently.
-    let too_fast = error_after_header("[simulate]\nclosing_speed = [0.5, 2.0]\n");
+    let too_fast = error_after_header("[simulate]\nclosing_speed = [0.5, 0.9]\n");
     assert_at(
         &too_fast,
         ErrorKind::InvalidValue,
@@ -276,25 +276,22 @@ fn a_range_pair_must_be_ordered_and_have_two_ends() {
     assert_eq!(too_fast.message, "out of range", "{too_fast}");
     assert_eq!(
         too_fast.allowed.as_deref(),
-        Some("a number in [0, 1.5] rad/s"),
+        Some("a number in [0, 0.8] rad/s"),
         "{too_fast}"
     );
 
     let three = error_after_header("[simulate]\nclosing_speed = [0.3, 0.5, 0.8]\n");
     assert_eq!(three.message, "3 numbers where 2 belong");
 
-    let negative = error_after_header("[simulate]\nobject_offset = [0.01, -0.01, 0.0]\n");
+    let negative = error_after_header("[simulate.object_offset]\ndepth = -0.01\n");
     assert_at(
         &negative,
         ErrorKind::InvalidValue,
         4,
-        17,
-        "simulate.object_offset",
+        9,
+        "simulate.object_offset.depth",
     );
-    assert_eq!(
-        negative.allowed.as_deref(),
-        Some("three numbers, each a number in [0, 0.2] m")
-    );
+    assert_eq!(negative.allowed.as_deref(), Some("a number in [0, 0.3] m"));
 }
 
 #[test]

@@ -208,7 +208,7 @@ fn markdown_table_has_a_row_per_column() {
     assert_eq!(lines.len(), 2 + 75);
     assert!(table.ends_with('\n'));
     assert!(lines.contains(
-        &"| range_palm | `range_palm.centre` | m | palm | [0, 0.5] | Rangefinder at the palm centre, along +Y. |"
+        &"| range_palm | `range_palm.centre` | m | palm | [0, 6] | Rangefinder at the palm centre, along +Y. |"
     ));
     assert!(lines.iter().any(|line| {
         line.starts_with("| align_in_plane | `align_in_plane.angle` | rad | palm | [0, 3.1416] |")

@@ -12,7 +12,7 @@ use crate::vocabulary::{Orientation, Shape, Size};
 use objects::ObjectGeometry;
 
 /// Default physics timestep (s); see models/jaco2_3f/README.md for the choice.
-pub const DEFAULT_TIMESTEP: f64 = 0.002;
+pub const DEFAULT_TIMESTEP: f64 = 0.004;
 /// The table: a plane at z = 0, drawn as a square of these half-extents (m) with this grid
 /// spacing (the third value).
 pub const TABLE_HALF: [f64; 3] = [0.6, 0.6, 0.02];
