@@ -86,21 +86,38 @@ fn an_unchanged_manifest_is_served_from_cache_and_its_own_section_invalidates_it
     assert_eq!(third.stages[0].rows.get("episodes.parquet"), Some(&16));
 }
 
-fn chunk_files(out: &Path) -> Vec<PathBuf> {
-    let Ok(stages) = std::fs::read_dir(out.join(".cache/simulate")) else {
+/// The attempt files of the simulate stage's cache, sorted.
+fn stored_attempts(out: &Path) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = walk(&out.join(".cache/simulate/reuse/attempts"))
+        .into_iter()
+        .filter(|p| {
+            p.file_name()
+                .is_some_and(|n| n.to_string_lossy().starts_with("attempts-"))
+        })
+        .collect();
+    files.sort();
+    files
+}
+
+fn walk(dir: &Path) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
         return vec![];
     };
-    stages
+    entries
         .flatten()
-        .filter(|e| e.file_name().to_string_lossy().ends_with(".chunks"))
-        .flat_map(|e| std::fs::read_dir(e.path()).into_iter().flatten().flatten())
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|x| x == "parquet"))
+        .flat_map(|e| {
+            let path = e.path();
+            if path.is_dir() { walk(&path) } else { vec![path] }
+        })
         .collect()
 }
 
+fn modified(path: &Path) -> std::time::SystemTime {
+    std::fs::metadata(path).unwrap().modified().unwrap()
+}
+
 #[test]
-fn a_killed_run_resumes_from_its_completed_chunks_to_the_same_bytes() {
+fn a_killed_run_resumes_from_its_stored_attempts_to_the_same_bytes() {
     let text = MANIFEST
         .replace(
             "attempts_per_configuration = 3",
@@ -118,13 +135,13 @@ fn a_killed_run_resumes_from_its_completed_chunks_to_the_same_bytes() {
         .unwrap();
     let out = killed.path().join("out");
     let deadline = Instant::now() + Duration::from_secs(60);
-    while chunk_files(&out).len() < 2 && Instant::now() < deadline {
+    while stored_attempts(&out).len() < 2 && Instant::now() < deadline {
         std::thread::sleep(Duration::from_millis(5));
     }
     child.kill().unwrap();
     child.wait().unwrap();
-    let survivors = chunk_files(&out);
-    assert!(survivors.len() >= 2, "no chunk was written before the kill");
+    let survivors = stored_attempts(&out);
+    assert!(survivors.len() >= 2, "no attempts were stored before the kill");
     assert!(
         survivors.len() < 16,
         "the run finished before it could be killed"
@@ -135,7 +152,7 @@ fn a_killed_run_resumes_from_its_completed_chunks_to_the_same_bytes() {
     );
     let before: Vec<_> = survivors
         .iter()
-        .map(|p| std::fs::read(p).unwrap())
+        .map(|p| (std::fs::read(p).unwrap(), modified(p)))
         .collect();
 
     let status = Command::new(env!("CARGO_BIN_EXE_graspx"))
@@ -148,18 +165,58 @@ fn a_killed_run_resumes_from_its_completed_chunks_to_the_same_bytes() {
         "{}",
         String::from_utf8_lossy(&status.stderr)
     );
-    let log = String::from_utf8_lossy(&status.stderr);
-    let resumed = format!(
-        "resuming: {} of 16 chunks ({} attempts) already done",
-        survivors.len(),
-        3 * survivors.len()
-    );
-    assert!(log.contains(&resumed), "expected {resumed:?} in:\n{log}");
-    // The surviving chunks were kept, not recomputed, and the result equals an uninterrupted run.
-    for (path, bytes) in survivors.iter().zip(before) {
-        assert!(!path.exists() || std::fs::read(path).unwrap() == bytes);
+    // The stored attempts were kept, not recomputed, and the result equals an uninterrupted run.
+    for (path, (bytes, time)) in survivors.iter().zip(before) {
+        assert_eq!(std::fs::read(path).unwrap(), bytes, "{}", path.display());
+        assert_eq!(modified(path), time, "{} was rewritten", path.display());
     }
+    assert_eq!(stored_attempts(&out).len(), 16);
     let fresh = tempfile::tempdir().unwrap();
     run(fresh.path(), &text, 2);
     assert_eq!(episodes(killed.path()), episodes(fresh.path()));
+}
+
+#[test]
+fn a_grown_design_simulates_only_its_new_attempts_and_equals_a_fresh_run() {
+    let dir = tempfile::tempdir().unwrap();
+    run(dir.path(), MANIFEST, 2);
+    let out = dir.path().join("out");
+    let first: Vec<_> = stored_attempts(&out)
+        .into_iter()
+        .map(|p| (modified(&p), p))
+        .collect();
+    assert_eq!(first.len(), 4, "2 shapes × 2 orientations, 3 attempts each");
+
+    // A third shape and more attempts per configuration.
+    let grown = MANIFEST
+        .replace(
+            r#"shapes = ["box", "cylinder"]"#,
+            r#"shapes = ["box", "cylinder", "vase"]"#,
+        )
+        .replace(
+            "attempts_per_configuration = 3",
+            "attempts_per_configuration = 5",
+        );
+    run(dir.path(), &grown, 2);
+    for (time, path) in &first {
+        assert_eq!(modified(path), *time, "{} was simulated again", path.display());
+    }
+    let names: Vec<String> = stored_attempts(&out)
+        .iter()
+        .map(|p| {
+            let config = p.parent().unwrap().file_name().unwrap().to_string_lossy();
+            format!("{config}/{}", p.file_name().unwrap().to_string_lossy())
+        })
+        .collect();
+    // The old configurations gained attempts 3 and 4 only; the vase was simulated from 0.
+    for config in ["box_medium_normal", "cylinder_medium_rotated"] {
+        assert!(names.contains(&format!("{config}/attempts-0000000-0000003.parquet")));
+        assert!(names.contains(&format!("{config}/attempts-0000003-0000005.parquet")));
+    }
+    assert!(names.contains(&"vase_medium_normal/attempts-0000000-0000004.parquet".to_owned()));
+    assert!(names.contains(&"vase_medium_normal/attempts-0000004-0000005.parquet".to_owned()));
+
+    let fresh = tempfile::tempdir().unwrap();
+    run(fresh.path(), &grown, 1);
+    assert_eq!(episodes(dir.path()), episodes(fresh.path()));
 }
