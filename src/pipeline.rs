@@ -19,7 +19,7 @@ use crate::manifest::Manifest;
 use crate::noise::NoiseStage;
 use crate::select::SelectStage;
 use crate::simulate::stage::SimulateStage;
-use crate::{extract, noise, select, simulate};
+use crate::{evaluate, extract, noise, select, simulate};
 
 /// The stages of `manifest`, in pipeline order.
 pub fn stages(manifest: &Manifest) -> Vec<Box<dyn Stage>> {
@@ -59,6 +59,10 @@ pub fn artifact_schemas() -> Vec<(&'static str, SchemaRef)> {
             select::artifacts::importances_schema(),
         ),
         ("noise.arrow.json", noise::artifacts::noise_schema()),
+        (
+            "external_predictions.arrow.json",
+            evaluate::predictions::predictions_schema(),
+        ),
     ]
 }
 

@@ -2,6 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
+use graspx::extract::features::FeatureItem;
 use graspx::extract::registry::{MetricGroup, RANGEFINDER_GROUPS};
 use graspx::manifest::{
     ClassWeight, Criterion, Manifest, MaxFeatures, Moment, NoiseMode, PlotFormat, SelectRun,
@@ -86,6 +87,9 @@ fn a_name_alone_gets_the_papers_values() {
         [PlotFormat::Svg, PlotFormat::Png]
     );
     assert_eq!(manifest.evaluate.snapshot_precision, 4);
+    assert!(manifest.evaluate.external_filter.is_empty());
+    assert!(!manifest.evaluate.fill_object_size);
+    assert!(manifest.evaluate.external_include_selected);
 }
 
 #[test]
@@ -168,7 +172,26 @@ fn every_key_of_the_full_fixture_is_read() {
     assert_eq!(manifest.select.runs, [SelectRun::WithoutRangefinders]);
     assert_eq!(
         manifest.noise.feature_sets["pose"],
-        [MetricGroup::WristPos, MetricGroup::ObjPos]
+        [
+            FeatureItem::Group(MetricGroup::WristPos),
+            FeatureItem::Group(MetricGroup::ObjPos)
+        ]
+    );
+    // Groups first, then single columns, each in registry order.
+    let names: Vec<&str> = manifest.noise.feature_sets["sensing"]
+        .iter()
+        .map(|item| item.name())
+        .collect();
+    assert_eq!(
+        names,
+        ["range_palm", "gravity", "obj_pos.z", "range_palm.x_pos"]
+    );
+    assert_eq!(
+        manifest.evaluate.external_filter,
+        std::collections::BTreeMap::from([
+            ("moment".to_owned(), "after_closing".to_owned()),
+            ("trial".to_owned(), "3".to_owned()),
+        ])
     );
     assert_eq!(manifest.classifier.max_features, MaxFeatures::Fraction(0.5));
     assert_eq!(manifest.classifier.max_depth, Some(12));

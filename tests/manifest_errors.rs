@@ -90,6 +90,84 @@ fn unknown_group_suggests_the_closest_group() {
         "noise.feature_sets.mine[0]",
     );
     assert_eq!(in_feature_set.suggestion.as_deref(), Some("wrist_pos"));
+    assert_eq!(
+        in_feature_set.message,
+        "unknown metric group or column \"wrist\""
+    );
+}
+
+#[test]
+fn a_feature_set_may_list_columns_and_a_misspelt_column_is_located() {
+    let manifest = Manifest::from_str(
+        &format!("{HEADER}[noise.feature_sets]\nreal = [\"obj_pos\", \"finger_obj_dist_distal.f1_mid\"]\n"),
+        "experiments/x.toml",
+    )
+    .expect("a group and a column");
+    assert_eq!(manifest.noise.feature_sets["real"].len(), 2);
+
+    let typo = error_after_header(
+        "[noise.feature_sets]\nreal = [\"obj_pos\", \"finger_obj_dist_distal.f1_mdi\"]\n",
+    );
+    assert_at(
+        &typo,
+        ErrorKind::UnknownName,
+        4,
+        20,
+        "noise.feature_sets.real[1]",
+    );
+    assert_eq!(
+        typo.suggestion.as_deref(),
+        Some("finger_obj_dist_distal.f1_mid")
+    );
+    assert!(
+        typo.allowed
+            .as_deref()
+            .expect("allowed")
+            .contains("obj_pos, hand_slides"),
+        "groups and columns are both listed: {typo}"
+    );
+
+    // A column of a group the extract stage does not compute.
+    let unextracted = error_after_header(
+        "[extract]\ngroups = [\"obj_pos\"]\n[noise.feature_sets]\nmine = [\"obj_pos.x\", \"range_palm.centre\"]\n",
+    );
+    assert_at(
+        &unextracted,
+        ErrorKind::InvalidValue,
+        6,
+        8,
+        "noise.feature_sets.mine",
+    );
+    assert_eq!(
+        unextracted.message,
+        "feature set \"mine\" uses column \"range_palm.centre\" of group \"range_palm\", which is not extracted"
+    );
+}
+
+#[test]
+fn a_row_filter_takes_text_integers_and_booleans_and_rejects_tables() {
+    let manifest = Manifest::from_str(
+        &format!("{HEADER}[evaluate]\nexternal_filter = {{ source = \"real_robot\", trial = 3, success = true }}\n"),
+        "experiments/x.toml",
+    )
+    .expect("a valid filter");
+    let filter = &manifest.evaluate.external_filter;
+    assert_eq!(filter["source"], "real_robot");
+    assert_eq!(filter["trial"], "3");
+    assert_eq!(filter["success"], "true");
+
+    let nested = error_after_header("[evaluate]\nexternal_filter = { source = { a = 1 } }\n");
+    assert_eq!(nested.kind, ErrorKind::InvalidValue, "{nested}");
+    assert_eq!(nested.key, "evaluate.external_filter");
+    assert_eq!(nested.line, 4);
+    assert!(
+        nested
+            .allowed
+            .as_deref()
+            .expect("allowed")
+            .starts_with("`column = value` pairs"),
+        "{nested}"
+    );
 }
 
 #[test]

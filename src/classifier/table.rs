@@ -92,7 +92,7 @@ impl FeatureTable {
     }
 }
 
-fn read_batch(path: &Path) -> Result<RecordBatch, ClassifierError> {
+pub(crate) fn read_batch(path: &Path) -> Result<RecordBatch, ClassifierError> {
     let read_error = |reason: String| ClassifierError::Read {
         path: path.to_path_buf(),
         reason,
@@ -204,7 +204,11 @@ fn numeric_values(
 }
 
 /// A binary label column: booleans, 0/1 numbers or true/false/0/1 text.
-fn label_values(path: &Path, column: &str, array: &ArrayRef) -> Result<Vec<bool>, ClassifierError> {
+pub(crate) fn label_values(
+    path: &Path,
+    column: &str,
+    array: &ArrayRef,
+) -> Result<Vec<bool>, ClassifierError> {
     let not_binary = |row: usize, value: String| ClassifierError::NonBinaryLabel {
         path: path.to_path_buf(),
         column: column.to_owned(),

@@ -19,13 +19,18 @@ impl Score {
     /// Scores P(success) `probabilities` against `truth`. A row is predicted successful when
     /// P > 0.5, the rule `RandomForest::predict` uses (a tie predicts failure).
     pub fn of(probabilities: &[f64], truth: &[bool]) -> Result<Score, ForestError> {
-        let predicted: Vec<bool> = probabilities.iter().map(|&p| p > 0.5).collect();
+        let predicted: Vec<bool> = probabilities.iter().map(|&p| predicts_success(p)).collect();
         Ok(Score {
             auc: roc_auc(probabilities, truth)?,
             accuracy: accuracy(&predicted, truth),
             confusion: ConfusionCounts::tally(&predicted, truth)?,
         })
     }
+}
+
+/// The decision rule of [`Score::of`] (and `RandomForest::predict`): success when P > 0.5.
+pub fn predicts_success(probability: f64) -> bool {
+    probability > 0.5
 }
 
 /// Accuracy of always predicting failure: the failure share of `truth`.

@@ -10,6 +10,7 @@ use ndarray::{Array1, Array2, ArrayView2};
 
 use super::error::DatasetError;
 use crate::engine::parquet_io::read_parquet;
+use crate::extract::features::{FeatureItem, feature_columns};
 use crate::extract::registry::{self, MetricColumn, MetricGroup};
 
 /// The stable attempts of a metrics table, ready for training.
@@ -147,6 +148,29 @@ impl MetricsTable {
             }
         }
         Ok(indices)
+    }
+
+    /// The feature-matrix column indices of the columns `items` stand for (groups or single
+    /// columns), in registry order, each once.
+    pub fn feature_indices(&self, items: &[FeatureItem]) -> Result<Vec<usize>, DatasetError> {
+        self.indices_of(&feature_columns(items))
+    }
+
+    /// The feature-matrix column indices of `columns`, in the order given.
+    pub fn indices_of(&self, columns: &[&MetricColumn]) -> Result<Vec<usize>, DatasetError> {
+        columns
+            .iter()
+            .map(|wanted| {
+                self.columns
+                    .iter()
+                    .position(|column| column.name == wanted.name)
+                    .ok_or_else(|| DatasetError::MissingGroup {
+                        path: self.path.clone(),
+                        group: registry::group_of(wanted.name)
+                            .expect("every registry column belongs to its group"),
+                    })
+            })
+            .collect()
     }
 
     /// A contiguous copy of the cells at `rows` × `columns` (the per-model training matrix).

@@ -4,13 +4,16 @@
 
 use std::collections::BTreeMap;
 
-use super::external::ExternalResult;
+pub use super::external_tables::ExternalRun;
+use super::external_tables::{
+    external_columns_table, external_overview_table, external_summary, external_table,
+};
 use super::figures::{figure_5, figure_6, figure_7};
 use super::inputs::{FeatureSetRow, ImportanceRow, NoiseRow, RepeatRow, SelectionRow};
 use super::paper;
 use super::plot::Figure;
 use super::stats::MeanSd;
-use super::summary::{AttemptCounts, ExternalSummary, PaperNumbers, SetSummary, Summary};
+use super::summary::{AttemptCounts, PaperNumbers, SetSummary, Summary};
 use super::table::{Cell, Column, Format, Table};
 use super::tables::{
     confusion, importances_table, level_key, noise_overview_table, noise_points, noise_table,
@@ -26,15 +29,6 @@ pub struct AnalysisRows {
     pub feature_sets: Vec<FeatureSetRow>,
     pub importances: Vec<ImportanceRow>,
     pub noise: Vec<NoiseRow>,
-}
-
-/// The external dataset's result and where it came from.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ExternalRun {
-    /// The path as the manifest gives it.
-    pub dataset: String,
-    pub blake3: String,
-    pub result: ExternalResult,
 }
 
 /// Everything evaluate publishes besides `report.md`.
@@ -148,22 +142,7 @@ pub fn assemble(
         reference_feature_set: Some(reference.name.clone()),
         confusion: confusion(&reference_rows).map(|c| c.cells),
         accuracy_at_10_percent_noise: at_10_percent,
-        external: external.map(|run| ExternalSummary {
-            dataset: run.dataset.clone(),
-            blake3: run.blake3.clone(),
-            rows: run.result.rows,
-            successes: run.result.successes,
-            feature_set: run.result.feature_set.clone(),
-            always_failure_accuracy: run.result.baseline,
-            best_training_noise_level: run.result.best().map(|p| p.level),
-            best_accuracy: run.result.best().map(|p| p.accuracy),
-            accuracy_by_level: run
-                .result
-                .points
-                .iter()
-                .map(|p| (p.level, p.accuracy))
-                .collect(),
-        }),
+        external: external.map(external_summary),
         paper: PaperNumbers::new(),
     };
 
@@ -181,6 +160,8 @@ pub fn assemble(
         add(noise_overview_table(&points));
     }
     if let Some(run) = external {
+        add(external_overview_table(run));
+        add(external_columns_table(run));
         add(external_table(run));
     }
 
@@ -191,13 +172,7 @@ pub fn assemble(
         figures.push(figure_6(&points, &modes));
     }
     if let Some(run) = external {
-        figures.push(figure_7(
-            &run.result.feature_set,
-            run.result.metric_count,
-            &run.result.points,
-            run.result.baseline,
-            &run.dataset,
-        ));
+        figures.push(figure_7(&run.result, &run.dataset));
     }
     Ok(Evaluation {
         headline: headline_table(&summary),
@@ -268,12 +243,15 @@ pub fn headline_table(summary: &Summary) -> Table {
             Cell::summary(external.best_accuracy, Format::Percent),
             Cell::Number(paper.real_robot_best_accuracy, Format::Percent),
             Cell::text(format!(
-                "{}, {} rows; trained at {} noise (paper: 80 real-robot grasps, best at 7.5 %)",
+                "{}, {} of its columns, {} rows; trained at {} noise; always predicting success scores {:.1} % (paper: 80 real-robot grasps, best at {} %)",
                 external.feature_set,
+                external.columns_used.len(),
                 external.rows,
                 external
                     .best_training_noise_level
-                    .map_or("–".to_owned(), |l| format!("{:.1} %", l * 100.0))
+                    .map_or("–".to_owned(), |l| format!("{:.1} %", l * 100.0)),
+                external.always_success_accuracy * 100.0,
+                external.paper_best_training_noise_level * 100.0
             )),
         ]);
     }
@@ -311,40 +289,6 @@ fn feature_sets_table(sets: &[FeatureSetRow]) -> Table {
                     Cell::Integer(s.group_count.into()),
                     Cell::Integer(s.metric_count.into()),
                     Cell::text(super::tables::groups_label(&s.groups)),
-                ]
-            })
-            .collect(),
-    }
-}
-
-/// Figure 7's numbers.
-fn external_table(run: &ExternalRun) -> Table {
-    let result = &run.result;
-    Table {
-        stem: "external".into(),
-        title: format!(
-            "Accuracy on {} ({} rows, {} successes) of `{}` classifiers trained with noise",
-            run.dataset, result.rows, result.successes, result.feature_set
-        ),
-        note: format!(
-            "Mean ± sd over repeats (fresh split and noise each). Always predicting failure scores {:.1} %. Dataset blake3: `{}`.",
-            result.baseline * 100.0,
-            run.blake3
-        ),
-        columns: vec![
-            Column::new("Training noise level", "level"),
-            Column::summary("Accuracy", "accuracy"),
-            Column::summary("AUC", "auc"),
-        ],
-        rows: result
-            .points
-            .iter()
-            .zip(&result.auc)
-            .map(|(p, auc)| {
-                vec![
-                    Cell::Number(p.level, Format::Percent),
-                    Cell::Summary(p.accuracy, Format::Percent),
-                    Cell::Summary(*auc, Format::Decimals(3)),
                 ]
             })
             .collect(),

@@ -3,6 +3,7 @@
 //! per noise mode) and Figure 7 (accuracy on an external dataset of classifiers trained at
 //! each noise level).
 
+use super::external::ExternalResult;
 use super::plot::{Figure, Panel, RefLine, Series};
 use super::stats::MeanSd;
 use super::tables::{NoisePoint, RepeatedSet, mode_label, run_label};
@@ -114,49 +115,81 @@ pub fn figure_6(points: &[NoisePoint], modes: &[&str]) -> Figure {
     }
 }
 
-/// Accuracy on the external dataset of the classifiers trained at one noise level.
+/// Accuracy and AUC on the external dataset of the classifiers trained at one noise level.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExternalPoint {
     pub level: f64,
     pub accuracy: MeanSd,
+    pub auc: MeanSd,
 }
 
-/// Figure 7: accuracy on the external dataset against the training noise level, with the
-/// dataset's always-failure accuracy.
-pub fn figure_7(
-    feature_set: &str,
-    metric_count: u32,
-    points: &[ExternalPoint],
-    baseline: f64,
-    dataset: &str,
-) -> Figure {
+/// Figure 7: accuracy (left) and AUC (right) on the external dataset against the training
+/// noise level, one curve per feature set (labelled with the columns it used), with the
+/// accuracy of always predicting success and always predicting failure, and chance AUC.
+pub fn figure_7(result: &ExternalResult, dataset: &str) -> Figure {
+    let series = |value: fn(&ExternalPoint) -> MeanSd| -> Vec<Series> {
+        result
+            .sets
+            .iter()
+            .map(|set| Series {
+                label: set_label(&set.name, set.used.len() as u32),
+                points: set
+                    .points
+                    .iter()
+                    .map(|p| (p.level * 100.0, value(p)))
+                    .collect(),
+            })
+            .collect()
+    };
+    let panel = |title: &str, y_label: &str, series, horizontal| Panel {
+        title: title.to_owned(),
+        x_label: "Training noise level p (% of each metric's training range)".to_owned(),
+        y_label: y_label.to_owned(),
+        x_reversed: false,
+        x_integer: false,
+        series,
+        horizontal,
+        vertical: Vec::new(),
+    };
     Figure {
         stem: "figure_7".to_owned(),
         title: format!(
-            "Figure 7: accuracy on {}",
+            "Figure 7: classifiers trained with noise, scored on {} ({} rows)",
             std::path::Path::new(dataset)
                 .file_name()
-                .map_or(dataset.into(), |name| name.to_string_lossy())
+                .map_or(dataset.into(), |name| name.to_string_lossy()),
+            result.rows
         ),
-        panels: vec![Panel {
-            title: "Classifiers trained with noise on their training data".to_owned(),
-            x_label: "Training noise level p (% of each metric's training range)".to_owned(),
-            y_label: "Accuracy on the external dataset (%)".to_owned(),
-            x_reversed: false,
-            x_integer: false,
-            series: vec![Series {
-                label: set_label(feature_set, metric_count),
-                points: points
-                    .iter()
-                    .map(|p| (p.level * 100.0, p.accuracy.scaled(100.0)))
-                    .collect(),
-            }],
-            horizontal: vec![RefLine {
-                label: BASELINE_LABEL.to_owned(),
-                value: baseline * 100.0,
-            }],
-            vertical: Vec::new(),
-        }],
+        panels: vec![
+            panel(
+                "Accuracy",
+                "Accuracy on the external dataset (%)",
+                series(|p| p.accuracy.scaled(100.0)),
+                vec![
+                    // The value in the label tells the two dashed lines apart.
+                    RefLine {
+                        label: format!(
+                            "always predict success ({:.1} %)",
+                            result.always_success * 100.0
+                        ),
+                        value: result.always_success * 100.0,
+                    },
+                    RefLine {
+                        label: format!("{BASELINE_LABEL} ({:.1} %)", result.always_failure * 100.0),
+                        value: result.always_failure * 100.0,
+                    },
+                ],
+            ),
+            panel(
+                "AUC",
+                "AUC on the external dataset",
+                series(|p| p.auc),
+                vec![RefLine {
+                    label: "chance (AUC 0.5)".to_owned(),
+                    value: 0.5,
+                }],
+            ),
+        ],
     }
 }
 

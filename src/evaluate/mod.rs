@@ -3,16 +3,19 @@
 //! beside the paper's, and a machine-readable `summary.json`.
 //!
 //! Builders take parsed rows ([`inputs`]), never files, so every table and figure can be
-//! tested on in-memory data; only [`stage`] (and [`external`], which reads the external
+//! tested on in-memory data; only [`stage`] (and [`measured`], which reads the external
 //! dataset) touches the file system.
 
 pub mod assemble;
 pub mod external;
+pub mod external_tables;
 pub mod figures;
 pub mod fonts;
 pub mod inputs;
+pub mod measured;
 pub mod paper;
 pub mod plot;
+pub mod predictions;
 pub mod report;
 pub mod stage;
 pub mod stats;

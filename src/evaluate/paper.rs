@@ -30,6 +30,18 @@ pub const HEADLINE_NOISE_LEVEL: f64 = 0.10;
 /// Best accuracy of a simulation-trained classifier on the paper's 80 real-robot grasps (Fig. 7).
 pub const REAL_ROBOT_BEST_ACCURACY: f64 = 0.76;
 
+/// The training noise level of that best real-robot classifier (Section V).
+pub const REAL_ROBOT_BEST_NOISE_LEVEL: f64 = 0.075;
+
+/// The feature groups of the paper's real-robot classifier (Section IV-C): Table II's
+/// 21-metric set without rangefinders.
+pub const REAL_ROBOT_FEATURE_GROUPS: [&str; 4] = [
+    "obj_pos",
+    "finger_obj_dist_distal",
+    "obj_size",
+    "finger_pos_distal",
+];
+
 /// Table II's numbers for `run` with `group_count` groups remaining: (metrics, AUC, accuracy).
 pub fn table_ii(run: &str, group_count: u32) -> Option<(u32, f64, f64)> {
     TABLE_II

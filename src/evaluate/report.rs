@@ -41,7 +41,7 @@ fn caption(stem: &str) -> &'static str {
             "Accuracy against the noise level p of Equation 3, noise on training and test data (left) and on test data only (right); mean ± sd over repeats. The dashed line is the accuracy of always predicting failure. Paper: all classifiers trained with noise beat that line up to 25 % noise; about 90 % at 10 %."
         }
         "figure_7" => {
-            "Accuracy on the external dataset of classifiers trained with noise of level p on their training data (mean ± sd over repeats). Paper: best 76 % on 80 real-robot grasps, trained at 7.5 % noise."
+            "Accuracy (left) and AUC (right) on the external dataset of forests trained on the simulation with noise of level p on their training data, one curve per feature set restricted to the columns the dataset holds (mean ± sd over repeats). The dashed lines are the accuracy of always predicting success and of always predicting failure, and chance AUC. Paper: best 76 % on its 80 real-robot grasps, trained at 7.5 % noise."
         }
         _ => "",
     }
@@ -128,7 +128,12 @@ pub fn report_markdown(evaluation: &Evaluation, context: &ReportContext<'_>) -> 
     match figure("figure_7") {
         Some(f) => {
             figure_section(&mut out, f, context.plot_formats);
-            table_section(&mut out, table("external"));
+            table_section(&mut out, table("external_overview"));
+            table_section(&mut out, table("external_columns"));
+            let _ = writeln!(
+                out,
+                "Every training noise level with AUC: [tables/external.md](tables/external.md), [tables/external.csv](tables/external.csv); every forest's prediction for every row: [external_predictions.parquet](external_predictions.parquet)\n"
+            );
         }
         None => {
             let _ = writeln!(

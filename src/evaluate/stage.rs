@@ -12,8 +12,11 @@ use anyhow::Context;
 use serde_json::json;
 
 use super::assemble::{AnalysisRows, Evaluation, ExternalRun, assemble, resolve_feature_set};
-use super::external::{ExternalSettings, evaluate_external};
+use super::external::{ExternalSettings, SetSpec, evaluate_external, plan_sets};
 use super::inputs;
+use super::inputs::FeatureSetRow;
+use super::measured::{MeasuredOptions, read_measured};
+use super::predictions::{PREDICTIONS_FILE, predictions_batch, predictions_schema};
 use super::report::{ReportContext, report_markdown};
 use super::summary::AttemptCounts;
 use super::table::{Cell, Column, Table};
@@ -21,8 +24,9 @@ use super::tables::level_percent;
 use crate::dataset::MetricsTable;
 use crate::dataset::model::classifier_parameters;
 use crate::engine::atomic::write_file_atomic;
-use crate::engine::parquet_io::read_parquet;
+use crate::engine::parquet_io::{read_parquet, write_parquet_atomic};
 use crate::engine::{Stage, StageContext, StageId, StageOutput, StageRecord};
+use crate::extract::features::{FeatureItem, feature_columns, join_items};
 use crate::extract::registry::MetricGroup;
 use crate::extract::stage::METRICS_FILE;
 use crate::manifest::{
@@ -187,15 +191,33 @@ impl EvaluateStage {
             ),
         ];
         rows.push(match &self.external {
-            Some(external) => (
-                "External dataset",
-                format!(
-                    "{} (blake3 {}), feature set `{}`",
+            Some(external) => {
+                let e = &self.evaluate;
+                let mut value = format!(
+                    "{} (blake3 {})",
                     external.path.display(),
                     external.blake3.as_deref().unwrap_or("unreadable"),
-                    self.evaluate.external_feature_set
-                ),
-            ),
+                );
+                if !e.external_filter.is_empty() {
+                    let pairs: Vec<String> = e
+                        .external_filter
+                        .iter()
+                        .map(|(column, wanted)| format!("{column} = {wanted}"))
+                        .collect();
+                    value += &format!(", rows where {}", pairs.join(", "));
+                }
+                value += &format!("; feature set `{}`", e.external_feature_set);
+                if e.external_include_selected {
+                    value += &format!(
+                        " and the selection's {} sets",
+                        EXTERNAL_SELECTED_ROLES.join("/")
+                    );
+                }
+                if e.fill_object_size {
+                    value += "; obj_size filled from the simulated objects";
+                }
+                ("External dataset", value)
+            }
             None => ("External dataset", "none".to_owned()),
         });
         Table {
@@ -269,13 +291,14 @@ impl EvaluateStage {
         })
     }
 
-    /// Figure 7's experiment, when an external dataset is declared.
+    /// Figure 7's experiment, when an external dataset is declared, and the notes on choices
+    /// it made (a fallback feature set).
     fn external_run(
         &self,
         ctx: &StageContext,
         table: &MetricsTable,
         rows: &AnalysisRows,
-    ) -> anyhow::Result<Option<ExternalRun>> {
+    ) -> anyhow::Result<Option<(ExternalRun, Vec<String>)>> {
         let Some(external) = &self.external else {
             return Ok(None);
         };
@@ -289,31 +312,29 @@ impl EvaluateStage {
             "{} changed while graspx was running; run again",
             external.path.display()
         );
-        let name = &self.evaluate.external_feature_set;
-        let groups: Vec<MetricGroup> = match self.noise.feature_sets.get(name) {
-            Some(groups) => groups.clone(),
-            None => {
-                let set = resolve_feature_set(
-                    &rows.feature_sets,
-                    "external_feature_set",
-                    name,
-                    &mut Vec::new(),
-                )?;
-                set.groups
-                    .split(',')
-                    .map(|g| {
-                        g.parse::<MetricGroup>()
-                            .map_err(|e| anyhow::anyhow!("{FEATURE_SETS_FILE}: {e}"))
-                    })
-                    .collect::<anyhow::Result<_>>()?
-            }
+        let measured = read_measured(
+            &external.path,
+            MeasuredOptions {
+                filter: &self.evaluate.external_filter,
+                fill_object_size: self.evaluate.fill_object_size,
+            },
+        )?;
+        let mut notes = Vec::new();
+        let headline = self.external_headline(rows, &mut notes)?;
+        let others = if self.evaluate.external_include_selected {
+            rows.feature_sets
+                .iter()
+                .filter(|set| EXTERNAL_SELECTED_ROLES.contains(&set.role.as_str()))
+                .map(selected_spec)
+                .collect::<anyhow::Result<_>>()?
+        } else {
+            Vec::new()
         };
-        let columns = table
-            .column_indices(&groups)
-            .with_context(|| format!("[evaluate] external_feature_set {name:?}"))?;
+        // Every set is restricted to the measured columns before any forest is trained.
+        let (sets, skipped) = plan_sets(headline, others, &measured)?;
         let progress = ctx.progress(
             "models",
-            (self.noise.levels().len() * self.noise.repeats) as u64,
+            (sets.len() * self.noise.levels().len() * self.noise.repeats) as u64,
         );
         let settings = ExternalSettings {
             seed: self.seed,
@@ -321,15 +342,37 @@ impl EvaluateStage {
             noise: &self.noise,
             classifier: &self.classifier,
         };
-        let result = evaluate_external(table, name, &columns, &external.path, settings, &progress)?;
+        let result = evaluate_external(table, &measured, sets, skipped, settings, &progress)?;
         progress.finish();
-        Ok(Some(ExternalRun {
-            dataset: external.path.display().to_string(),
-            blake3,
-            result,
-        }))
+        Ok(Some((
+            ExternalRun {
+                dataset: external.path.display().to_string(),
+                blake3,
+                filter: self.evaluate.external_filter.clone(),
+                result,
+            },
+            notes,
+        )))
     }
 
+    /// `[evaluate] external_feature_set`: a `[noise.feature_sets]` entry or a set of the
+    /// selection (named as the set actually used, should the default fall back).
+    fn external_headline(
+        &self,
+        rows: &AnalysisRows,
+        notes: &mut Vec<String>,
+    ) -> anyhow::Result<SetSpec> {
+        let name = &self.evaluate.external_feature_set;
+        if let Some(items) = self.noise.feature_sets.get(name) {
+            return Ok(SetSpec {
+                name: name.clone(),
+                label: join_items(items),
+                columns: feature_columns(items),
+            });
+        }
+        let set = resolve_feature_set(&rows.feature_sets, "external_feature_set", name, notes)?;
+        selected_spec(set)
+    }
     /// Writes the tables, figures, summary and report; returns (file, rows) for each.
     fn write(
         &self,
@@ -384,6 +427,28 @@ impl EvaluateStage {
     }
 }
 
+/// The roles of the select stage's sets that Figure 7 also scores (with
+/// `external_include_selected`): each run's start set, its 3-group set and its forward result.
+pub const EXTERNAL_SELECTED_ROLES: [&str; 3] = ["all", "reduced", "forward"];
+
+/// A set of `feature_sets.parquet` as Figure 7 scores it.
+fn selected_spec(set: &FeatureSetRow) -> anyhow::Result<SetSpec> {
+    let groups: Vec<FeatureItem> = set
+        .groups
+        .split(',')
+        .map(|g| {
+            g.parse::<MetricGroup>()
+                .map(FeatureItem::Group)
+                .map_err(|e| anyhow::anyhow!("{FEATURE_SETS_FILE}: {e}"))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    Ok(SetSpec {
+        name: set.name.clone(),
+        label: join_items(&groups),
+        columns: feature_columns(&groups),
+    })
+}
+
 impl Stage for EvaluateStage {
     fn id(&self) -> StageId {
         StageId::Evaluate
@@ -391,8 +456,10 @@ impl Stage for EvaluateStage {
 
     /// 2: legend columns fitted to the labels; Figure 7 titled by the file name.
     /// 3: the `[evaluate] discussion` section; noise levels without float residue.
+    /// 4: Figure 7 on the dataset's own columns (several sets, AUC, both constant policies,
+    ///    external_predictions.parquet), labelled with the set used; CSV summary columns aligned.
     fn code_version(&self) -> u32 {
-        3
+        4
     }
 
     fn parameters(&self) -> serde_json::Value {
@@ -430,13 +497,16 @@ impl Stage for EvaluateStage {
         };
         let rows = Self::read_rows(ctx)?;
         let external = self.external_run(ctx, &table, &rows)?;
-        let evaluation = assemble(
+        let mut evaluation = assemble(
             &self.name,
             &rows,
             attempts,
             &self.evaluate.reference_feature_set,
-            external.as_ref(),
+            external.as_ref().map(|(run, _)| run),
         )?;
+        if let Some((_, notes)) = &external {
+            evaluation.notes.extend(notes.iter().cloned());
+        }
         let context = ReportContext {
             experiment: &self.name,
             description: &self.description,
@@ -446,7 +516,15 @@ impl Stage for EvaluateStage {
             discussion,
         };
         let report = report_markdown(&evaluation, &context);
-        let written = self.write(ctx, &evaluation, &report)?;
+        let mut written = self.write(ctx, &evaluation, &report)?;
+        if let Some((run, _)) = &external {
+            let rows = write_parquet_atomic(
+                &ctx.output_file(PREDICTIONS_FILE),
+                &predictions_schema(),
+                &[predictions_batch(&run.result.predictions)?],
+            )?;
+            written.push((PREDICTIONS_FILE.to_owned(), rows));
+        }
         let output = written
             .iter()
             .fold(StageOutput::new(), |output, (file, rows)| {

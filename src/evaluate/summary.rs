@@ -5,6 +5,7 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
+use super::external::SkippedSet;
 use super::paper;
 use super::stats::MeanSd;
 
@@ -48,19 +49,54 @@ pub struct SetSummary {
     pub accuracy: Option<MeanSd>,
 }
 
-/// Figure 7's headline.
+/// Figure 7: the scored rows, what they measured, and each feature set's result. The
+/// top-level set fields are those of `[evaluate] external_feature_set` (labelled with the set
+/// actually used, should the requested default have fallen back to another).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ExternalSummary {
     pub dataset: String,
     pub blake3: String,
+    /// `[evaluate] external_filter`: the rows scored.
+    pub filter: BTreeMap<String, String>,
     pub rows: usize,
     pub successes: usize,
+    /// Whether `obj_size` was filled from the simulated objects (`fill_object_size`).
+    pub object_size_filled: bool,
+    /// The registry columns the scored rows hold.
+    pub measured_columns: Vec<String>,
     pub feature_set: String,
+    /// The set's columns the forests trained on, and those the dataset lacks.
+    pub columns_used: Vec<String>,
+    pub columns_dropped: Vec<String>,
     pub always_failure_accuracy: f64,
+    pub always_success_accuracy: f64,
     pub best_training_noise_level: Option<f64>,
     pub best_accuracy: Option<MeanSd>,
     /// (training noise level, accuracy) for every level.
     pub accuracy_by_level: Vec<(f64, MeanSd)>,
+    /// (training noise level, AUC) for every level.
+    pub auc_by_level: Vec<(f64, MeanSd)>,
+    /// Every set scored, the headline set first.
+    pub sets: Vec<ExternalSetSummary>,
+    /// Sets not scored (no measured column, or the same columns as a scored set).
+    pub skipped_sets: Vec<SkippedSet>,
+    /// The paper's best real-robot accuracy and the training noise level it came from.
+    pub paper_best_accuracy: f64,
+    pub paper_best_training_noise_level: f64,
+}
+
+/// One feature set scored on the external dataset.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ExternalSetSummary {
+    pub name: String,
+    /// Its groups or columns, as the set lists them.
+    pub groups: Vec<String>,
+    pub columns_used: Vec<String>,
+    pub columns_dropped: Vec<String>,
+    pub best_training_noise_level: Option<f64>,
+    pub best_accuracy: Option<MeanSd>,
+    pub accuracy_by_level: Vec<(f64, MeanSd)>,
+    pub auc_by_level: Vec<(f64, MeanSd)>,
 }
 
 /// The paper's corresponding numbers.

@@ -62,17 +62,21 @@ impl Cell {
         }
     }
 
-    /// CSV fields: summaries take two (mean, sd).
+    /// CSV fields: a summary column takes two (mean, sd), so a single value there gets an
+    /// empty sd and the columns stay aligned.
     fn csv(&self, summary_column: bool) -> Vec<String> {
         let number = |value: f64| format!("{value}");
-        match self {
+        let mut fields = match self {
             Cell::Text(text) => vec![csv_quote(text)],
             Cell::Integer(value) => vec![value.to_string()],
             Cell::Number(value, _) => vec![number(*value)],
             Cell::Summary(value, _) => vec![number(value.mean), number(value.sd)],
-            Cell::Empty if summary_column => vec![String::new(), String::new()],
             Cell::Empty => vec![String::new()],
+        };
+        if summary_column && fields.len() == 1 {
+            fields.push(String::new());
         }
+        fields
     }
 }
 
@@ -215,5 +219,9 @@ mod tests {
         );
         assert!(lines[1].ends_with(",0.962"), "{csv}");
         assert_eq!(lines[2], "a|b,,,");
+        // A single number in a summary column keeps the later columns in place.
+        let mut single = example();
+        single.rows[1][1] = Cell::Number(0.24, Format::Percent);
+        assert_eq!(single.to_csv().lines().nth(2), Some("a|b,0.24,,"));
     }
 }

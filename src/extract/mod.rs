@@ -1,6 +1,7 @@
 //! The `extract` stage: near-contact spatial metrics from saved episode states.
 
 pub mod docs;
+pub mod features;
 pub mod metrics;
 pub mod registry;
 pub mod stage;

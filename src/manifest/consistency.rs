@@ -6,6 +6,7 @@ use toml::de::DeTable;
 
 use super::diagnose::{self, KeyPath, Source};
 use super::{Manifest, ManifestError};
+use crate::extract::features::FeatureItem;
 use crate::extract::registry::MetricGroup;
 use crate::manifest::select::SelectRun;
 
@@ -36,16 +37,20 @@ fn names(groups: &[MetricGroup]) -> String {
         .join(", ")
 }
 
-/// A noise feature set can only use groups the extract stage computes.
+/// A noise feature set can only use groups (or columns of groups) the extract stage computes.
 fn feature_sets_are_extracted(manifest: &Manifest) -> Result<(), Inconsistency> {
     let extracted = &manifest.extract.groups;
-    for (name, groups) in &manifest.noise.feature_sets {
-        if let Some(missing) = groups.iter().find(|group| !extracted.contains(group)) {
+    for (name, items) in &manifest.noise.feature_sets {
+        if let Some(missing) = items.iter().find(|item| !extracted.contains(&item.group())) {
+            let what = match missing {
+                FeatureItem::Group(_) => format!("group \"{missing}\""),
+                FeatureItem::Column(_) => {
+                    format!("column \"{missing}\" of group \"{}\"", missing.group())
+                }
+            };
             return Err(Inconsistency {
                 path: KeyPath::keys(&["noise", "feature_sets", name]),
-                message: format!(
-                    "feature set \"{name}\" uses group \"{missing}\", which is not extracted"
-                ),
+                message: format!("feature set \"{name}\" uses {what}, which is not extracted"),
                 allowed: format!("groups listed in extract.groups: {}", names(extracted)),
             });
         }

@@ -1,5 +1,6 @@
 //! `[evaluate]`: reports, plots and the optional check against measured (real-robot) metrics.
 
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use schemars::JsonSchema;
@@ -31,6 +32,27 @@ pub struct EvaluateSection {
     )]
     #[schemars(with = "PathBuf")]
     pub external_dataset: Option<PathBuf>,
+    /// Which rows of `external_dataset` are scored, as `column = value` pairs a row must all
+    /// match (cells compared as text; a CSV's `True` reads as `true`), e.g.
+    /// `{ source = "real_robot", moment = "after_closing" }`; the other rows stay in the file
+    /// for other uses. Default: every row.
+    #[serde(
+        deserialize_with = "row_filter",
+        skip_serializing_if = "BTreeMap::is_empty"
+    )]
+    #[schemars(schema_with = "row_filter_schema")]
+    pub external_filter: BTreeMap<String, String>,
+    /// Fill `obj_size.x/y/z` of the external rows from the simulated object of each row's
+    /// `shape` and `size` columns (the bounding-box extents the simulation writes, from
+    /// src/scene/objects.rs), when the dataset has no object size (the columns are absent or
+    /// empty in every scored row): the size of a known test object is a property of the
+    /// object, not a measurement (default false).
+    pub fill_object_size: bool,
+    /// Also score the select stage's `all`, `reduced` and `forward` sets of every run on
+    /// `external_dataset`, each restricted to the columns the dataset has (a set with none of
+    /// them, or with the same columns as a set already scored, is listed as skipped)
+    /// (default true).
+    pub external_include_selected: bool,
     /// Plot file formats (default ["svg", "png"]). Stored in canonical order.
     #[serde(deserialize_with = "checks::canonical_set")]
     #[schemars(length(min = 1), extend("uniqueItems" = true))]
@@ -40,9 +62,11 @@ pub struct EvaluateSection {
     #[schemars(range(min = 0, max = 12))]
     pub snapshot_precision: u32,
     /// The feature set whose classifiers Figure 7 trains at every noise level (noise on the
-    /// training data, `train_and_test`) and scores on `external_dataset`: a name from the
-    /// select stage's feature sets (`<run>.<role>`) or from `[noise.feature_sets]`
-    /// (default "without_rangefinders.forward", the paper's real-robot model).
+    /// training data, `train_and_test`) and scores on `external_dataset`, the one set beside
+    /// the paper's real-robot result: a name from the select stage's feature sets
+    /// (`<run>.<role>`) or from `[noise.feature_sets]` (default
+    /// "without_rangefinders.forward"). Only the set's columns that the dataset holds are
+    /// used (the others are reported as dropped); a set with none of them is an error.
     #[serde(deserialize_with = "feature_set_name")]
     pub external_feature_set: String,
     /// The select stage's feature set (`<run>.<role>`) of Table III's confusion matrix and of
@@ -71,6 +95,9 @@ impl Default for EvaluateSection {
     fn default() -> Self {
         Self {
             external_dataset: None,
+            external_filter: BTreeMap::new(),
+            fill_object_size: false,
+            external_include_selected: true,
             plot_formats: PlotFormat::ALL.to_vec(),
             snapshot_precision: 4,
             external_feature_set: DEFAULT_EVALUATE_FEATURE_SET.to_owned(),
@@ -82,6 +109,45 @@ impl Default for EvaluateSection {
 
 fn dataset_path<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<PathBuf>, D::Error> {
     checks::path_with_extension(deserializer, &["csv", "parquet"]).map(Some)
+}
+
+fn row_filter_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+    schemars::json_schema!({
+        "type": "object",
+        "additionalProperties": { "type": ["string", "integer", "boolean"] }
+    })
+}
+
+/// `column = value` pairs: a non-empty column name and a string, integer or boolean value
+/// (kept as its text, the form the dataset's cells are compared in).
+fn row_filter<'de, D: Deserializer<'de>>(
+    deserializer: D,
+) -> Result<BTreeMap<String, String>, D::Error> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Value {
+        Text(String),
+        Integer(i64),
+        Flag(bool),
+    }
+
+    let allowed = "`column = value` pairs with a string, integer or boolean value, e.g. { source = \"real_robot\" }";
+    let pairs = BTreeMap::<String, Value>::deserialize(deserializer)
+        .map_err(|_| checks::problem("invalid row filter", allowed))?;
+    pairs
+        .into_iter()
+        .map(|(column, value)| {
+            if column.trim().is_empty() {
+                return Err(checks::problem("empty column name", allowed));
+            }
+            let text = match value {
+                Value::Text(text) => text,
+                Value::Integer(number) => number.to_string(),
+                Value::Flag(flag) => flag.to_string(),
+            };
+            Ok((column, text))
+        })
+        .collect()
 }
 
 fn markdown_path<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<PathBuf>, D::Error> {

@@ -10,7 +10,7 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Deserializer, Serialize};
 
 use super::checks::{self, Interval};
-use crate::extract::registry::MetricGroup;
+use crate::extract::features::FeatureItem;
 use crate::vocabulary::named_enum;
 
 named_enum! {
@@ -41,10 +41,12 @@ pub struct NoiseSection {
     #[serde(deserialize_with = "checks::canonical_set")]
     #[schemars(length(min = 1), extend("uniqueItems" = true))]
     pub modes: Vec<NoiseMode>,
-    /// Extra named feature sets to test, as `name = [groups…]` (names: lowercase letters,
-    /// digits, `_`, `-`). Default: none.
+    /// Extra named feature sets to test, as `name = [items…]`, each item a metric group
+    /// (`"obj_pos"`) or a single column of one (`"finger_obj_dist_distal.f1_mid"`, see
+    /// docs/metrics.md); a set stands for the union of its items' columns. Names: lowercase
+    /// letters, digits, `_`, `-`. Default: none.
     #[serde(deserialize_with = "checks::named_sets")]
-    pub feature_sets: BTreeMap<String, Vec<MetricGroup>>,
+    pub feature_sets: BTreeMap<String, Vec<FeatureItem>>,
     /// Also test the group sets chosen by the select stage (default true).
     pub include_selected: bool,
     /// Noise draws (each with a fresh train/test split) averaged per level (default 10).

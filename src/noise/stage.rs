@@ -19,11 +19,10 @@ use crate::dataset::{
 };
 use crate::engine::parquet_io::write_parquet_atomic;
 use crate::engine::{Stage, StageContext, StageId, StageOutput, StageProgress};
+use crate::extract::features::join_items;
 use crate::extract::stage::METRICS_FILE;
 use crate::manifest::{ClassifierSection, Manifest, NoiseMode, NoiseSection, SelectSection};
-use crate::select::artifacts::{
-    FEATURE_SETS_FILE, NamedSet, join_groups, metric_count, read_feature_sets,
-};
+use crate::select::artifacts::{FEATURE_SETS_FILE, join_groups, read_feature_sets};
 
 /// The noise stage of one experiment.
 #[derive(Debug, Clone, PartialEq)]
@@ -46,7 +45,9 @@ struct Repeat {
 
 /// A feature set resolved against the table.
 struct ResolvedSet {
-    set: NamedSet,
+    name: String,
+    /// Its groups or columns, comma-joined (`noise.parquet`'s `groups`).
+    label: String,
     columns: Vec<usize>,
 }
 
@@ -123,9 +124,9 @@ impl NoiseStage {
     ) -> NoiseRow {
         NoiseRow {
             mode: mode.name().to_owned(),
-            feature_set: set.set.name.clone(),
-            groups: join_groups(&set.set.groups),
-            metric_count: metric_count(&set.set.groups),
+            feature_set: set.name.clone(),
+            groups: set.label.clone(),
+            metric_count: set.columns.len() as u32,
             level: self.noise.levels()[level],
             repeat: repeat.0 as u32,
             accuracy: score.accuracy,
@@ -152,7 +153,7 @@ impl NoiseStage {
                 &"noise",
                 &"forest",
                 &NoiseMode::TrainAndTest.name(),
-                &set.set.name,
+                &set.name,
                 &level,
                 &repeat.0,
             ],
@@ -183,7 +184,7 @@ impl NoiseStage {
                 &"noise",
                 &"forest",
                 &NoiseMode::TestOnly.name(),
-                &set.set.name,
+                &set.name,
                 &repeat.0,
             ],
         );
@@ -211,31 +212,33 @@ impl NoiseStage {
         ctx: &StageContext,
         table: &MetricsTable,
     ) -> anyhow::Result<Vec<ResolvedSet>> {
+        let context = |name: &str| {
+            format!("feature set {name:?} ([noise.feature_sets] or feature_sets.parquet)")
+        };
         let mut sets = Vec::new();
         if self.noise.include_selected {
             let path = ctx.input_file(StageId::Select, FEATURE_SETS_FILE)?;
-            sets.extend(read_feature_sets(&path)?);
+            for set in read_feature_sets(&path)? {
+                let columns = table
+                    .column_indices(&set.groups)
+                    .with_context(|| context(&set.name))?;
+                sets.push(ResolvedSet {
+                    label: join_groups(&set.groups),
+                    name: set.name,
+                    columns,
+                });
+            }
         }
-        sets.extend(
-            self.noise
-                .feature_sets
-                .iter()
-                .map(|(name, groups)| NamedSet {
-                    name: name.clone(),
-                    groups: groups.clone(),
-                }),
-        );
-        sets.into_iter()
-            .map(|set| {
-                let columns = table.column_indices(&set.groups).with_context(|| {
-                    format!(
-                        "feature set {:?} ([noise.feature_sets] or feature_sets.parquet)",
-                        set.name
-                    )
-                })?;
-                Ok(ResolvedSet { set, columns })
-            })
-            .collect()
+        for (name, items) in &self.noise.feature_sets {
+            sets.push(ResolvedSet {
+                name: name.clone(),
+                label: join_items(items),
+                columns: table
+                    .feature_indices(items)
+                    .with_context(|| context(name))?,
+            });
+        }
+        Ok(sets)
     }
 }
 
@@ -321,7 +324,7 @@ impl Stage for NoiseStage {
                 "rows": table.rows(),
                 "unstable_dropped": table.unstable_dropped,
                 "forests": forests,
-                "feature_sets": sets.iter().map(|s| s.set.name.clone()).collect::<Vec<_>>(),
+                "feature_sets": sets.iter().map(|s| s.name.clone()).collect::<Vec<_>>(),
                 "levels": self.noise.levels(),
             })))
     }

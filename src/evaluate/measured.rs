@@ -1,0 +1,517 @@
+//! The external dataset as Figure 7 scores it: the rows `[evaluate] external_filter` keeps, the
+//! outcome, and every registry column the dataset measured, optionally with `obj_size` filled
+//! from the simulated objects (`[evaluate] fill_object_size`).
+//!
+//! A measured dataset rarely holds all 75 columns (a real hand has no finger-2 marker, no joint
+//! encoders in the simulator's convention, …), so a column counts as measured when it has a
+//! value in every kept row, and as not measured when it is absent or empty in every kept row.
+//! A column empty in only some rows is an error naming the column and the first empty row:
+//! training on it would need an imputation nobody chose, and dropping it silently would hide a
+//! broken file. Rows count from 1 (the first data line below the header), as in every message
+//! about a table.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use arrow::array::{Array, ArrayRef, AsArray, RecordBatch};
+use arrow::compute::cast;
+use arrow::datatypes::{DataType, Float64Type};
+use ndarray::Array2;
+
+use crate::classifier::{label_values, read_batch};
+use crate::extract::registry::{self, MetricColumn, MetricGroup};
+use crate::scene::objects::ObjectGeometry;
+use crate::vocabulary::{Shape, Size, did_you_mean};
+
+/// The label column the external dataset must have (as in `metrics.parquet`).
+pub const LABEL_COLUMN: &str = "success";
+/// The columns `fill_object_size` reads the object from.
+pub const SHAPE_COLUMN: &str = "shape";
+pub const SIZE_COLUMN: &str = "size";
+
+/// How to read the dataset (from `[evaluate]`).
+#[derive(Debug, Clone, Copy)]
+pub struct MeasuredOptions<'a> {
+    /// `external_filter`: column → value every kept row has.
+    pub filter: &'a BTreeMap<String, String>,
+    /// `fill_object_size`.
+    pub fill_object_size: bool,
+}
+
+/// The kept rows of the dataset, its measured registry columns and the outcome.
+#[derive(Debug, Clone)]
+pub struct MeasuredTable {
+    pub path: PathBuf,
+    /// The file's data row (from 1) of each kept row.
+    pub rows: Vec<usize>,
+    pub labels: Vec<bool>,
+    /// The measured registry columns, in registry order; column `j` of `values`.
+    pub columns: Vec<&'static MetricColumn>,
+    /// Kept rows × measured columns, all finite.
+    pub values: Array2<f64>,
+    /// Whether `obj_size` was filled from the simulated objects.
+    pub object_size_filled: bool,
+}
+
+impl MeasuredTable {
+    /// The measured columns' names.
+    pub fn column_names(&self) -> Vec<&'static str> {
+        self.columns.iter().map(|column| column.name).collect()
+    }
+
+    /// The matrix column of `column`, if it was measured.
+    pub fn position(&self, column: &str) -> Option<usize> {
+        self.columns.iter().position(|c| c.name == column)
+    }
+}
+
+/// A problem with the external dataset, naming the file, the column, the row and the fix.
+#[derive(Debug, thiserror::Error)]
+pub enum MeasuredError {
+    #[error(transparent)]
+    Table(#[from] crate::classifier::ClassifierError),
+    #[error(
+        "{path}: no column `{column}` for [evaluate] external_filter.{column}{hint}; filter on a column the file has"
+    )]
+    FilterColumn {
+        path: PathBuf,
+        column: String,
+        hint: String,
+    },
+    #[error(
+        "{path}: no row matches [evaluate] external_filter {filter} (values of the filtered columns: {seen}); correct the filter"
+    )]
+    NoRows {
+        path: PathBuf,
+        filter: String,
+        seen: String,
+    },
+    #[error(
+        "{path}: the {rows} rows kept by [evaluate] external_filter are all {class}; scoring needs both outcomes (widen the filter)"
+    )]
+    OneClass {
+        path: PathBuf,
+        rows: usize,
+        class: &'static str,
+    },
+    #[error(
+        "{path}: column `{column}` is empty in {empty} of the {rows} scored rows (first: row {row}); a column must have a value in every scored row or in none (fill the cells, drop the column, or narrow [evaluate] external_filter)"
+    )]
+    PartlyEmpty {
+        path: PathBuf,
+        column: String,
+        empty: usize,
+        rows: usize,
+        row: usize,
+    },
+    #[error("{path}: column `{column}`, row {row}: `{value}` is not a number")]
+    NotANumber {
+        path: PathBuf,
+        column: String,
+        row: usize,
+        value: String,
+    },
+    #[error("{path}: column `{column}`, row {row} is {value}; metrics must be finite numbers")]
+    NotFinite {
+        path: PathBuf,
+        column: String,
+        row: usize,
+        value: f64,
+    },
+    #[error("{path}: column `{column}` is {data_type}, not numeric")]
+    NotNumeric {
+        path: PathBuf,
+        column: String,
+        data_type: String,
+    },
+    #[error(
+        "{path}: [evaluate] fill_object_size needs a `{column}` column naming each row's object{hint}"
+    )]
+    ObjectColumn {
+        path: PathBuf,
+        column: &'static str,
+        hint: String,
+    },
+    #[error(
+        "{path}: column `{column}`, row {row}: {problem}; [evaluate] fill_object_size needs a simulated object for every scored row"
+    )]
+    UnknownObject {
+        path: PathBuf,
+        column: &'static str,
+        row: usize,
+        problem: String,
+    },
+}
+
+/// Reads the dataset at `path` (CSV with a header row, or Parquet).
+pub fn read_measured(
+    path: &Path,
+    options: MeasuredOptions<'_>,
+) -> Result<MeasuredTable, MeasuredError> {
+    let batch = read_batch(path)?;
+    let kept = kept_rows(path, &batch, options.filter)?;
+    let label = batch.column_by_name(LABEL_COLUMN).ok_or_else(|| {
+        crate::classifier::ClassifierError::MissingColumn {
+            path: path.to_path_buf(),
+            column: LABEL_COLUMN.to_owned(),
+            hint: " (the outcome of each measured grasp, true/false)".to_owned(),
+        }
+    })?;
+    let all_labels = label_values(path, LABEL_COLUMN, label)?;
+    let labels: Vec<bool> = kept.iter().map(|&row| all_labels[row]).collect();
+    let successes = labels.iter().filter(|&&l| l).count();
+    if successes == 0 || successes == labels.len() {
+        return Err(MeasuredError::OneClass {
+            path: path.to_path_buf(),
+            rows: labels.len(),
+            class: if successes == 0 {
+                "failures"
+            } else {
+                "successes"
+            },
+        });
+    }
+
+    let mut columns = Vec::new();
+    let mut values: Vec<Vec<f64>> = Vec::new();
+    for column in registry::all_columns() {
+        let Some(array) = batch.column_by_name(column.name) else {
+            continue;
+        };
+        if let Some(cells) = measured_cells(path, column.name, array, &kept)? {
+            columns.push(column);
+            values.push(cells);
+        }
+    }
+    let size_columns = MetricGroup::ObjSize.columns();
+    let object_size_filled = options.fill_object_size
+        && size_columns
+            .iter()
+            .all(|size| !columns.iter().any(|c| c.name == size.name));
+    if object_size_filled {
+        let dimensions = object_dimensions(path, &batch, &kept)?;
+        for (axis, size) in size_columns.iter().enumerate() {
+            columns.push(size);
+            values.push(dimensions.iter().map(|d| d[axis]).collect());
+        }
+        // Back into registry order.
+        let mut order: Vec<usize> = (0..columns.len()).collect();
+        let rank = |c: &MetricColumn| {
+            registry::all_columns()
+                .iter()
+                .position(|r| r.name == c.name)
+        };
+        order.sort_by_key(|&j| rank(columns[j]));
+        columns = order.iter().map(|&j| columns[j]).collect();
+        values = order.iter().map(|&j| values[j].clone()).collect();
+    }
+    let matrix = Array2::from_shape_fn((kept.len(), columns.len()), |(i, j)| values[j][i]);
+    Ok(MeasuredTable {
+        path: path.to_path_buf(),
+        rows: kept.iter().map(|row| row + 1).collect(),
+        labels,
+        columns,
+        values: matrix,
+        object_size_filled,
+    })
+}
+
+/// Text of each cell of `array` (`None` for an empty cell).
+fn cell_texts(
+    path: &Path,
+    column: &str,
+    array: &ArrayRef,
+) -> Result<Vec<Option<String>>, MeasuredError> {
+    let text = cast(array, &DataType::Utf8).map_err(|_| MeasuredError::NotNumeric {
+        path: path.to_path_buf(),
+        column: column.to_owned(),
+        data_type: array.data_type().to_string(),
+    })?;
+    let text = text.as_string::<i32>();
+    Ok((0..text.len())
+        .map(|row| {
+            (!text.is_null(row))
+                .then(|| text.value(row).trim().to_owned())
+                .filter(|cell| !cell.is_empty())
+        })
+        .collect())
+}
+
+/// The 0-based rows every filter pair matches, in file order.
+fn kept_rows(
+    path: &Path,
+    batch: &RecordBatch,
+    filter: &BTreeMap<String, String>,
+) -> Result<Vec<usize>, MeasuredError> {
+    let mut keep = vec![true; batch.num_rows()];
+    let mut seen = Vec::new();
+    for (column, wanted) in filter {
+        let array = batch
+            .column_by_name(column)
+            .ok_or_else(|| MeasuredError::FilterColumn {
+                path: path.to_path_buf(),
+                column: column.clone(),
+                hint: column_hint(batch, column),
+            })?;
+        let cells = cell_texts(path, column, array)?;
+        let mut values: Vec<&str> = cells.iter().flatten().map(String::as_str).collect();
+        values.sort_unstable();
+        values.dedup();
+        seen.push(format!("{column}: {}", values.join(", ")));
+        for (row, cell) in cells.iter().enumerate() {
+            keep[row] &= cell.as_deref() == Some(wanted.as_str());
+        }
+    }
+    let kept: Vec<usize> = (0..keep.len()).filter(|&row| keep[row]).collect();
+    if kept.is_empty() {
+        return Err(MeasuredError::NoRows {
+            path: path.to_path_buf(),
+            filter: filter
+                .iter()
+                .map(|(column, value)| format!("{column} = {value:?}"))
+                .collect::<Vec<_>>()
+                .join(", "),
+            seen: if seen.is_empty() {
+                "the file has no rows".to_owned()
+            } else {
+                seen.join("; ")
+            },
+        });
+    }
+    Ok(kept)
+}
+
+fn column_hint(batch: &RecordBatch, column: &str) -> String {
+    let schema = batch.schema();
+    let names: Vec<&str> = schema.fields().iter().map(|f| f.name().as_str()).collect();
+    match did_you_mean(column, names.iter().copied()) {
+        Some(near) => format!(" (did you mean `{near}`?)"),
+        None => format!(" (the columns are: {})", names.join(", ")),
+    }
+}
+
+/// The kept cells of a registry column: `Some` when every one has a value, `None` when none
+/// has; an error when only some have, or a value is not a finite number.
+fn measured_cells(
+    path: &Path,
+    column: &str,
+    array: &ArrayRef,
+    kept: &[usize],
+) -> Result<Option<Vec<f64>>, MeasuredError> {
+    let located = |row: usize| row + 1;
+    let numbers: Vec<Option<f64>> = match array.data_type() {
+        data_type if data_type.is_numeric() => {
+            let floats =
+                cast(array, &DataType::Float64).map_err(|_| MeasuredError::NotNumeric {
+                    path: path.to_path_buf(),
+                    column: column.to_owned(),
+                    data_type: data_type.to_string(),
+                })?;
+            let floats = floats.as_primitive::<Float64Type>();
+            kept.iter()
+                .map(|&row| (!floats.is_null(row)).then(|| floats.value(row)))
+                .collect()
+        }
+        DataType::Utf8 | DataType::LargeUtf8 | DataType::Null => {
+            let cells = cell_texts(path, column, array)?;
+            kept.iter()
+                .map(|&row| {
+                    cells[row]
+                        .as_deref()
+                        .map(|text| {
+                            text.parse::<f64>().map_err(|_| MeasuredError::NotANumber {
+                                path: path.to_path_buf(),
+                                column: column.to_owned(),
+                                row: located(row),
+                                value: text.to_owned(),
+                            })
+                        })
+                        .transpose()
+                })
+                .collect::<Result<_, _>>()?
+        }
+        other => {
+            return Err(MeasuredError::NotNumeric {
+                path: path.to_path_buf(),
+                column: column.to_owned(),
+                data_type: other.to_string(),
+            });
+        }
+    };
+    let empty: Vec<usize> = (0..kept.len()).filter(|&i| numbers[i].is_none()).collect();
+    if empty.len() == kept.len() {
+        return Ok(None);
+    }
+    if let Some(&first) = empty.first() {
+        return Err(MeasuredError::PartlyEmpty {
+            path: path.to_path_buf(),
+            column: column.to_owned(),
+            empty: empty.len(),
+            rows: kept.len(),
+            row: located(kept[first]),
+        });
+    }
+    let values: Vec<f64> = numbers.into_iter().flatten().collect();
+    if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+        return Err(MeasuredError::NotFinite {
+            path: path.to_path_buf(),
+            column: column.to_owned(),
+            row: located(kept[i]),
+            value: values[i],
+        });
+    }
+    Ok(Some(values))
+}
+
+/// The simulated object's bounding-box extents (what the simulation writes into `obj_size`)
+/// for each kept row's `shape` and `size`.
+fn object_dimensions(
+    path: &Path,
+    batch: &RecordBatch,
+    kept: &[usize],
+) -> Result<Vec<[f64; 3]>, MeasuredError> {
+    let column = |name: &'static str| -> Result<Vec<Option<String>>, MeasuredError> {
+        let array = batch
+            .column_by_name(name)
+            .ok_or_else(|| MeasuredError::ObjectColumn {
+                path: path.to_path_buf(),
+                column: name,
+                hint: format!(
+                    " ({}; or set fill_object_size = false)",
+                    column_hint(batch, name)
+                        .trim_start_matches(" (")
+                        .trim_end_matches(')')
+                ),
+            })?;
+        cell_texts(path, name, array)
+    };
+    let (shapes, sizes) = (column(SHAPE_COLUMN)?, column(SIZE_COLUMN)?);
+    kept.iter()
+        .map(|&row| {
+            let unknown = |column: &'static str, problem: String| MeasuredError::UnknownObject {
+                path: path.to_path_buf(),
+                column,
+                row: row + 1,
+                problem,
+            };
+            let parse =
+                |column: &'static str, cell: &Option<String>| -> Result<String, MeasuredError> {
+                    cell.clone()
+                        .ok_or_else(|| unknown(column, "empty".to_owned()))
+                };
+            let shape: Shape = parse(SHAPE_COLUMN, &shapes[row])?.parse().map_err(
+                |e: crate::vocabulary::UnknownName| unknown(SHAPE_COLUMN, e.to_string()),
+            )?;
+            let size: Size = parse(SIZE_COLUMN, &sizes[row])?
+                .parse()
+                .map_err(|e: crate::vocabulary::UnknownName| unknown(SIZE_COLUMN, e.to_string()))?;
+            Ok(ObjectGeometry::new(shape, size).dimensions)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn write(dir: &Path, text: &str) -> PathBuf {
+        let path = dir.join("measured.csv");
+        std::fs::write(&path, text).unwrap();
+        path
+    }
+
+    const TABLE: &str = "source,shape,size,success,obj_pos.x,obj_pos.y,finger_pos_distal.f2_x,obj_size.x\n\
+        robot,box,large,true,0.01,0.1,,\n\
+        sim,box,small,false,0.02,0.2,0.5,0.3\n\
+        robot,vase,small,false,0.03,0.3,,\n";
+
+    #[test]
+    fn the_filter_keeps_matching_rows_and_empty_columns_are_not_measured() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = write(dir.path(), TABLE);
+        let filter = BTreeMap::from([("source".to_owned(), "robot".to_owned())]);
+        let table = read_measured(
+            &path,
+            MeasuredOptions {
+                filter: &filter,
+                fill_object_size: false,
+            },
+        )
+        .unwrap();
+        assert_eq!(table.rows, [1, 3]);
+        assert_eq!(table.labels, [true, false]);
+        assert_eq!(table.column_names(), ["obj_pos.x", "obj_pos.y"]);
+        assert_eq!(table.values.column(1).to_vec(), [0.1, 0.3]);
+        assert!(!table.object_size_filled);
+
+        let filled = read_measured(
+            &path,
+            MeasuredOptions {
+                filter: &filter,
+                fill_object_size: true,
+            },
+        )
+        .unwrap();
+        assert_eq!(
+            filled.column_names(),
+            [
+                "obj_pos.x",
+                "obj_pos.y",
+                "obj_size.x",
+                "obj_size.y",
+                "obj_size.z"
+            ]
+        );
+        let vase = ObjectGeometry::new(Shape::Vase, Size::Small).dimensions;
+        let row = filled.values.row(1).to_vec();
+        assert_eq!(row[2..], vase);
+        assert_eq!(
+            filled.values.row(0).to_vec()[2..],
+            ObjectGeometry::new(Shape::Box, Size::Large).dimensions
+        );
+    }
+
+    #[test]
+    fn a_partly_empty_column_and_a_filter_matching_nothing_are_located_errors() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = write(dir.path(), TABLE);
+        let none = BTreeMap::new();
+        let error = read_measured(
+            &path,
+            MeasuredOptions {
+                filter: &none,
+                fill_object_size: false,
+            },
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            error.contains(
+                "`finger_pos_distal.f2_x` is empty in 2 of the 3 scored rows (first: row 1)"
+            ),
+            "{error}"
+        );
+        let wrong = BTreeMap::from([("source".to_owned(), "robto".to_owned())]);
+        let error = read_measured(
+            &path,
+            MeasuredOptions {
+                filter: &wrong,
+                fill_object_size: false,
+            },
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(error.contains("source: robot, sim"), "{error}");
+        let typo = BTreeMap::from([("sorce".to_owned(), "robot".to_owned())]);
+        let error = read_measured(
+            &path,
+            MeasuredOptions {
+                filter: &typo,
+                fill_object_size: false,
+            },
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(error.contains("did you mean `source`"), "{error}");
+    }
+}
