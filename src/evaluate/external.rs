@@ -17,8 +17,10 @@ use rayon::prelude::*;
 use super::figures::ExternalPoint;
 use super::measured::MeasuredTable;
 use super::stats::MeanSd;
+use super::tables::level_key;
 use crate::classifier::forest_params;
 use crate::dataset::score::always_failure_accuracy;
+use crate::dataset::table::gather;
 use crate::dataset::{
     MetricsTable, Perturbation, Score, column_spans, fit_and_score, keyed_rng, keyed_seed,
     stratified_split,
@@ -147,9 +149,11 @@ impl SetResult {
         })
     }
 
-    /// The point at `level` (compared in tenths of a per mille, as the tables do).
+    /// The point at `level` (compared as the tables compare levels).
     pub fn at(&self, level: f64) -> Option<&ExternalPoint> {
-        self.points.iter().find(|p| (p.level - level).abs() < 5e-5)
+        self.points
+            .iter()
+            .find(|p| level_key(p.level) == level_key(level))
     }
 }
 
@@ -210,7 +214,9 @@ pub fn evaluate_external(
     settings: ExternalSettings<'_>,
     progress: &StageProgress,
 ) -> anyhow::Result<ExternalResult> {
-    let resolved: Vec<(Vec<usize>, Vec<usize>)> = sets
+    // Per set: its columns in the simulated table, and the external rows × those columns.
+    let all_rows: Vec<usize> = (0..measured.labels.len()).collect();
+    let resolved: Vec<(Vec<usize>, ndarray::Array2<f64>)> = sets
         .iter()
         .map(|set| -> anyhow::Result<_> {
             let train = table.indices_of(&set.used).map_err(|error| {
@@ -219,7 +225,7 @@ pub fn evaluate_external(
                     set.name
                 )
             })?;
-            let test = set
+            let test_columns: Vec<usize> = set
                 .used
                 .iter()
                 .map(|c| {
@@ -228,6 +234,7 @@ pub fn evaluate_external(
                         .expect("planned from the measured columns")
                 })
                 .collect();
+            let test = gather(measured.values.view(), &all_rows, &test_columns);
             Ok((train, test))
         })
         .collect::<anyhow::Result<_>>()?;
@@ -261,7 +268,7 @@ pub fn evaluate_external(
         .par_iter()
         .map(
             |&(set, level, repeat)| -> anyhow::Result<(Score, Vec<f64>)> {
-                let (columns, test_columns) = &resolved[set];
+                let (columns, test) = &resolved[set];
                 let (split, spans) = &splits[repeat];
                 let mut train = table.gather(&split.train, columns);
                 let perturbation = Perturbation {
@@ -290,11 +297,6 @@ pub fn evaluate_external(
                         &level,
                         &repeat,
                     ],
-                );
-                let test = crate::dataset::table::gather(
-                    measured.values.view(),
-                    &(0..truth.len()).collect::<Vec<_>>(),
-                    test_columns,
                 );
                 let model = fit_and_score(
                     &forest_params(settings.classifier, forest_seed),

@@ -172,39 +172,33 @@ pub fn read_measured(
         });
     }
 
-    let mut columns = Vec::new();
-    let mut values: Vec<Vec<f64>> = Vec::new();
-    for column in registry::all_columns() {
-        let Some(array) = batch.column_by_name(column.name) else {
-            continue;
-        };
-        if let Some(cells) = measured_cells(path, column.name, array, &kept)? {
-            columns.push(column);
-            values.push(cells);
-        }
-    }
-    let size_columns = MetricGroup::ObjSize.columns();
+    // Every registry column's kept cells, or None where the dataset did not measure it.
+    let mut cells: Vec<Option<Vec<f64>>> = registry::all_columns()
+        .iter()
+        .map(|column| match batch.column_by_name(column.name) {
+            Some(array) => measured_cells(path, column.name, array, &kept),
+            None => Ok(None),
+        })
+        .collect::<Result<_, _>>()?;
+    let is_size =
+        |column: &MetricColumn| registry::group_of(column.name) == Some(MetricGroup::ObjSize);
     let object_size_filled = options.fill_object_size
-        && size_columns
+        && registry::all_columns()
             .iter()
-            .all(|size| !columns.iter().any(|c| c.name == size.name));
+            .zip(&cells)
+            .all(|(column, cells)| !is_size(column) || cells.is_none());
     if object_size_filled {
         let dimensions = object_dimensions(path, &batch, &kept)?;
-        for (axis, size) in size_columns.iter().enumerate() {
-            columns.push(size);
-            values.push(dimensions.iter().map(|d| d[axis]).collect());
+        let sizes = registry::all_columns().iter().zip(cells.iter_mut());
+        for (axis, (_, cells)) in sizes.filter(|(column, _)| is_size(column)).enumerate() {
+            *cells = Some(dimensions.iter().map(|d| d[axis]).collect());
         }
-        // Back into registry order.
-        let mut order: Vec<usize> = (0..columns.len()).collect();
-        let rank = |c: &MetricColumn| {
-            registry::all_columns()
-                .iter()
-                .position(|r| r.name == c.name)
-        };
-        order.sort_by_key(|&j| rank(columns[j]));
-        columns = order.iter().map(|&j| columns[j]).collect();
-        values = order.iter().map(|&j| values[j].clone()).collect();
     }
+    let (columns, values): (Vec<&'static MetricColumn>, Vec<Vec<f64>>) = registry::all_columns()
+        .iter()
+        .zip(cells)
+        .filter_map(|(column, cells)| cells.map(|cells| (column, cells)))
+        .unzip();
     let matrix = Array2::from_shape_fn((kept.len(), columns.len()), |(i, j)| values[j][i]);
     Ok(MeasuredTable {
         path: path.to_path_buf(),
