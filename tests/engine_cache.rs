@@ -628,3 +628,188 @@ fn published_files_are_read_only_links_into_the_store() {
     };
     assert_eq!(run(&setup, dir.path(), options).len(), 5);
 }
+
+/// The stored file of `stage` (the one its record lists), made writable so a test can damage it.
+fn stored_file(setup: &Setup, dir: &Path, stage: StageId) -> std::path::PathBuf {
+    let key = setup
+        .pipeline(dir)
+        .keys()
+        .into_iter()
+        .find(|(s, _)| *s == stage)
+        .unwrap()
+        .1;
+    let path = dir
+        .join(".cache")
+        .join(stage.name())
+        .join(key.to_string())
+        .join(file_of(stage));
+    let mut permissions = std::fs::metadata(&path).unwrap().permissions();
+    #[allow(clippy::permissions_set_readonly_false)]
+    permissions.set_readonly(false);
+    std::fs::set_permissions(&path, permissions).unwrap();
+    path
+}
+
+#[test]
+fn a_truncated_removed_or_rewritten_cache_entry_is_recomputed_to_the_same_bytes() {
+    type Damage = fn(&Path);
+    let damages: [(&str, Damage, &str); 3] = [
+        (
+            "truncated",
+            |path| {
+                let file = std::fs::OpenOptions::new().write(true).open(path).unwrap();
+                file.set_len(100).unwrap();
+            },
+            "is 100 bytes, its record says",
+        ),
+        (
+            "removed",
+            |path| std::fs::remove_file(path).unwrap(),
+            "is missing",
+        ),
+        (
+            "rewritten",
+            |path| {
+                // Same length, one byte changed: only the hash can tell.
+                let mut bytes = std::fs::read(path).unwrap();
+                let middle = bytes.len() / 2;
+                bytes[middle] ^= 0xff;
+                std::fs::write(path, bytes).unwrap();
+            },
+            "differs from its record (blake3)",
+        ),
+    ];
+    for (what, damage, message) in damages {
+        let dir = tempfile::tempdir().unwrap();
+        let setup = Setup::new();
+        run(&setup, dir.path(), all());
+        let original: Vec<Vec<u8>> = StageId::ALL
+            .iter()
+            .map(|s| std::fs::read(dir.path().join(file_of(*s))).unwrap())
+            .collect();
+        let damaged = stored_file(&setup, dir.path(), StageId::Extract);
+        damage(&damaged);
+
+        let status = statuses(&setup, dir.path());
+        let StageStatus::Corrupt(corruption) = &status[1] else {
+            panic!("{what}: extract is {:?}, not corrupt", status[1]);
+        };
+        assert_eq!(corruption.file, damaged, "{what}");
+        let line = status[1].to_string();
+        assert!(
+            line.starts_with("corrupt (") && line.contains(message),
+            "{what}: {line}"
+        );
+        assert_eq!(status[0], StageStatus::Fresh, "{what}");
+
+        let (progress, lines) = ProgressFactory::capture();
+        let report = setup
+            .pipeline(dir.path())
+            .with_progress(progress)
+            .run(&all())
+            .unwrap();
+        assert_eq!(report.ran(), vec![StageId::Extract], "{what}");
+        assert_eq!(
+            report.stages[1].repaired.as_ref().map(|c| &c.file),
+            Some(&damaged),
+            "{what}"
+        );
+        let warning = format!(
+            "warning: extract: the stored run is damaged: {}",
+            damaged.display()
+        );
+        assert!(lines.text().contains(&warning), "{what}: {}", lines.text());
+        assert_eq!(setup.counts(), vec![1, 2, 1, 1, 1], "{what}");
+        for (stage, bytes) in StageId::ALL.iter().zip(&original) {
+            assert_eq!(
+                &std::fs::read(dir.path().join(file_of(*stage))).unwrap(),
+                bytes,
+                "{what}: {stage}"
+            );
+        }
+        assert_eq!(statuses(&setup, dir.path()), vec![StageStatus::Fresh; 5]);
+    }
+}
+
+#[test]
+fn a_damaged_input_is_recomputed_before_the_stage_that_reads_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut setup = Setup::new();
+    run(&setup, dir.path(), all());
+    let damaged = stored_file(&setup, dir.path(), StageId::Simulate);
+    std::fs::write(&damaged, b"not parquet").unwrap();
+    // Extract changes, so it must read simulate's file: the damaged copy is never read.
+    setup
+        .parameters
+        .insert(StageId::Extract, json!({"rows": 20, "factor": 4.0}));
+    let report = setup.pipeline(dir.path()).run(&all()).unwrap();
+    assert_eq!(report.ran(), StageId::ALL.to_vec());
+    assert!(report.stages[0].repaired.is_some());
+    let product = 2.0 * 4.0 * 0.5 * 1.5 * 10.0;
+    assert_eq!(
+        values(&dir.path().join("evaluate.parquet"))[3],
+        3.0 * product
+    );
+}
+
+#[test]
+fn a_replaced_published_file_is_published_again_from_the_store() {
+    let dir = tempfile::tempdir().unwrap();
+    let setup = Setup::new();
+    run(&setup, dir.path(), all());
+    let published = dir.path().join(file_of(StageId::Noise));
+    let original = std::fs::read(&published).unwrap();
+    std::fs::remove_file(&published).unwrap();
+    std::fs::write(&published, b"someone else's file").unwrap();
+    assert!(run(&setup, dir.path(), all()).is_empty());
+    assert_eq!(std::fs::read(&published).unwrap(), original);
+}
+
+#[test]
+fn a_cached_run_hashes_each_artifact_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let setup = Setup::new();
+    let pipeline = setup.pipeline(dir.path());
+    pipeline.run(&all()).unwrap();
+    // Hashed as it was written, and not again when stored, published or checked.
+    assert_eq!(pipeline.files_hashed(), 5);
+    pipeline.run(&all()).unwrap();
+    pipeline.status().unwrap();
+    assert_eq!(pipeline.files_hashed(), 5);
+
+    // A new command checks each stored file once; the published hard links are the same files.
+    let next = setup.pipeline(dir.path());
+    let report = next.run(&all()).unwrap();
+    assert!(report.ran().is_empty());
+    next.status().unwrap();
+    assert_eq!(next.files_hashed(), 5);
+}
+
+#[test]
+fn a_record_without_digests_is_not_trusted() {
+    let dir = tempfile::tempdir().unwrap();
+    let setup = Setup::new();
+    run(&setup, dir.path(), all());
+    let key = setup.pipeline(dir.path()).keys()[4].1;
+    let record_path = dir
+        .path()
+        .join(".cache/evaluate")
+        .join(key.to_string())
+        .join("record.json");
+    let mut record: Value = serde_json::from_slice(&std::fs::read(&record_path).unwrap()).unwrap();
+    record.as_object_mut().unwrap().remove("artifacts");
+    let mut permissions = std::fs::metadata(&record_path).unwrap().permissions();
+    #[allow(clippy::permissions_set_readonly_false)]
+    permissions.set_readonly(false);
+    std::fs::set_permissions(&record_path, permissions).unwrap();
+    std::fs::write(&record_path, serde_json::to_vec(&record).unwrap()).unwrap();
+    let status = statuses(&setup, dir.path());
+    assert!(
+        status[4]
+            .to_string()
+            .contains("is not listed in its record"),
+        "{}",
+        status[4]
+    );
+    assert_eq!(run(&setup, dir.path(), all()), vec![StageId::Evaluate]);
+}

@@ -69,9 +69,13 @@ pub fn run_all(manifest: &Manifest, options: &RunOptions) -> Result<(), Failure>
     let pipeline = pipeline::pipeline(manifest, &current_dir()?, progress)?;
     let report = pipeline.run(options)?;
     for stage in &report.stages {
-        let outcome = match stage.outcome {
-            Outcome::Ran => format!("ran in {:.1} s", stage.wall_time_s),
-            Outcome::Cached => "cached".to_owned(),
+        let outcome = match (stage.outcome, &stage.repaired) {
+            (Outcome::Ran, None) => format!("ran in {:.1} s", stage.wall_time_s),
+            (Outcome::Ran, Some(_)) => format!(
+                "ran in {:.1} s (its stored run was damaged)",
+                stage.wall_time_s
+            ),
+            (Outcome::Cached, _) => "cached".to_owned(),
         };
         let rows: Vec<String> = stage
             .rows

@@ -24,6 +24,7 @@ pub mod stage_id;
 pub mod status;
 pub mod store;
 pub mod timestamp;
+pub mod verify;
 
 pub use chunks::ChunkSet;
 pub use clean::{CleanReport, clean_output};
@@ -38,4 +39,5 @@ pub use shard::{Shard, ShardMarker};
 pub use stage::{Chunking, Stage, StageContext, StageOutput};
 pub use stage_id::StageId;
 pub use status::{StageStatus, StaleReason, StatusLine};
-pub use store::ArtifactStore;
+pub use store::{ArtifactStore, Lookup};
+pub use verify::{ArtifactDigest, Corruption, Damage, Verifier};

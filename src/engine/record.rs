@@ -1,6 +1,7 @@
 //! The run record (`record.json`) kept beside each stage's artifacts: what produced them
-//! (stage, key, code version, inputs, parameters) and what they are (row counts). Its
-//! presence in a final store directory is what marks the stage as fresh.
+//! (stage, key, code version, inputs, parameters) and what they are (row counts, and the size
+//! and blake3 of every file). Its presence in a final store directory marks the stage as
+//! stored; the files matching their digests is what makes it usable (see `verify`).
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -11,6 +12,7 @@ use super::atomic::write_json_atomic;
 use super::error::EngineError;
 use super::key::Key;
 use super::stage_id::StageId;
+use super::verify::ArtifactDigest;
 
 /// File name of the record inside a store directory.
 pub const RECORD_FILE: &str = "record.json";
@@ -25,6 +27,10 @@ pub struct StageRecord {
     pub parameters: serde_json::Value,
     /// Rows per output file, as the stage reported them.
     pub rows: BTreeMap<String, u64>,
+    /// Every file the stage wrote (relative, `/`-separated): its size and blake3. A record
+    /// without the list (an older graspx) matches no stored file, so its stage runs again.
+    #[serde(default)]
+    pub artifacts: BTreeMap<String, ArtifactDigest>,
     /// Stage-specific summary (e.g. success rate), if the stage gave one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub extra: Option<serde_json::Value>,

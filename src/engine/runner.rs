@@ -2,6 +2,10 @@
 //! in order (a changed stage and everything after it, never anything before), stores and
 //! publishes each result as soon as it is done, all under the output-directory lock.
 //!
+//! A stored stage is only reused once its files match the digests in its record; a damaged
+//! one is reported (naming the file) and recomputed, never used or published. The pipeline's
+//! [`Verifier`] remembers every hash, so one command hashes each artifact at most once.
+//!
 //! `force` re-runs the earliest forced stage and every stage after it (their keys do not
 //! change, so the new runs replace the stored ones). `until` stops after that stage; later
 //! stages are neither run nor touched, and `status` reports them stale if they no longer fit.
@@ -26,8 +30,9 @@ use super::shard::{Shard, ShardMarker, check_complete, markers_in};
 use super::stage::{Chunking, Stage, StageContext, StageOutput};
 use super::stage_id::StageId;
 use super::status::{StatusLine, stage_statuses};
-use super::store::{ArtifactStore, CACHE_DIR, remove_dir_if_present};
+use super::store::{ArtifactStore, CACHE_DIR, Lookup, remove_dir_if_present};
 use super::timestamp::now_rfc3339;
+use super::verify::{Corruption, Verifier};
 
 /// File names a stage may not write at the top of its output directory.
 const RESERVED_NAMES: [&str; 4] = [RECORD_FILE, STATE_FILE, LOCK_FILE, CACHE_DIR];
@@ -59,6 +64,8 @@ pub struct StageReport {
     /// Time spent on the stage in this run (0 when cached).
     pub wall_time_s: f64,
     pub rows: BTreeMap<String, u64>,
+    /// The stored run was damaged (this file), so the stage ran again.
+    pub repaired: Option<Corruption>,
 }
 
 /// What a run did, stage by stage, in pipeline order.
@@ -101,6 +108,7 @@ pub struct Pipeline {
     stages: Vec<Box<dyn Stage>>,
     output_dir: PathBuf,
     progress: ProgressFactory,
+    verifier: Verifier,
 }
 
 impl Pipeline {
@@ -126,6 +134,7 @@ impl Pipeline {
             stages,
             output_dir: output_dir.into(),
             progress: ProgressFactory::from_env(),
+            verifier: Verifier::new(),
         })
     }
 
@@ -136,6 +145,11 @@ impl Pipeline {
 
     pub fn output_dir(&self) -> &Path {
         &self.output_dir
+    }
+
+    /// Files this pipeline has read and hashed so far (each stored file once at most).
+    pub fn files_hashed(&self) -> u64 {
+        self.verifier.files_hashed()
     }
 
     pub fn stage_ids(&self) -> Vec<StageId> {
@@ -178,10 +192,22 @@ impl Pipeline {
         let mut report = RunReport::default();
         for (index, (stage, planned)) in self.stages.iter().zip(&plan).enumerate().take(last + 1) {
             let forced = force_from.is_some_and(|from| index >= from);
+            let mut repaired = None;
             let cached = if forced {
                 None
             } else {
-                store.fresh_record(planned.stage, planned.key)
+                match store.lookup(planned.stage, planned.key, &self.verifier) {
+                    Lookup::Fresh(record) => Some(record),
+                    Lookup::Corrupt(corruption) => {
+                        self.progress.note(&format!(
+                            "warning: {}: the stored run is damaged: {corruption}; recomputing it",
+                            planned.stage
+                        ));
+                        repaired = Some(corruption);
+                        None
+                    }
+                    Lookup::Absent => None,
+                }
             };
             let (record, outcome, wall_time_s) = match cached {
                 Some(record) => {
@@ -211,9 +237,7 @@ impl Pipeline {
                     (record, Outcome::Ran, wall)
                 }
             };
-            if outcome == Outcome::Ran
-                || !is_published(&self.output_dir, &state, planned.stage, planned.key)
-            {
+            if outcome == Outcome::Ran || !self.published_intact(&state, planned, &record) {
                 let artifact_dir = store.artifact_dir(planned.stage, planned.key);
                 publish_stage(
                     &self.output_dir,
@@ -230,9 +254,25 @@ impl Pipeline {
                 outcome,
                 wall_time_s,
                 rows: record.rows,
+                repaired,
             });
         }
         Ok(report)
+    }
+
+    /// Whether the output directory shows exactly this stored run's files, unaltered.
+    fn published_intact(
+        &self,
+        state: &PublishedState,
+        planned: &PlannedStage,
+        record: &StageRecord,
+    ) -> bool {
+        is_published(&self.output_dir, state, planned.stage, planned.key)
+            && record.artifacts.iter().all(|(file, digest)| {
+                self.verifier
+                    .check_file(&self.output_dir.join(file), digest)
+                    .is_ok()
+            })
     }
 
     /// Runs shard `shard` of the pipeline's chunked stage: only the chunks the shard owns, into
@@ -245,14 +285,15 @@ impl Pipeline {
         let planned = &plan[position];
         let _lock = OutputLock::acquire_shared(&self.output_dir)?;
         let store = ArtifactStore::new(&self.output_dir);
-        if store.fresh_record(planned.stage, planned.key).is_some() {
+        // A damaged merged result counts as not merged: the shard's chunks are computed again.
+        if self.is_stored(&store, planned) {
             return Ok(ShardOutcome::AlreadyMerged {
                 stage: planned.stage,
             });
         }
         if let Some(missing) = plan[..position]
             .iter()
-            .find(|earlier| store.fresh_record(earlier.stage, earlier.key).is_none())
+            .find(|earlier| !self.is_stored(&store, earlier))
         {
             return Err(EngineError::ShardInputsMissing {
                 stage: planned.stage,
@@ -302,7 +343,7 @@ impl Pipeline {
         let (position, _, _) = self.chunked_stage()?;
         let planned = &plan[position];
         let store = ArtifactStore::new(&self.output_dir);
-        if store.fresh_record(planned.stage, planned.key).is_some() {
+        if self.is_stored(&store, planned) {
             return Ok(None);
         }
         let own_dir = store.chunks_dir(planned.stage, planned.key);
@@ -330,6 +371,14 @@ impl Pipeline {
         check_complete(planned.stage, planned.key, &markers, &elsewhere)
     }
 
+    /// Whether `planned`'s stored run exists and matches its record.
+    fn is_stored(&self, store: &ArtifactStore, planned: &PlannedStage) -> bool {
+        store
+            .lookup(planned.stage, planned.key, &self.verifier)
+            .fresh()
+            .is_some()
+    }
+
     fn chunked_stage(&self) -> Result<(usize, &dyn Stage, Chunking), EngineError> {
         self.stages
             .iter()
@@ -342,7 +391,12 @@ impl Pipeline {
     pub fn status(&self) -> Result<Vec<StatusLine>, EngineError> {
         let store = ArtifactStore::new(&self.output_dir);
         let state = PublishedState::load(&self.output_dir)?;
-        Ok(stage_statuses(&store, &state, &plan_keys(&self.stages)))
+        Ok(stage_statuses(
+            &store,
+            &state,
+            &plan_keys(&self.stages),
+            &self.verifier,
+        ))
     }
 
     /// Removes everything the engine wrote into the output directory.
@@ -398,9 +452,10 @@ impl Pipeline {
                 stage: planned.stage,
                 error,
             })
-            .and_then(|output| check_output(planned.stage, &temp, &output).map(|()| output));
-        let output = match outcome {
-            Ok(output) => output,
+            .and_then(|output| check_output(planned.stage, &temp, &output).map(|()| output))
+            .and_then(|output| Ok((self.verifier.digest_dir(&temp)?, output)));
+        let (artifacts, output) = match outcome {
+            Ok(done) => done,
             Err(error) => {
                 // Completed chunks stay for the next run; the partial output does not.
                 let _ = remove_dir_if_present(&temp);
@@ -414,6 +469,7 @@ impl Pipeline {
             inputs: planned.inputs.clone(),
             parameters: planned.parameters.clone(),
             rows: output.rows,
+            artifacts,
             extra: output.extra,
             wall_time_s: started.elapsed().as_secs_f64(),
             graspx_version: env!("CARGO_PKG_VERSION").to_owned(),

@@ -1,5 +1,6 @@
-//! Stage status without running anything: fresh (its key is in the store), stale (a run was
-//! published before but something it depends on changed, and what), or missing (never run).
+//! Stage status without running anything: fresh (its key is in the store and its files match
+//! their record), corrupt (stored, but a file is damaged: which), stale (a run was published
+//! before but something it depends on changed, and what), or missing (never run).
 
 use std::fmt;
 
@@ -7,13 +8,17 @@ use super::key::Key;
 use super::plan::PlannedStage;
 use super::publish::PublishedState;
 use super::stage_id::StageId;
-use super::store::ArtifactStore;
+use super::store::{ArtifactStore, Lookup};
+use super::verify::{Corruption, Verifier};
 
 /// Whether a stage would run.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum StageStatus {
     /// A finished run with the current key is stored; `run` would reuse it.
     Fresh,
+    /// A finished run with the current key is stored, but this file of it is damaged; `run`
+    /// would recompute it.
+    Corrupt(Corruption),
     /// The published run no longer matches; `reasons` says why.
     Stale { reasons: Vec<StaleReason> },
     /// Never run in this output directory.
@@ -51,6 +56,9 @@ impl fmt::Display for StageStatus {
         match self {
             StageStatus::Fresh => f.write_str("fresh"),
             StageStatus::Missing => f.write_str("missing"),
+            StageStatus::Corrupt(corruption) => {
+                write!(f, "corrupt ({corruption}; the next run recomputes it)")
+            }
             StageStatus::Stale { reasons } => {
                 let why: Vec<String> = reasons.iter().map(ToString::to_string).collect();
                 write!(f, "stale ({})", why.join("; "))
@@ -73,24 +81,33 @@ pub fn stage_statuses(
     store: &ArtifactStore,
     state: &PublishedState,
     plan: &[PlannedStage],
+    verifier: &Verifier,
 ) -> Vec<StatusLine> {
     plan.iter()
         .map(|planned| StatusLine {
             stage: planned.stage,
             key: planned.key,
-            status: status_of(store, state, planned),
+            status: status_of(store, state, planned, verifier),
         })
         .collect()
 }
 
-fn status_of(store: &ArtifactStore, state: &PublishedState, planned: &PlannedStage) -> StageStatus {
-    if store.fresh_record(planned.stage, planned.key).is_some() {
-        return StageStatus::Fresh;
+fn status_of(
+    store: &ArtifactStore,
+    state: &PublishedState,
+    planned: &PlannedStage,
+    verifier: &Verifier,
+) -> StageStatus {
+    match store.lookup(planned.stage, planned.key, verifier) {
+        Lookup::Fresh(_) => return StageStatus::Fresh,
+        Lookup::Corrupt(corruption) => return StageStatus::Corrupt(corruption),
+        Lookup::Absent => {}
     }
     let Some(published_key) = state.key(planned.stage) else {
         return StageStatus::Missing;
     };
-    let Some(previous) = store.fresh_record(planned.stage, published_key) else {
+    // Only what the old record says is read here, not its files.
+    let Some(previous) = store.read_record(planned.stage, published_key) else {
         return StageStatus::Stale {
             reasons: vec![StaleReason::CachedRunMissing],
         };

@@ -7,7 +7,9 @@
 //! ```
 //!
 //! A stage directory only ever appears under its final name complete, with its record,
-//! so a crash at any point leaves either a fresh entry or none.
+//! so a crash at any point leaves either a fresh entry or none. What happens to it afterwards
+//! (a disk error, a truncated copy, an rsync between nodes) is caught by [`ArtifactStore::lookup`],
+//! which checks the files against the record's digests.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -17,11 +19,33 @@ use super::error::EngineError;
 use super::key::Key;
 use super::record::StageRecord;
 use super::stage_id::StageId;
+use super::verify::{Corruption, Verifier};
 
 /// Name of the store directory inside the output directory.
 pub const CACHE_DIR: &str = ".cache";
 
 const CHUNKS_SUFFIX: &str = ".chunks";
+
+/// What the store holds for one (stage, key).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Lookup {
+    /// A finished run whose files match its record: safe to use and publish.
+    Fresh(StageRecord),
+    /// A finished run with a damaged file: to be recomputed, never used.
+    Corrupt(Corruption),
+    /// No finished run.
+    Absent,
+}
+
+impl Lookup {
+    /// The record, if the entry can be used.
+    pub fn fresh(self) -> Option<StageRecord> {
+        match self {
+            Lookup::Fresh(record) => Some(record),
+            Lookup::Corrupt(_) | Lookup::Absent => None,
+        }
+    }
+}
 
 /// Paths and atomic operations of one output directory's store.
 #[derive(Debug, Clone)]
@@ -74,11 +98,23 @@ impl ArtifactStore {
         Ok(dirs)
     }
 
-    /// The record of a finished run of `stage` with `key`, if the store holds a readable one.
-    /// An unreadable or mismatched record counts as absent, so the stage simply runs again.
-    pub fn fresh_record(&self, stage: StageId, key: Key) -> Option<StageRecord> {
+    /// The record of a finished run of `stage` with `key`, if the store holds a readable one,
+    /// without checking the files (for what a record says, not for using its files: see
+    /// [`Self::lookup`]). An unreadable or mismatched record counts as absent.
+    pub fn read_record(&self, stage: StageId, key: Key) -> Option<StageRecord> {
         let record = StageRecord::read_from(&self.artifact_dir(stage, key)).ok()??;
         (record.stage == stage && record.key == key).then_some(record)
+    }
+
+    /// The stored run of `stage` with `key`, its files checked against the record's digests.
+    pub fn lookup(&self, stage: StageId, key: Key, verifier: &Verifier) -> Lookup {
+        let Some(record) = self.read_record(stage, key) else {
+            return Lookup::Absent;
+        };
+        match verifier.check_entry(&self.artifact_dir(stage, key), &record.artifacts) {
+            Ok(()) => Lookup::Fresh(record),
+            Err(corruption) => Lookup::Corrupt(corruption),
+        }
     }
 
     /// Creates an empty temporary directory for a new run of `stage` with `key`.

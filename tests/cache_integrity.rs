@@ -1,0 +1,107 @@
+//! The issue's damaged cache, through the `graspx` binary: after a run, the stored
+//! `metrics.parquet` is truncated to 100 bytes. `graspx status` reports the stage corrupt,
+//! naming the file; the next run warns, naming it, recomputes the stage instead of publishing
+//! the damaged file, and publishes the same bytes as before.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const MANIFEST: &str = r#"
+[experiment]
+name = "damaged"
+seed = 13
+output = "out"
+
+[simulate]
+shapes = ["box", "cylinder"]
+sizes = ["medium"]
+orientations = ["normal", "rotated"]
+attempts_per_configuration = 3
+"#;
+
+fn graspx(dir: &Path, args: &[&str]) -> Output {
+    let output = Command::new(env!("CARGO_BIN_EXE_graspx"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "graspx {args:?}: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    output
+}
+
+/// The one stored `metrics.parquet` under `.cache/extract/<key>/`.
+fn stored_metrics(out: &Path) -> PathBuf {
+    let entries: Vec<PathBuf> = std::fs::read_dir(out.join(".cache/extract"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.join("metrics.parquet").is_file())
+        .collect();
+    assert_eq!(entries.len(), 1, "{entries:?}");
+    entries[0].join("metrics.parquet")
+}
+
+#[test]
+fn a_truncated_cached_file_is_reported_and_recomputed_never_published() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("m.toml"), MANIFEST).unwrap();
+    let run = ["run", "m.toml", "--until", "extract", "--jobs", "2"];
+    graspx(dir.path(), &run);
+    let out = dir.path().join("out");
+    let original = std::fs::read(out.join("metrics.parquet")).unwrap();
+
+    let stored = stored_metrics(&out);
+    let mut permissions = std::fs::metadata(&stored).unwrap().permissions();
+    #[allow(clippy::permissions_set_readonly_false)]
+    permissions.set_readonly(false);
+    std::fs::set_permissions(&stored, permissions).unwrap();
+    std::fs::OpenOptions::new()
+        .write(true)
+        .open(&stored)
+        .unwrap()
+        .set_len(100)
+        .unwrap();
+
+    let status = String::from_utf8(graspx(dir.path(), &["status", "m.toml"]).stdout).unwrap();
+    let extract = status
+        .lines()
+        .find(|l| l.starts_with("extract"))
+        .unwrap_or_else(|| panic!("no extract line in {status}"));
+    let named = &stored;
+    assert!(
+        extract.contains("corrupt (")
+            && extract.contains(&format!("{} is 100 bytes", named.display())),
+        "{status}"
+    );
+    assert!(
+        status
+            .lines()
+            .any(|l| l.starts_with("simulate") && l.ends_with("fresh"))
+    );
+
+    let log = String::from_utf8(graspx(dir.path(), &run).stderr).unwrap();
+    assert!(
+        log.contains(&format!(
+            "warning: extract: the stored run is damaged: {} is 100 bytes",
+            named.display()
+        )),
+        "{log}"
+    );
+    assert!(
+        log.lines()
+            .any(|l| l.starts_with("extract") && l.contains("its stored run was damaged")),
+        "{log}"
+    );
+    assert!(
+        log.lines()
+            .any(|l| l.starts_with("simulate") && l.contains("cached"))
+    );
+    assert_eq!(
+        std::fs::read(out.join("metrics.parquet")).unwrap(),
+        original
+    );
+    assert_eq!(std::fs::read(&stored).unwrap(), original);
+}
