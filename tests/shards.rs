@@ -1,11 +1,12 @@
 //! Shards of the simulate stage (`graspx run M --shard I/N`, then `graspx merge M`): the merged
-//! table is byte-identical to a single-machine run, a missing shard is named, and a shard made
-//! from a different manifest is rejected.
+//! table is byte-identical to a single-machine run, completeness is counted in chunks (shards of
+//! two splits merge), missing chunks are named with the shard commands that compute them, and
+//! a shard made from a different manifest is named.
 
 use std::path::Path;
 
 use graspx::engine::{
-    EngineError, Pipeline, ProgressFactory, RunOptions, Shard, ShardOutcome, StageId,
+    ChunksReady, EngineError, Pipeline, ProgressFactory, RunOptions, Shard, ShardOutcome, StageId,
 };
 use graspx::manifest::Manifest;
 use graspx::pipeline;
@@ -60,7 +61,10 @@ fn merged_shards_equal_a_single_machine_run_byte_for_byte() {
     for index in [2, 0, 1] {
         run_shard(&p, index, 3);
     }
-    assert_eq!(p.check_shards().unwrap(), Some(3));
+    let ready = p.check_shards().unwrap();
+    let shards: Vec<Shard> = [0, 1, 2].map(|i| Shard::new(i, 3).unwrap()).to_vec();
+    // 2 shapes × 2 orientations × 3 attempts in chunks of 2.
+    assert_eq!(ready, Some(ChunksReady { chunks: 6, shards }));
     p.run(&until_simulate(1)).unwrap();
 
     let bytes = |dir: &Path| std::fs::read(dir.join("out/episodes.parquet")).unwrap();
@@ -77,7 +81,7 @@ fn merged_shards_equal_a_single_machine_run_byte_for_byte() {
 }
 
 #[test]
-fn a_missing_shard_is_named() {
+fn missing_chunks_are_named_with_the_shard_that_computes_them() {
     let dir = tempfile::tempdir().unwrap();
     let p = pipeline_in(dir.path(), MANIFEST);
     assert!(matches!(
@@ -88,26 +92,74 @@ fn a_missing_shard_is_named() {
     run_shard(&p, 2, 3);
     let error = p.check_shards().unwrap_err();
     let message = error.to_string();
+    // Shard 1 of 3 owns chunks 1 and 4.
     assert!(
-        matches!(error, EngineError::ShardsMissing { first, .. } if first == Shard::new(1, 3).unwrap())
+        matches!(&error, EngineError::ChunksMissing { missing, total: 6, .. } if *missing == [1, 4]),
+        "{error:?}"
     );
     assert!(
-        message.contains("shard 1/3") && message.contains("--shard 1/3"),
+        message.contains("2 of its 6 chunks are missing (chunks 1, 4)")
+            && message.contains("`graspx run MANIFEST --shard 1/3`")
+            && message.contains("`sbatch --array=1 simulate.sbatch`")
+            && message.contains("the finished chunks are kept"),
         "{message}"
     );
+    // Running the named shard completes the set.
+    run_shard(&p, 1, 3);
+    assert!(p.check_shards().unwrap().is_some());
 }
 
 #[test]
-fn a_shard_from_another_manifest_is_rejected() {
+fn shards_of_two_splits_merge_once_every_chunk_is_in() {
+    let single = tempfile::tempdir().unwrap();
+    pipeline_in(single.path(), MANIFEST)
+        .run(&until_simulate(1))
+        .unwrap();
+
+    let dir = tempfile::tempdir().unwrap();
+    let p = pipeline_in(dir.path(), MANIFEST);
+    // Half the work as 2 shards, then the job re-split into 3: chunks 0, 2, 4, then 1, 4 and 2, 5.
+    run_shard(&p, 0, 2);
+    run_shard(&p, 1, 3);
+    run_shard(&p, 2, 3);
+    let error = p.check_shards().unwrap_err();
+    assert!(
+        matches!(&error, EngineError::ChunksMissing { missing, .. } if *missing == [3]),
+        "{error:?}"
+    );
+    assert!(error.to_string().contains("--shard 0/3"), "{error}");
+    run_shard(&p, 0, 3);
+    let ready = p.check_shards().unwrap().expect("every chunk is in");
+    assert_eq!(ready.chunks, 6);
+    assert_eq!(ready.shards.len(), 4);
+    p.run(&until_simulate(1)).unwrap();
+    let bytes = |dir: &Path| std::fs::read(dir.join("out/episodes.parquet")).unwrap();
+    assert_eq!(bytes(single.path()), bytes(dir.path()));
+}
+
+#[test]
+fn a_shard_from_another_manifest_is_named() {
     let dir = tempfile::tempdir().unwrap();
     let ours = pipeline_in(dir.path(), MANIFEST);
     let theirs = pipeline_in(dir.path(), &MANIFEST.replace("seed = 5", "seed = 6"));
-    run_shard(&ours, 0, 2);
     run_shard(&theirs, 1, 2);
+    // Only the other manifest's shard exists.
     let error = ours.check_shards().unwrap_err();
     assert!(
         matches!(error, EngineError::ShardFromOtherManifest { shard, .. } if shard == Shard::new(1, 2).unwrap()),
         "{error}"
     );
-    assert!(error.to_string().contains("different manifest"), "{error}");
+    // Ours is half done; the gap is the shard that ran with the other manifest.
+    run_shard(&ours, 0, 2);
+    let error = ours.check_shards().unwrap_err();
+    assert!(
+        matches!(&error, EngineError::ChunksMissing { other_manifest: Some((shard, _)), .. } if *shard == Shard::new(1, 2).unwrap()),
+        "{error}"
+    );
+    let message = error.to_string();
+    assert!(
+        message.contains("shard 1/2 was computed from a different manifest")
+            && message.contains("--shard 1/2"),
+        "{message}"
+    );
 }

@@ -7,7 +7,7 @@ use std::process::Command;
 use anyhow::{Context, anyhow};
 
 use crate::cli::Failure;
-use crate::cli::experiment::{current_dir, load, run_all};
+use crate::cli::experiment::{current_dir, load, run_pipeline};
 use crate::cluster::kubernetes::{self, KubernetesOptions};
 use crate::cluster::slurm::{self, SlurmOptions};
 use crate::cluster::{ClusterJob, absolute, job_name};
@@ -93,20 +93,28 @@ pub struct KubernetesArgs {
     pub parallelism: Option<u64>,
 }
 
-/// `graspx merge M`: checks that every shard is in and made from this manifest, then runs the
+/// `graspx merge M`: checks that every chunk is in, computed from this manifest, then runs the
 /// pipeline, which merges the chunks and carries on through the later stages.
 pub fn merge(args: &MergeArgs) -> Result<(), Failure> {
     let manifest = load(&args.manifest)?;
-    let pipeline = pipeline::pipeline(&manifest, &current_dir()?, ProgressFactory::silent())?;
+    // One pipeline for the check and the run, so each stored file is hashed once.
+    let pipeline = pipeline::pipeline(&manifest, &current_dir()?, ProgressFactory::from_env())?;
     match pipeline.check_shards().map_err(Failure::input)? {
-        Some(count) => eprintln!(
-            "{}: all {count} shards present; merging",
-            manifest.experiment.name
-        ),
+        Some(ready) => {
+            let from = match ready.shards.len() {
+                0 => String::new(),
+                n => format!(" (from {n} shard runs)"),
+            };
+            eprintln!(
+                "{}: all {} chunks present{from}; merging",
+                manifest.experiment.name, ready.chunks
+            );
+        }
         None => eprintln!("{}: shards already merged", manifest.experiment.name),
     }
-    run_all(
+    run_pipeline(
         &manifest,
+        &pipeline,
         &RunOptions {
             until: args.until,
             force: Vec::new(),

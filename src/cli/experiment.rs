@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use crate::cli::Failure;
-use crate::engine::{Outcome, ProgressFactory, RunOptions, Shard, ShardOutcome, StageId};
+use crate::engine::{Outcome, Pipeline, ProgressFactory, RunOptions, Shard, ShardOutcome, StageId};
 use crate::manifest::Manifest;
 use crate::pipeline;
 
@@ -27,9 +27,9 @@ pub struct RunArgs {
     /// Worker threads (default: one per core).
     #[arg(long, short = 'j', default_value_t = 0)]
     pub jobs: usize,
-    /// Compute only shard I of N of the simulate stage (`I/N`, 0-based), or `auto` to take
-    /// it from a Slurm job array or a Kubernetes Indexed Job; then stop. `graspx merge`
-    /// assembles the shards.
+    /// Compute only shard I of N of the simulate stage (`I/N`, 0-based: the chunks whose index
+    /// is I mod N), then stop; `graspx merge` assembles the shards. `auto` takes I from
+    /// SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX and N from GRASPX_SHARD_COUNT.
     #[arg(long, value_name = "I/N|auto")]
     pub shard: Option<String>,
 }
@@ -64,9 +64,18 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
 
 /// Runs the pipeline (what is stale) and prints what each stage did.
 pub fn run_all(manifest: &Manifest, options: &RunOptions) -> Result<(), Failure> {
-    let started = Instant::now();
     let progress = ProgressFactory::from_env();
     let pipeline = pipeline::pipeline(manifest, &current_dir()?, progress)?;
+    run_pipeline(manifest, &pipeline, options)
+}
+
+/// Runs `pipeline` (what is stale) and prints what each stage did.
+pub fn run_pipeline(
+    manifest: &Manifest,
+    pipeline: &Pipeline,
+    options: &RunOptions,
+) -> Result<(), Failure> {
+    let started = Instant::now();
     let report = pipeline.run(options)?;
     for stage in &report.stages {
         let outcome = match (stage.outcome, &stage.repaired) {

@@ -1,12 +1,17 @@
-//! Kubernetes: an Indexed Job (one pod per shard; the pod's `JOB_COMPLETION_INDEX` is its
-//! shard, the count is declared in `GRASPX_SHARD_COUNT`) and a merge Job to apply once the
-//! first completes (`kubectl wait --for=condition=complete`). Both mount one volume that holds
-//! the repository and the output directory.
+//! Kubernetes: an Indexed Job (one pod per shard: `--shard $(GRASPX_SHARD_INDEX)/<count>`,
+//! the index from the pod's completion-index annotation, the count written into the Job) and
+//! a merge Job to apply once the first completes (`kubectl wait --for=condition=complete`).
+//! Both mount one volume that holds the repository and the output directory.
 
 use std::fmt::Write as _;
 
-use super::{ClusterJob, job_name};
-use crate::engine::shard::SHARD_COUNT_VAR;
+use super::{ClusterJob, Word, job_name};
+
+/// The pod's shard index, from the annotation Kubernetes sets on every pod of an Indexed Job
+/// (declared as a variable of the container, so the command can expand it as `$(…)`).
+const SHARD_INDEX_VAR: &str = "GRASPX_SHARD_INDEX";
+const COMPLETION_INDEX_FIELD: &str =
+    "metadata.annotations['batch.kubernetes.io/job-completion-index']";
 
 /// Cluster settings of the generated manifests.
 #[derive(Debug, Clone, PartialEq)]
@@ -32,7 +37,13 @@ pub fn shards_job(job: &ClusterJob, options: &KubernetesOptions) -> String {
         options.parallelism.unwrap_or(job.shards).max(1)
     );
     let _ = writeln!(yaml, "  backoffLimit: {}", job.shards * 2);
-    pod(&mut yaml, job, options, &job.shard_command(), true);
+    pod(
+        &mut yaml,
+        job,
+        options,
+        &job.shard_command(SHARD_INDEX_VAR),
+        true,
+    );
     yaml
 }
 
@@ -66,7 +77,7 @@ fn pod(
     yaml: &mut String,
     job: &ClusterJob,
     options: &KubernetesOptions,
-    command: &[String],
+    command: &[Word],
     sharded: bool,
 ) {
     let _ = writeln!(yaml, "  template:");
@@ -82,12 +93,26 @@ fn pod(
     );
     let _ = writeln!(yaml, "          command:");
     for word in command {
-        let _ = writeln!(yaml, "            - {}", yaml_string(word));
+        let text = match word {
+            Word::Text(text) => text.clone(),
+            // Kubernetes expands `$(VAR)` in a command from the container's variables.
+            Word::Shard {
+                index_variable,
+                count,
+            } => format!("$({index_variable})/{count}"),
+        };
+        let _ = writeln!(yaml, "            - {}", yaml_string(&text));
     }
     if sharded {
         let _ = writeln!(yaml, "          env:");
-        let _ = writeln!(yaml, "            - name: {SHARD_COUNT_VAR}");
-        let _ = writeln!(yaml, "              value: \"{}\"", job.shards);
+        let _ = writeln!(yaml, "            - name: {SHARD_INDEX_VAR}");
+        let _ = writeln!(yaml, "              valueFrom:");
+        let _ = writeln!(yaml, "                fieldRef:");
+        let _ = writeln!(
+            yaml,
+            "                  fieldPath: {}",
+            yaml_string(COMPLETION_INDEX_FIELD)
+        );
     }
     let _ = writeln!(yaml, "          resources:");
     let _ = writeln!(yaml, "            requests:");
@@ -149,10 +174,10 @@ mod tests {
             "  completionMode: Indexed",
             "  completions: 16",
             "  parallelism: 8",
-            "            - name: GRASPX_SHARD_COUNT",
-            "              value: \"16\"",
+            "            - name: GRASPX_SHARD_INDEX",
+            "                  fieldPath: \"metadata.annotations['batch.kubernetes.io/job-completion-index']\"",
             "            - \"--shard\"",
-            "            - \"auto\"",
+            "            - \"$(GRASPX_SHARD_INDEX)/16\"",
             "            claimName: \"graspx-work\"",
         ] {
             assert!(
@@ -166,6 +191,6 @@ mod tests {
     fn merge_job_is_a_single_pod_without_a_shard() {
         let yaml = merge_job(&job(), &options());
         assert!(yaml.lines().any(|l| l == "            - \"merge\""));
-        assert!(!yaml.contains("Indexed") && !yaml.contains(SHARD_COUNT_VAR));
+        assert!(!yaml.contains("Indexed") && !yaml.contains(SHARD_INDEX_VAR));
     }
 }

@@ -1,8 +1,11 @@
 //! Scale-out on the schedulers labs already run: job scripts for a Slurm job array and a
-//! Kubernetes Indexed Job, each task running one shard of the simulate stage
-//! (`graspx run M --shard auto`), and a merge job that assembles the shards and carries on
-//! through the later stages (`graspx merge M`). This module only writes text; submitting is
-//! `sbatch` / `kubectl`'s job.
+//! Kubernetes Indexed Job, each task running one shard of the simulate stage, and a merge job
+//! that assembles the shards and carries on through the later stages (`graspx merge M`). This
+//! module only writes text; submitting is `sbatch` / `kubectl`'s job.
+//!
+//! A task's command line is `graspx run M --shard <index>/<count>`: the index comes from the
+//! scheduler's variable when the task starts, the count is written into the script, so a task
+//! re-submitted on its own is still the same shard of the same split.
 
 pub mod kubernetes;
 pub mod slurm;
@@ -28,32 +31,54 @@ pub struct ClusterJob {
     pub merge_until: Option<String>,
 }
 
+/// A word of a generated command line.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Word {
+    /// Literal text.
+    Text(String),
+    /// `<index>/<count>`: the index is the task's environment variable `index_variable`,
+    /// expanded when the task starts; the count is fixed when the job is written.
+    Shard {
+        index_variable: &'static str,
+        count: u64,
+    },
+}
+
+impl Word {
+    fn text(text: impl Into<String>) -> Word {
+        Word::Text(text.into())
+    }
+}
+
 impl ClusterJob {
     /// The merge job's command line.
-    fn merge_command(&self) -> Vec<String> {
+    fn merge_command(&self) -> Vec<Word> {
         let mut command = vec![
-            self.program.display().to_string(),
-            "merge".to_owned(),
-            self.manifest.display().to_string(),
-            "--jobs".to_owned(),
-            self.cpus_per_task.to_string(),
+            Word::text(self.program.display().to_string()),
+            Word::text("merge"),
+            Word::text(self.manifest.display().to_string()),
+            Word::text("--jobs"),
+            Word::text(self.cpus_per_task.to_string()),
         ];
         if let Some(until) = &self.merge_until {
-            command.extend(["--until".to_owned(), until.clone()]);
+            command.extend([Word::text("--until"), Word::text(until.clone())]);
         }
         command
     }
 
-    /// One shard task's command line (its shard comes from the scheduler's environment).
-    fn shard_command(&self) -> Vec<String> {
+    /// One shard task's command line: shard `$index_variable` of this job's shard count.
+    fn shard_command(&self, index_variable: &'static str) -> Vec<Word> {
         vec![
-            self.program.display().to_string(),
-            "run".to_owned(),
-            self.manifest.display().to_string(),
-            "--shard".to_owned(),
-            "auto".to_owned(),
-            "--jobs".to_owned(),
-            self.cpus_per_task.to_string(),
+            Word::text(self.program.display().to_string()),
+            Word::text("run"),
+            Word::text(self.manifest.display().to_string()),
+            Word::text("--shard"),
+            Word::Shard {
+                index_variable,
+                count: self.shards,
+            },
+            Word::text("--jobs"),
+            Word::text(self.cpus_per_task.to_string()),
         ]
     }
 }
@@ -86,10 +111,17 @@ fn shell_word(word: &str) -> String {
     }
 }
 
-fn shell_line(words: &[String]) -> String {
+/// A POSIX shell command line; a shard word expands its variable: `"${VAR}/N"`.
+fn shell_line(words: &[Word]) -> String {
     words
         .iter()
-        .map(|w| shell_word(w))
+        .map(|word| match word {
+            Word::Text(text) => shell_word(text),
+            Word::Shard {
+                index_variable,
+                count,
+            } => format!("\"${{{index_variable}}}/{count}\""),
+        })
         .collect::<Vec<_>>()
         .join(" ")
 }

@@ -1,9 +1,12 @@
 //! Slurm: a job-array script (one array task per shard of the simulate stage) and a merge
 //! script that `sbatch --dependency=afterok:<array>` starts once every task has succeeded.
+//! Array task `i` runs `--shard "${SLURM_ARRAY_TASK_ID}/n"`, so `sbatch --array=7
+//! simulate.sbatch` re-runs shard 7 of `n` alone.
 
 use std::fmt::Write as _;
 
-use super::{ClusterJob, job_name, shell_line, shell_word};
+use super::{ClusterJob, Word, job_name, shell_line, shell_word};
+use crate::engine::shard::SLURM_TASK_ID;
 
 /// Scheduler settings of the generated scripts.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -30,7 +33,7 @@ pub fn array_script(job: &ClusterJob, options: &SlurmOptions) -> String {
                 .to_string()
         )
     );
-    body(&mut script, job, &job.shard_command());
+    body(&mut script, job, &job.shard_command(SLURM_TASK_ID));
     script
 }
 
@@ -69,7 +72,7 @@ fn header(job: &ClusterJob, options: &SlurmOptions, part: &str) -> String {
     script
 }
 
-fn body(script: &mut String, job: &ClusterJob, command: &[String]) {
+fn body(script: &mut String, job: &ClusterJob, command: &[Word]) {
     script.push_str("set -euo pipefail\n");
     let _ = writeln!(
         script,
@@ -112,7 +115,7 @@ mod tests {
             "#SBATCH --time=01:00:00",
             "#SBATCH --output=/lab/logs/simulate-%a.out",
             "cd /lab/graspx",
-            "exec /opt/graspx/bin/graspx run /lab/graspx/experiments/smoke.toml --shard auto --jobs 2",
+            "exec /opt/graspx/bin/graspx run /lab/graspx/experiments/smoke.toml --shard \"${SLURM_ARRAY_TASK_ID}/4\" --jobs 2",
         ] {
             assert!(
                 script.lines().any(|l| l == line),

@@ -69,6 +69,14 @@ pub enum EngineError {
     Locked { dir: PathBuf, pid: Option<u32> },
 
     #[error(
+        "output directory {} is in use by shard runs (`graspx run MANIFEST --shard I/N`); wait \
+         for them to finish, then run or merge (lock file {})",
+        dir.display(),
+        dir.join(".lock").display()
+    )]
+    LockedByShards { dir: PathBuf },
+
+    #[error(
         "pipeline stages must be in the order {}; '{later}' was listed before '{earlier}'",
         stage_list()
     )]
@@ -147,35 +155,37 @@ pub enum EngineError {
     },
 
     #[error(
-        "shard {first} of the {stage} stage is missing (missing shards: {missing} of {count}); \
-         run `graspx run MANIFEST --shard {first}` (or resubmit that array task), then merge again"
+        "cannot merge the {stage} stage yet: {} of its {total} chunks are missing (chunks {}); \
+         {advice}, then merge again (the finished chunks are kept){}",
+        missing.len(),
+        super::shard::index_ranges(missing),
+        other_manifest
+            .as_ref()
+            .map(|(shard, key)| format!(
+                "; shard {shard} was computed from a different manifest (stage key {key})"
+            ))
+            .unwrap_or_default()
     )]
-    ShardsMissing {
+    ChunksMissing {
         stage: StageId,
-        count: u64,
-        missing: String,
-        first: super::shard::Shard,
+        total: u64,
+        /// Ascending chunk indices.
+        missing: Vec<u64>,
+        /// What to run, from [`super::shard::missing_chunks_advice`].
+        advice: String,
+        /// A shard of this split that did run, but with another manifest's key.
+        other_manifest: Option<(super::shard::Shard, Key)>,
     },
 
     #[error(
         "shard {shard} of the {stage} stage was computed from a different manifest (stage key \
-         {found}, this manifest's is {expected}); re-run that shard with this manifest"
+         {found}, this manifest's is {expected}); run the shards with this manifest"
     )]
     ShardFromOtherManifest {
         stage: StageId,
         shard: super::shard::Shard,
         found: Key,
         expected: Key,
-    },
-
-    #[error(
-        "the {stage} stage has shards of two different splits ({first} and {second} shards); \
-         remove the chunks directory of one split and run its shards again"
-    )]
-    ShardCountsDiffer {
-        stage: StageId,
-        first: u64,
-        second: u64,
     },
 
     #[error("no stage in this pipeline works in chunks, so it cannot run as shards")]

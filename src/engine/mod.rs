@@ -34,7 +34,9 @@ pub use lock::OutputLock;
 pub use progress::{ProgressFactory, StageProgress};
 pub use publish::PublishedState;
 pub use record::StageRecord;
-pub use runner::{Outcome, Pipeline, RunOptions, RunReport, ShardOutcome, StageReport};
+pub use runner::{
+    ChunksReady, Outcome, Pipeline, RunOptions, RunReport, ShardOutcome, StageReport,
+};
 pub use shard::{Shard, ShardMarker};
 pub use stage::{Chunking, Stage, StageContext, StageOutput};
 pub use stage_id::StageId;

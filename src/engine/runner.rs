@@ -26,7 +26,7 @@ use super::publish::{
     sweep_output_temporaries,
 };
 use super::record::{RECORD_FILE, StageRecord};
-use super::shard::{Shard, ShardMarker, check_complete, markers_in};
+use super::shard::{Shard, ShardMarker, markers_in, missing_chunks_advice};
 use super::stage::{Chunking, Stage, StageContext, StageOutput};
 use super::stage_id::StageId;
 use super::status::{StatusLine, stage_statuses};
@@ -101,6 +101,14 @@ pub enum ShardOutcome {
     Computed(ShardMarker),
     /// The stage is already complete in the store (a merge ran); nothing to do.
     AlreadyMerged { stage: StageId },
+}
+
+/// A chunked stage whose every chunk is computed, ready to merge.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ChunksReady {
+    pub chunks: u64,
+    /// The shards that left a marker (none if the chunks came from a resumed local run).
+    pub shards: Vec<Shard>,
 }
 
 /// An ordered list of stages bound to an output directory.
@@ -336,11 +344,12 @@ impl Pipeline {
         Ok(ShardOutcome::Computed(marker))
     }
 
-    /// Checks that every shard of the chunked stage is in and made from this manifest; returns
-    /// the shard count, or `None` when the stage is already merged. Errors name what is missing.
-    pub fn check_shards(&self) -> Result<Option<u64>, EngineError> {
+    /// Checks that every chunk of the chunked stage is computed for this manifest's key,
+    /// however the work was split: returns what is ready, or `None` when the stage is already
+    /// merged. Errors name the missing chunks and the shard commands that compute them.
+    pub fn check_shards(&self) -> Result<Option<ChunksReady>, EngineError> {
         let plan = plan_keys(&self.stages);
-        let (position, _, _) = self.chunked_stage()?;
+        let (position, _, chunking) = self.chunked_stage()?;
         let planned = &plan[position];
         let store = ArtifactStore::new(&self.output_dir);
         if self.is_stored(&store, planned) {
@@ -354,21 +363,45 @@ impl Pipeline {
                 elsewhere.extend(markers_in(&dir)?);
             }
         }
-        if markers.is_empty() {
-            if let Some(other) = elsewhere.first() {
-                return Err(EngineError::ShardFromOtherManifest {
+        if !own_dir.is_dir() {
+            return Err(match elsewhere.first() {
+                Some(other) => EngineError::ShardFromOtherManifest {
                     stage: planned.stage,
                     shard: other.shard,
                     found: other.key,
                     expected: planned.key,
-                });
-            }
-            return Err(EngineError::NoShards {
-                stage: planned.stage,
-                dir: own_dir,
+                },
+                None => EngineError::NoShards {
+                    stage: planned.stage,
+                    dir: own_dir,
+                },
             });
         }
-        check_complete(planned.stage, planned.key, &markers, &elsewhere)
+        let chunks = chunking.chunk_set(&own_dir)?;
+        let missing = chunks.pending_chunks();
+        if missing.is_empty() {
+            return Ok(Some(ChunksReady {
+                chunks: chunks.chunk_count(),
+                shards: markers.iter().map(|m| m.shard).collect(),
+            }));
+        }
+        // A shard of this split that ran with another manifest explains a gap.
+        let other_manifest = elsewhere
+            .iter()
+            .find(|other| {
+                markers.iter().all(|m| m.shard != other.shard)
+                    && missing
+                        .iter()
+                        .any(|c| c % other.shard.count == other.shard.index)
+            })
+            .map(|other| (other.shard, other.key));
+        Err(EngineError::ChunksMissing {
+            stage: planned.stage,
+            total: chunks.chunk_count(),
+            advice: missing_chunks_advice(&missing, &markers),
+            missing,
+            other_manifest,
+        })
     }
 
     /// Whether `planned`'s stored run exists and matches its record.

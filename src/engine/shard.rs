@@ -4,8 +4,16 @@
 //! simulates depends on the indices alone and the merged table is byte-identical to a
 //! single-machine run. Each finished shard leaves a marker
 //! `<output>/.cache/<stage>/<key>.chunks/shard-0003-of-0004.json` naming the stage key it was
-//! computed for; the merge checks that every shard of `n` is there and made from this
-//! manifest's key, and names any shard that is missing or was made from another manifest.
+//! computed for and the chunks it owns. The merge counts chunks, not shards: it goes ahead
+//! when every chunk of this manifest's key is there, however the work was split (shards of
+//! two splits, a resumed local run), and otherwise names the missing chunks and the shard
+//! commands that compute them ([`missing_chunks_advice`]). Nothing it says deletes finished
+//! work.
+//!
+//! A task's shard count comes from the job it belongs to (the generated scripts write
+//! `--shard <index>/<count>`), never from the size of the array it was submitted in: a task
+//! re-submitted alone (`sbatch --array=7 simulate.sbatch`) is still shard 7 of the original
+//! count, and computes only its own chunks.
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -19,13 +27,13 @@ use super::key::Key;
 use super::stage_id::StageId;
 use super::timestamp::now_rfc3339;
 
-/// Slurm's job-array task variables, set in every array task.
+/// Slurm's job-array task index, set in every array task.
 pub const SLURM_TASK_ID: &str = "SLURM_ARRAY_TASK_ID";
-pub const SLURM_TASK_COUNT: &str = "SLURM_ARRAY_TASK_COUNT";
-pub const SLURM_TASK_MIN: &str = "SLURM_ARRAY_TASK_MIN";
 /// Kubernetes sets this in every pod of an Indexed Job.
 pub const K8S_COMPLETION_INDEX: &str = "JOB_COMPLETION_INDEX";
-/// Kubernetes does not tell a pod the job's completion count, so the Job manifest declares it.
+/// The shard count for `--shard auto`, declared by the job. Slurm's own
+/// `SLURM_ARRAY_TASK_COUNT` is deliberately not used: it is the size of the array a task was
+/// submitted in, 1 for a task re-submitted alone.
 pub const SHARD_COUNT_VAR: &str = "GRASPX_SHARD_COUNT";
 
 /// Shard `index` of `count` (0-based).
@@ -41,11 +49,18 @@ pub enum ShardSpecError {
     #[error("--shard {0:?}: expected I/N with 0 <= I < N (e.g. 0/4), or \"auto\"")]
     Syntax(String),
     #[error(
-        "--shard auto: no shard in the environment; expected {SLURM_TASK_ID} and \
-         {SLURM_TASK_COUNT} (a Slurm job array) or {K8S_COMPLETION_INDEX} and {SHARD_COUNT_VAR} \
-         (a Kubernetes Indexed Job); pass --shard I/N outside a cluster job"
+        "--shard auto: no shard in the environment; expected {SLURM_TASK_ID} (a Slurm job \
+         array) or {K8S_COMPLETION_INDEX} (a Kubernetes Indexed Job) for the index, and \
+         {SHARD_COUNT_VAR} for the count, declared by the job; or pass --shard I/N (the scripts \
+         of `graspx submit` write --shard \"${SLURM_TASK_ID}/N\")"
     )]
     NoEnvironment,
+    #[error(
+        "--shard auto: {variable} gives the shard index, but {SHARD_COUNT_VAR} (the shard count) \
+         is not set; declare it in the job (`export {SHARD_COUNT_VAR}=N`), or pass \
+         --shard \"${variable}/N\""
+    )]
+    NoCount { variable: &'static str },
     #[error("--shard auto: {variable}={value:?} is not a non-negative integer")]
     BadVariable {
         variable: &'static str,
@@ -63,7 +78,8 @@ impl Shard {
         Ok(Shard { index, count })
     }
 
-    /// The shard a cluster task runs, from Slurm's or Kubernetes' variables in `lookup`.
+    /// The shard a cluster task runs: the index from Slurm's or Kubernetes' variable in
+    /// `lookup`, the count from [`SHARD_COUNT_VAR`].
     pub fn from_environment(
         lookup: impl Fn(&str) -> Option<String>,
     ) -> Result<Shard, ShardSpecError> {
@@ -80,17 +96,16 @@ impl Shard {
                 })
                 .transpose()
         };
-        let (index, count) = match (number(SLURM_TASK_ID)?, number(SLURM_TASK_COUNT)?) {
-            (Some(id), Some(count)) => {
-                // An array declared as --array=1-4 numbers its tasks from 1.
-                let min = number(SLURM_TASK_MIN)?.unwrap_or(0);
-                (id.saturating_sub(min), count)
-            }
-            _ => match (number(K8S_COMPLETION_INDEX)?, number(SHARD_COUNT_VAR)?) {
-                (Some(index), Some(count)) => (index, count),
-                _ => return Err(ShardSpecError::NoEnvironment),
+        // The array index is the shard index as it is: an offset such as SLURM_ARRAY_TASK_MIN
+        // would change with the array a task is re-submitted in.
+        let (variable, index) = match number(SLURM_TASK_ID)? {
+            Some(index) => (SLURM_TASK_ID, index),
+            None => match number(K8S_COMPLETION_INDEX)? {
+                Some(index) => (K8S_COMPLETION_INDEX, index),
+                None => return Err(ShardSpecError::NoEnvironment),
             },
         };
+        let count = number(SHARD_COUNT_VAR)?.ok_or(ShardSpecError::NoCount { variable })?;
         Shard::new(index, count).map_err(|_| ShardSpecError::OutOfRange { index, count })
     }
 
@@ -198,60 +213,65 @@ pub fn markers_in(chunks_dir: &Path) -> Result<Vec<ShardMarker>, EngineError> {
     Ok(markers)
 }
 
-/// Checks that the shards in `markers` (this key's) form one complete set `0..n`; for a missing
-/// shard, `elsewhere` lists markers of the same stage made from other keys (other manifests).
-pub fn check_complete(
-    stage: StageId,
-    key: Key,
-    markers: &[ShardMarker],
-    elsewhere: &[ShardMarker],
-) -> Result<Option<u64>, EngineError> {
-    let Some(count) = markers.first().map(|m| m.shard.count) else {
-        return Ok(None);
+/// What to run to compute the `missing` chunks (ascending) of a stage, given the markers of
+/// the shards that already ran with this key (whose split is reused, so the commands name the
+/// same shards as the job's scripts).
+pub fn missing_chunks_advice(missing: &[u64], markers: &[ShardMarker]) -> String {
+    let mut counts: Vec<u64> = markers.iter().map(|m| m.shard.count).collect();
+    counts.sort_unstable();
+    counts.dedup();
+    let Some(&count) = counts.last() else {
+        return "run `graspx run MANIFEST` (it computes only the missing chunks), or \
+                `graspx run MANIFEST --shard I/N` for every I"
+            .to_owned();
     };
-    if let Some(other) = markers.iter().find(|m| m.shard.count != count) {
-        return Err(EngineError::ShardCountsDiffer {
-            stage,
-            first: count,
-            second: other.shard.count,
-        });
-    }
-    if let Some(bad) = markers.iter().find(|m| m.key != key || m.stage != stage) {
-        return Err(EngineError::ShardFromOtherManifest {
-            stage,
-            shard: bad.shard,
-            found: bad.key,
-            expected: key,
-        });
-    }
-    let missing: Vec<u64> = (0..count)
-        .filter(|index| !markers.iter().any(|m| m.shard.index == *index))
+    let mut shards: Vec<u64> = missing.iter().map(|chunk| chunk % count).collect();
+    shards.dedup();
+    shards.sort_unstable();
+    shards.dedup();
+    let commands: Vec<String> = shards
+        .iter()
+        .take(4)
+        .map(|index| format!("`graspx run MANIFEST --shard {index}/{count}`"))
         .collect();
-    if let Some(&first) = missing.first() {
-        let shard = Shard {
-            index: first,
-            count,
-        };
-        if let Some(other) = elsewhere.iter().find(|m| m.shard == shard) {
-            return Err(EngineError::ShardFromOtherManifest {
-                stage,
-                shard,
-                found: other.key,
-                expected: key,
-            });
+    let more = shards.len().saturating_sub(commands.len());
+    let more = if more > 0 {
+        format!(" and {more} more")
+    } else {
+        String::new()
+    };
+    let indices: Vec<String> = shards.iter().map(u64::to_string).collect();
+    format!(
+        "run {}{more} (or re-submit those tasks of the job array: `sbatch --array={} \
+         simulate.sbatch`)",
+        commands.join(", "),
+        indices.join(",")
+    )
+}
+
+/// `0-3, 7, 9-10`: ascending indices as ranges (the first dozen, then how many more).
+pub fn index_ranges(indices: &[u64]) -> String {
+    const SHOWN: usize = 12;
+    let mut parts: Vec<String> = Vec::new();
+    let mut iter = indices.iter().copied().peekable();
+    while let Some(start) = iter.next() {
+        let mut end = start;
+        while iter.peek() == Some(&(end + 1)) {
+            end += 1;
+            iter.next();
         }
-        return Err(EngineError::ShardsMissing {
-            stage,
-            count,
-            missing: missing
-                .iter()
-                .map(|i| i.to_string())
-                .collect::<Vec<_>>()
-                .join(", "),
-            first: shard,
+        parts.push(if end == start {
+            start.to_string()
+        } else {
+            format!("{start}-{end}")
         });
     }
-    Ok(Some(count))
+    let more = parts.len().saturating_sub(SHOWN);
+    parts.truncate(SHOWN);
+    if more > 0 {
+        parts.push(format!("… and {more} more ranges"));
+    }
+    parts.join(", ")
 }
 
 fn hostname() -> String {
@@ -277,7 +297,7 @@ mod tests {
     }
 
     #[test]
-    fn reads_slurm_then_kubernetes_variables() {
+    fn reads_the_index_from_slurm_or_kubernetes_and_the_count_from_the_job() {
         let env = |pairs: &'static [(&'static str, &'static str)]| {
             move |name: &str| {
                 pairs
@@ -286,14 +306,26 @@ mod tests {
                     .map(|(_, v)| v.to_string())
             }
         };
-        let slurm = env(&[
-            (SLURM_TASK_ID, "3"),
-            (SLURM_TASK_COUNT, "4"),
-            (SLURM_TASK_MIN, "1"),
+        // A task re-submitted alone: Slurm says the array has one task starting at 7.
+        let resubmitted = env(&[
+            (SLURM_TASK_ID, "7"),
+            ("SLURM_ARRAY_TASK_COUNT", "1"),
+            ("SLURM_ARRAY_TASK_MIN", "7"),
+            (SHARD_COUNT_VAR, "32"),
         ]);
         assert_eq!(
-            Shard::from_environment(slurm),
-            Ok(Shard { index: 2, count: 4 })
+            Shard::from_environment(resubmitted),
+            Ok(Shard {
+                index: 7,
+                count: 32
+            })
+        );
+        let without_count = env(&[(SLURM_TASK_ID, "3"), ("SLURM_ARRAY_TASK_COUNT", "4")]);
+        assert_eq!(
+            Shard::from_environment(without_count),
+            Err(ShardSpecError::NoCount {
+                variable: SLURM_TASK_ID
+            })
         );
         let k8s = env(&[(K8S_COMPLETION_INDEX, "1"), (SHARD_COUNT_VAR, "3")]);
         assert_eq!(
@@ -309,6 +341,28 @@ mod tests {
             Shard::from_environment(beyond),
             Err(ShardSpecError::OutOfRange { index: 3, count: 3 })
         );
+    }
+
+    #[test]
+    fn advice_names_the_shards_of_the_missing_chunks() {
+        let marker = |index, count| {
+            ShardMarker::new(
+                StageId::Simulate,
+                Key::from_bytes([0; 32]),
+                Shard { index, count },
+                vec![],
+                0,
+                0.0,
+            )
+        };
+        let advice = missing_chunks_advice(&[2, 6, 7], &[marker(0, 4), marker(1, 4)]);
+        assert_eq!(
+            advice,
+            "run `graspx run MANIFEST --shard 2/4`, `graspx run MANIFEST --shard 3/4` (or \
+             re-submit those tasks of the job array: `sbatch --array=2,3 simulate.sbatch`)"
+        );
+        assert!(missing_chunks_advice(&[0], &[]).starts_with("run `graspx run MANIFEST`"));
+        assert_eq!(index_ranges(&[0, 1, 2, 3, 7, 9, 10]), "0-3, 7, 9-10");
     }
 
     #[test]

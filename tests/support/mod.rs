@@ -1,8 +1,26 @@
 //! Helpers shared by integration tests.
 
+/// Whether this is a CI run (`CI=true`, as CI services and `.ci/run` set it): there a test whose
+/// tool is missing fails instead of skipping.
+#[allow(dead_code)]
+pub fn in_ci() -> bool {
+    std::env::var("CI").is_ok_and(|v| v == "true" || v == "1")
+}
+
+/// Says why a test cannot run here and returns, so the caller can skip; in CI ([`in_ci`]) that
+/// is a failure instead.
+#[allow(dead_code)]
+pub fn skip(why: &str) {
+    assert!(
+        !in_ci(),
+        "{why}; CI=true, so a missing tool fails the run (.ci/run provisions them)"
+    );
+    println!("SKIPPED: {why}");
+}
+
 /// The Python interpreter to check interoperability with: `GRASPX_PYTHON` (CI provisions a venv
 /// with mujoco, pyarrow, pandas, polars and duckdb) or `python3`, if it can import `modules`
-/// (comma-separated). Otherwise prints why the caller skips and returns `None`.
+/// (comma-separated). Otherwise [`skip`]s: `None` outside CI, a failure in CI.
 #[allow(dead_code)]
 pub fn python_with(modules: &str) -> Option<String> {
     let python = std::env::var("GRASPX_PYTHON").unwrap_or_else(|_| "python3".to_owned());
@@ -13,7 +31,7 @@ pub fn python_with(modules: &str) -> Option<String> {
     if ok {
         Some(python)
     } else {
-        println!("SKIPPED: {python} cannot import {modules} (CI provisions them; see .ci/run)");
+        skip(&format!("{python} cannot import {modules}"));
         None
     }
 }
