@@ -263,7 +263,45 @@ fn non_binary_or_single_class_label_is_refused() {
     });
     let out = train_ok(path_str(&single), path_str(&dir.path().join("m.json")));
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
-    assert!(stderr(&out).contains("both classes"), "{}", stderr(&out));
+    let message = stderr(&out);
+    assert!(message.contains("both classes"), "{message}");
+    // The cause is printed once, not once more as the error's source.
+    assert_eq!(
+        message
+            .matches("every training row has the label true")
+            .count(),
+        1,
+        "{message}"
+    );
+}
+
+#[test]
+fn whole_number_csv_columns_are_features_by_default() {
+    let dir = tempfile::tempdir().unwrap();
+    // Every value a whole number: the CSV reader types both columns Int64.
+    let mut text = String::from("count,width,ok\n");
+    for row in 0..40 {
+        writeln!(
+            text,
+            "{},{},{}",
+            row % 7,
+            (row * 3) % 5,
+            u8::from(row % 7 > 3)
+        )
+        .unwrap();
+    }
+    let input = dir.path().join("whole.csv");
+    std::fs::write(&input, text).unwrap();
+    let model = dir.path().join("m.json");
+    let out = train_ok(path_str(&input), path_str(&model));
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("on 40 rows × 2 features"),
+        "{}",
+        stderr(&out)
+    );
+    let trained = TrainedClassifier::load(&model).unwrap();
+    assert_eq!(trained.columns, ["count", "width"]);
 }
 
 #[test]

@@ -12,6 +12,8 @@ use graspx::engine::{
 };
 use serde_json::{Value, json};
 
+mod support;
+
 #[test]
 fn second_lock_on_the_same_directory_fails_with_dir_and_pid() {
     let dir = tempfile::tempdir().unwrap();
@@ -97,15 +99,16 @@ f.write(f"{os.getpid()}\n"); f.flush()
 print("locked", flush=True)
 sys.stdin.read()
 "#;
-    let child = Command::new("python3")
+    // Another process holding the lock: Python's flock, as any other program would.
+    let Some(python) = support::python_with("fcntl") else {
+        return;
+    };
+    let mut child = Command::new(python)
         .args(["-c", script, dir.path().to_str().unwrap()])
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
-        .spawn();
-    let Ok(mut child) = child else {
-        println!("skipped: python3 is not available to hold the lock from another process");
-        return;
-    };
+        .spawn()
+        .unwrap();
     let mut line = String::new();
     BufReader::new(child.stdout.take().unwrap())
         .read_line(&mut line)

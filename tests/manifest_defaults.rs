@@ -85,7 +85,6 @@ fn a_name_alone_gets_the_papers_values() {
         manifest.evaluate.plot_formats,
         [PlotFormat::Svg, PlotFormat::Png]
     );
-    assert_eq!(manifest.evaluate.snapshot_precision, 4);
 }
 
 #[test]

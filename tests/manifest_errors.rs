@@ -432,6 +432,122 @@ fn rules_across_keys_are_checked_and_located() {
 }
 
 #[test]
+fn a_lift_that_cannot_reach_the_success_height_is_located_at_the_key_written() {
+    // 0.2 m/s for 0.5 s lifts 0.1 m, short of the default 0.195 m: the error is at the key
+    // the file writes.
+    let short = error_after_header("[simulate]\nlift_duration = 0.5\n");
+    assert_at(
+        &short,
+        ErrorKind::InvalidValue,
+        4,
+        17,
+        "simulate.lift_duration",
+    );
+    assert!(
+        short.message.contains("at most 0.100 m")
+            && short.message.contains("success_height 0.195 m"),
+        "{short}"
+    );
+    assert!(
+        short
+            .allowed
+            .as_deref()
+            .is_some_and(|a| a.starts_with("success_height ≤ 0.100 m")),
+        "{short}"
+    );
+
+    // Faster than the slide actuator's limit does not help: 0.5 m/s × 0.3 s = 0.15 m.
+    let capped = error_after_header("[simulate]\nlift_speed = 2.0\nlift_duration = 0.3\n");
+    assert_eq!(capped.key, "simulate.lift_duration", "{capped}");
+    assert!(
+        capped
+            .message
+            .contains("capped at the slide actuator's limit of 0.5 m/s")
+            && capped.message.contains("at most 0.150 m"),
+        "{capped}"
+    );
+
+    // The slide travels 0.3 m at most, whatever the speed and duration.
+    let beyond = error_after_header("[simulate]\nlift_speed = 0.5\nsuccess_height = 0.35\n");
+    assert_at(
+        &beyond,
+        ErrorKind::InvalidValue,
+        5,
+        18,
+        "simulate.success_height",
+    );
+    assert!(beyond.message.contains("at most 0.300 m"), "{beyond}");
+
+    // Exactly reachable is fine: 0.2 m/s × 1.5 s = 0.3 m ≥ 0.195 m (the defaults), and 0.3 m.
+    Manifest::from_str(
+        &format!("{HEADER}[simulate]\nsuccess_height = 0.3\n"),
+        "x.toml",
+    )
+    .unwrap();
+}
+
+#[test]
+fn evaluate_feature_set_names_must_be_sets_of_this_experiment() {
+    let typo = error_after_header("[evaluate]\nreference_feature_set = \"all_groups.fowrard\"\n");
+    assert_at(
+        &typo,
+        ErrorKind::InvalidValue,
+        4,
+        25,
+        "evaluate.reference_feature_set",
+    );
+    assert_eq!(
+        typo.message,
+        "feature set \"all_groups.fowrard\" is not made by this experiment"
+    );
+    assert_eq!(typo.suggestion.as_deref(), Some("all_groups.forward"));
+    assert!(
+        typo.allowed
+            .as_deref()
+            .is_some_and(|a| a.contains("without_rangefinders.reduced")),
+        "{typo}"
+    );
+
+    // A run that is not selected makes no sets.
+    let unselected = error_after_header(
+        "[select]\nruns = [\"all_groups\"]\n[evaluate]\nreference_feature_set = \"without_rangefinders.reduced\"\n",
+    );
+    assert_eq!(unselected.key, "evaluate.reference_feature_set");
+    assert_eq!(unselected.line, 6);
+
+    // The external set may also be a [noise.feature_sets] name, but only a defined one.
+    let external = error_after_header("[evaluate]\nexternal_feature_set = \"mine\"\n");
+    assert_at(
+        &external,
+        ErrorKind::InvalidValue,
+        4,
+        24,
+        "evaluate.external_feature_set",
+    );
+    assert!(
+        external
+            .allowed
+            .as_deref()
+            .is_some_and(|a| a.contains("[noise.feature_sets] (none are)")),
+        "{external}"
+    );
+    let with_set = format!(
+        "{HEADER}[noise.feature_sets]\nmine = [\"obj_pos\"]\n[evaluate]\nexternal_feature_set = \"mine\"\n"
+    );
+    Manifest::from_str(&with_set, "x.toml").unwrap();
+    // ... which the reference set may not be.
+    let reference = error_in(&with_set.replace("external_feature_set", "reference_feature_set"));
+    assert_eq!(reference.key, "evaluate.reference_feature_set");
+
+    // The default names a run that may not be selected: evaluate falls back, so it is accepted.
+    Manifest::from_str(
+        &format!("{HEADER}[select]\nruns = [\"all_groups\"]\n"),
+        "x.toml",
+    )
+    .unwrap();
+}
+
+#[test]
 fn an_unreadable_file_names_the_path() {
     let directory = tempfile::tempdir().expect("temporary directory");
     let path = directory.path().join("missing.toml");

@@ -85,3 +85,80 @@ fn python_mujoco_loads_a_generated_scene_where_python_has_it() {
     );
     assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), "17");
 }
+
+fn graspx_scene(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_graspx"))
+        .arg("scene")
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn graspx_scene_of_a_manifest_uses_its_settings_and_its_configurations() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("m.toml"),
+        "[experiment]\nname = \"s\"\n[simulate]\nshapes = [\"box\", \"vase\"]\nsizes = [\"small\"]\ntimestep = 0.001\n",
+    )
+    .unwrap();
+    let chosen = graspx_scene(
+        dir.path(),
+        &[
+            "m.toml",
+            "--shape",
+            "vase",
+            "--size",
+            "small",
+            "--orientation",
+            "rotated",
+        ],
+    );
+    assert!(
+        chosen.status.success(),
+        "{}",
+        String::from_utf8_lossy(&chosen.stderr)
+    );
+    let expected = SceneSpec {
+        shape: Shape::Vase,
+        size: Size::Small,
+        orientation: Orientation::Rotated,
+        timestep: 0.001,
+    };
+    assert_eq!(String::from_utf8(chosen.stdout).unwrap(), expected.xml());
+
+    // Without options: the manifest's first configuration.
+    let first = graspx_scene(dir.path(), &["m.toml"]);
+    let expected = SceneSpec {
+        shape: Shape::Box,
+        orientation: Orientation::Normal,
+        ..expected
+    };
+    assert_eq!(String::from_utf8(first.stdout).unwrap(), expected.xml());
+
+    // A configuration the experiment does not simulate is bad input, named.
+    let other = graspx_scene(dir.path(), &["m.toml", "--size", "large"]);
+    assert_eq!(other.status.code(), Some(2));
+    let message = String::from_utf8_lossy(&other.stderr);
+    assert!(
+        message.contains("--size large") && message.contains("[small]"),
+        "{message}"
+    );
+
+    // Without a manifest, the defaults and --timestep, as before.
+    let plain = graspx_scene(dir.path(), &["--shape", "box", "--timestep", "0.004"]);
+    let expected = SceneSpec {
+        shape: Shape::Box,
+        size: Size::Medium,
+        orientation: Orientation::Normal,
+        timestep: 0.004,
+    };
+    assert_eq!(String::from_utf8(plain.stdout).unwrap(), expected.xml());
+    let both = graspx_scene(dir.path(), &["m.toml", "--timestep", "0.004"]);
+    assert_eq!(
+        both.status.code(),
+        Some(2),
+        "a manifest brings its own timestep"
+    );
+}

@@ -1,8 +1,8 @@
 //! The smoke experiment (experiments/smoke.toml) end to end, all stages, into a temporary
 //! output directory, with its results pinned as insta snapshots: the report's tables, the
 //! group set kept at every selection iteration, a summary of the metrics table and the
-//! headline numbers. Numbers are rounded to `[evaluate] snapshot_precision` decimals so the
-//! snapshots hold on any x86-64 machine. Run twice (1 and 2 threads) to check that every
+//! headline numbers. Numbers are rounded to [`PRECISION`] decimals so the snapshots hold on any
+//! x86-64 machine. Run twice (1 and 2 threads) to check that every
 //! published file is byte-identical whatever `--jobs` is.
 //!
 //! In CI (CI=true) insta never writes snapshots, so a changed or missing one fails the test;
@@ -71,6 +71,9 @@ fn without_timings(report: &[u8]) -> String {
     format!("{}{}", &text[..begin], &text[end..])
 }
 
+/// Decimal places of the numbers in the snapshots.
+const PRECISION: u32 = 4;
+
 fn round(value: f64, precision: u32) -> String {
     let text = format!("{value:.*}", precision as usize);
     // -0.0000 and 0.0000 are the same number; keep the snapshot free of the sign.
@@ -108,7 +111,7 @@ fn rounded_json(value: &serde_json::Value, precision: u32) -> serde_json::Value 
 #[test]
 fn smoke_experiment_results_are_pinned_and_independent_of_jobs() {
     let manifest = smoke_manifest();
-    let precision = manifest.evaluate.snapshot_precision;
+    let precision = PRECISION;
     let one = tempfile::tempdir().unwrap();
     let two = tempfile::tempdir().unwrap();
 

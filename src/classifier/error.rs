@@ -61,19 +61,17 @@ pub enum ClassifierError {
         value: String,
     },
     #[error(
-        "{path}: no numeric (Float64) feature columns besides the label; name them with --features"
+        "{path}: no Float64 or Int64 feature columns besides the label; name them with --features"
     )]
     NoFeatureColumns { path: PathBuf },
     #[error("{path}: label column `{column}` cannot also be a feature")]
     LabelIsFeature { path: PathBuf, column: String },
     #[error("{path}: column `{column}` is selected twice")]
     DuplicateColumn { path: PathBuf, column: String },
-    #[error("{path}: {source}")]
-    Forest {
-        path: PathBuf,
-        #[source]
-        source: ForestError,
-    },
+    // The message carries the forest's own text, so it is not also exposed as `source()`
+    // (anyhow's `{:#}` would print it twice).
+    #[error("{path}: {error}")]
+    Forest { path: PathBuf, error: ForestError },
     #[error("{path}: not a graspx classifier model: {reason}")]
     Model { path: PathBuf, reason: String },
     #[error(transparent)]

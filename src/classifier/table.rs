@@ -26,8 +26,9 @@ pub struct FeatureTable {
 
 impl FeatureTable {
     /// Reads `path` (`.csv` with a header row, or `.parquet`), keeping `columns` in the given
-    /// order, or — if `None` — every Float64 column except the label. Integer columns are
-    /// accepted when named; the label may be boolean, 0/1 integers or true/false text.
+    /// order, or — if `None` — every Float64 or Int64 column except the label ([`is_feature_type`]).
+    /// Other integer columns are accepted when named; the label may be boolean, 0/1 integers
+    /// or true/false text.
     pub fn read(
         path: &Path,
         columns: Option<&[String]>,
@@ -46,7 +47,7 @@ impl FeatureTable {
                 .schema()
                 .fields()
                 .iter()
-                .filter(|f| f.data_type() == &DataType::Float64 && Some(f.name().as_str()) != label)
+                .filter(|f| is_feature_type(f.data_type()) && Some(f.name().as_str()) != label)
                 .map(|f| f.name().clone())
                 .collect(),
         };
@@ -90,6 +91,13 @@ impl FeatureTable {
             labels,
         })
     }
+}
+
+/// The column types taken as features by default: Float64, and Int64, which is what a CSV
+/// column of whole numbers (`1,2,3`) is read as. Narrower integers (e.g. `metrics.parquet`'s
+/// UInt32 `config_index`) are bookkeeping, not measurements.
+fn is_feature_type(data_type: &DataType) -> bool {
+    matches!(data_type, DataType::Float64 | DataType::Int64)
 }
 
 fn read_batch(path: &Path) -> Result<RecordBatch, ClassifierError> {

@@ -76,7 +76,7 @@ pub fn run_pipeline(
     options: &RunOptions,
 ) -> Result<(), Failure> {
     let started = Instant::now();
-    let report = pipeline.run(options)?;
+    let report = pipeline.run(options).map_err(Failure::engine)?;
     for stage in &report.stages {
         let outcome = match (stage.outcome, &stage.repaired) {
             (Outcome::Ran, None) => format!("ran in {:.1} s", stage.wall_time_s),
@@ -115,7 +115,7 @@ fn run_shard(manifest: &Manifest, spec: &str, jobs: usize) -> Result<(), Failure
         spec.parse::<Shard>().map_err(Failure::input)?
     };
     let pipeline = pipeline::pipeline(manifest, &current_dir()?, ProgressFactory::from_env())?;
-    match pipeline.run_shard(shard, jobs)? {
+    match pipeline.run_shard(shard, jobs).map_err(Failure::engine)? {
         ShardOutcome::Computed(marker) => eprintln!(
             "{}: shard {shard} done: {} chunks computed of its {} in {:.1} s on {}",
             manifest.experiment.name,

@@ -36,7 +36,7 @@ pub enum Command {
     Validate(experiment::ManifestArg),
     /// Print the manifest's JSON Schema, or write the intermediates' Arrow schemas.
     Schema(SchemaArgs),
-    /// Write a MuJoCo scene (MJCF) to stdout.
+    /// Write a MuJoCo scene (MJCF) to stdout: an experiment's, or graspx's defaults.
     Scene(scene::SceneArgs),
     /// Train a random forest on a CSV/Parquet table and save it as a model JSON.
     Train(train::TrainArgs),
@@ -63,6 +63,16 @@ impl Failure {
     pub fn input(error: impl Into<anyhow::Error>) -> Failure {
         Failure {
             code: 2,
+            error: error.into(),
+        }
+    }
+}
+
+impl Failure {
+    /// An engine error: bad input (2) when it is about the request, else a failed run (1).
+    pub fn engine(error: crate::engine::EngineError) -> Failure {
+        Failure {
+            code: if error.is_bad_input() { 2 } else { 1 },
             error: error.into(),
         }
     }
@@ -98,7 +108,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
                 Ok(())
             }
         },
-        Command::Scene(args) => Ok(scene::run(&args)?),
+        Command::Scene(args) => scene::run(&args),
         Command::Train(args) => train::run(&args),
         Command::Predict(args) => predict::run(&args),
     }

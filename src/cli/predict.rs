@@ -40,7 +40,7 @@ pub fn run(args: &PredictArgs) -> Result<(), Failure> {
         .map_err(|source| {
             Failure::input(ClassifierError::Forest {
                 path: args.input.clone(),
-                source,
+                error: source,
             })
         })?
         .to_vec();

@@ -19,7 +19,7 @@ pub struct TrainArgs {
     /// The binary label column (true/false or 1/0), e.g. `success`.
     #[arg(long, value_name = "COLUMN")]
     pub label: String,
-    /// Feature columns, comma-separated (default: every Float64 column but the label).
+    /// Feature columns, comma-separated (default: every Float64 or Int64 column but the label).
     #[arg(long, value_name = "A,B,…", value_delimiter = ',')]
     pub features: Option<Vec<String>>,
     /// Number of trees.
@@ -74,7 +74,7 @@ pub fn run(args: &TrainArgs) -> Result<(), Failure> {
         .map_err(|source| {
             Failure::input(ClassifierError::Forest {
                 path: args.input.clone(),
-                source,
+                error: source,
             })
         })?;
     let model = TrainedClassifier {

@@ -50,12 +50,19 @@ pub enum DatasetError {
         class: &'static str,
         rows: usize,
     },
-    #[error("could not read {path}: {source}")]
+    // These carry their cause's text, so they do not also expose it as `source()` (anyhow's
+    // `{:#}` would print it twice).
+    #[error("could not read {path}: {error}")]
     Read {
         path: PathBuf,
-        #[source]
-        source: crate::engine::EngineError,
+        error: crate::engine::EngineError,
     },
     #[error("random forest: {0}")]
-    Forest(#[from] crate::forest::ForestError),
+    Forest(crate::forest::ForestError),
+}
+
+impl From<crate::forest::ForestError> for DatasetError {
+    fn from(error: crate::forest::ForestError) -> Self {
+        DatasetError::Forest(error)
+    }
 }

@@ -36,9 +36,9 @@ pub struct MetricsTable {
 impl MetricsTable {
     /// Reads `metrics.parquet` at `path`.
     pub fn read(path: &Path) -> Result<MetricsTable, DatasetError> {
-        let batch = read_parquet(path).map_err(|source| DatasetError::Read {
+        let batch = read_parquet(path).map_err(|error| DatasetError::Read {
             path: path.to_path_buf(),
-            source,
+            error,
         })?;
         MetricsTable::from_batch(&batch, path)
     }

@@ -43,6 +43,8 @@ pub fn clean_output(output_dir: &Path) -> Result<CleanReport, EngineError> {
         remove_dir_if_present(store.root())?;
         report.removed.push(store.root().to_path_buf());
     }
+    // Safe while held: a run that opened the file meanwhile sees, once it has locked it, that
+    // the file is no longer at its path, and opens the new one (see `lock`).
     let lock_path = output_dir.join(LOCK_FILE);
     remove_file_if_present(&lock_path)?;
     drop(lock);

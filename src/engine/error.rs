@@ -212,6 +212,21 @@ pub enum EngineError {
 }
 
 impl EngineError {
+    /// Whether the error is the caller's request (a stage name, an option, a shard), not a
+    /// failure of the run: the CLI exits with 2 for these, 1 for the others.
+    pub fn is_bad_input(&self) -> bool {
+        matches!(
+            self,
+            EngineError::UnknownStage { .. }
+                | EngineError::InvalidKey { .. }
+                | EngineError::StageNotInPipeline { .. }
+                | EngineError::ForceAfterUntil { .. }
+                | EngineError::InvalidShard { .. }
+                | EngineError::NothingToShard
+                | EngineError::ShardInputsMissing { .. }
+        )
+    }
+
     /// Wraps an I/O error with the action that failed and the path it failed on.
     pub fn io(action: &'static str, path: impl Into<PathBuf>, error: std::io::Error) -> Self {
         EngineError::Io {

@@ -290,8 +290,10 @@ impl EvaluateStage {
             external.path.display()
         );
         let name = &self.evaluate.external_feature_set;
-        let groups: Vec<MetricGroup> = match self.noise.feature_sets.get(name) {
-            Some(groups) => groups.clone(),
+        // Figure 7 and the summary name the set actually used, which differs from `name` when
+        // the default falls back to another select set.
+        let (used, groups): (&str, Vec<MetricGroup>) = match self.noise.feature_sets.get(name) {
+            Some(groups) => (name, groups.clone()),
             None => {
                 let set = resolve_feature_set(
                     &rows.feature_sets,
@@ -299,13 +301,15 @@ impl EvaluateStage {
                     name,
                     &mut Vec::new(),
                 )?;
-                set.groups
+                let groups = set
+                    .groups
                     .split(',')
                     .map(|g| {
                         g.parse::<MetricGroup>()
                             .map_err(|e| anyhow::anyhow!("{FEATURE_SETS_FILE}: {e}"))
                     })
-                    .collect::<anyhow::Result<_>>()?
+                    .collect::<anyhow::Result<_>>()?;
+                (&set.name, groups)
             }
         };
         let columns = table
@@ -321,7 +325,7 @@ impl EvaluateStage {
             noise: &self.noise,
             classifier: &self.classifier,
         };
-        let result = evaluate_external(table, name, &columns, &external.path, settings, &progress)?;
+        let result = evaluate_external(table, used, &columns, &external.path, settings, &progress)?;
         progress.finish();
         Ok(Some(ExternalRun {
             dataset: external.path.display().to_string(),

@@ -42,8 +42,9 @@ pub enum MetricsTableError {
     },
     #[error("extract needs at least one metric group (check [extract] groups in the manifest)")]
     NoGroups,
+    // Carries the Arrow error's text, so not also as `source()` (it would print twice).
     #[error("could not assemble the metrics table: {0}")]
-    Arrow(#[from] arrow::error::ArrowError),
+    Arrow(arrow::error::ArrowError),
 }
 
 /// The `episodes.parquet` column prefix of an extraction moment.
@@ -159,5 +160,5 @@ pub fn metrics_batch(
             rows.iter().map(|row| row[column]),
         )) as ArrayRef
     }));
-    Ok(RecordBatch::try_new(metrics_schema(&groups), columns)?)
+    RecordBatch::try_new(metrics_schema(&groups), columns).map_err(MetricsTableError::Arrow)
 }

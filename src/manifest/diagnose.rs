@@ -128,14 +128,21 @@ pub(crate) fn consistency_error(
     path: &KeyPath,
     message: String,
     allowed: String,
+    suggestion: Option<String>,
 ) -> ManifestError {
     let span = locate(root.get_ref(), path).unwrap_or(0..0);
     let found = snippet(source.text, &span);
     located(source, span.start, path, ErrorKind::InvalidValue, message).with_details(
         found,
         Some(allowed),
-        None,
+        suggestion,
     )
+}
+
+/// Whether the file itself writes `path` (not only a table above it).
+pub(crate) fn is_written(root: &Spanned<DeTable<'_>>, path: &KeyPath) -> bool {
+    let (found, complete) = walk(root.get_ref(), path);
+    complete && found.is_some()
 }
 
 fn located(
@@ -374,8 +381,15 @@ fn descend_value(value: &Spanned<DeValue<'_>>, span: &Range<usize>, path: &mut K
 
 /// The span of the value at `path`, or of the deepest part of it that the file spells out.
 fn locate(table: &DeTable<'_>, path: &KeyPath) -> Option<Range<usize>> {
+    walk(table, path).0.map(Spanned::span)
+}
+
+/// The deepest value of `path` the file writes, and whether that is the whole path.
+fn walk<'t, 'a>(
+    table: &'t DeTable<'a>,
+    path: &KeyPath,
+) -> (Option<&'t Spanned<DeValue<'a>>>, bool) {
     let mut current: Option<&Spanned<DeValue<'_>>> = None;
-    let mut best = None;
     for segment in &path.0 {
         let next = match (segment, current.map(Spanned::get_ref)) {
             (Segment::Key(key), None) => table.get(key.as_str()),
@@ -384,14 +398,11 @@ fn locate(table: &DeTable<'_>, path: &KeyPath) -> Option<Range<usize>> {
             _ => None,
         };
         match next {
-            Some(value) => {
-                best = Some(value.span());
-                current = Some(value);
-            }
-            None => break,
+            Some(value) => current = Some(value),
+            None => return (current, false),
         }
     }
-    best
+    (current, true)
 }
 
 #[cfg(test)]

@@ -35,10 +35,6 @@ pub struct EvaluateSection {
     #[serde(deserialize_with = "checks::canonical_set")]
     #[schemars(length(min = 1), extend("uniqueItems" = true))]
     pub plot_formats: Vec<PlotFormat>,
-    /// Decimal places of numbers in result snapshots, in [0, 12] (default 4).
-    #[serde(deserialize_with = "precision")]
-    #[schemars(range(min = 0, max = 12))]
-    pub snapshot_precision: u32,
     /// The feature set whose classifiers Figure 7 trains at every noise level (noise on the
     /// training data, `train_and_test`) and scores on `external_dataset`: a name from the
     /// select stage's feature sets (`<run>.<role>`) or from `[noise.feature_sets]`
@@ -72,7 +68,6 @@ impl Default for EvaluateSection {
         Self {
             external_dataset: None,
             plot_formats: PlotFormat::ALL.to_vec(),
-            snapshot_precision: 4,
             external_feature_set: DEFAULT_EVALUATE_FEATURE_SET.to_owned(),
             reference_feature_set: DEFAULT_EVALUATE_FEATURE_SET.to_owned(),
             discussion: None,
@@ -86,10 +81,6 @@ fn dataset_path<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<Pat
 
 fn markdown_path<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<PathBuf>, D::Error> {
     checks::path_with_extension(deserializer, &["md"]).map(Some)
-}
-
-fn precision<'de, D: Deserializer<'de>>(deserializer: D) -> Result<u32, D::Error> {
-    checks::integer_in(deserializer, 0, 12)
 }
 
 /// A feature-set name: one or two dot-separated parts of `[a-z0-9_-]`.

@@ -18,6 +18,19 @@ named_enum! {
     }
 }
 
+/// The feature sets every selection run yields, by role; the select stage names them
+/// `<run>.<role>` (e.g. `without_rangefinders.forward`). `all` is the run's start set,
+/// `reduced` the elimination's 3-group set, `forward` the forward-selection result and
+/// `eliminated_first` the first 3 groups the elimination removed.
+pub mod set_role {
+    pub const ALL: &str = "all";
+    pub const REDUCED: &str = "reduced";
+    pub const FORWARD: &str = "forward";
+    pub const ELIMINATED_FIRST: &str = "eliminated_first";
+    /// Every role, in the order the select stage writes them.
+    pub const NAMES: [&str; 4] = [ALL, REDUCED, FORWARD, ELIMINATED_FIRST];
+}
+
 /// Feature-group selection settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
@@ -61,6 +74,16 @@ impl Default for SelectSection {
             repeats: 15,
             runs: SelectRun::ALL.to_vec(),
         }
+    }
+}
+
+impl SelectSection {
+    /// The names of the feature sets the select stage writes: `<run>.<role>` for every run.
+    pub fn feature_set_names(&self) -> Vec<String> {
+        self.runs
+            .iter()
+            .flat_map(|run| set_role::NAMES.map(|role| format!("{run}.{role}")))
+            .collect()
     }
 }
 

@@ -258,11 +258,11 @@ pub struct NamedSet {
 /// Why `feature_sets.parquet` could not be read.
 #[derive(Debug, thiserror::Error)]
 pub enum FeatureSetsError {
-    #[error("could not read {path}: {source}")]
+    // Carries its cause's text, so not also as `source()` (it would print twice).
+    #[error("could not read {path}: {error}")]
     Read {
         path: std::path::PathBuf,
-        #[source]
-        source: crate::engine::EngineError,
+        error: crate::engine::EngineError,
     },
     #[error("{path}: column {column:?} is missing or not Utf8 (re-run the select stage)")]
     Column {
@@ -280,9 +280,9 @@ pub enum FeatureSetsError {
 /// The named sets of `feature_sets.parquet`, in file order.
 pub fn read_feature_sets(path: &std::path::Path) -> Result<Vec<NamedSet>, FeatureSetsError> {
     let batch =
-        crate::engine::parquet_io::read_parquet(path).map_err(|source| FeatureSetsError::Read {
+        crate::engine::parquet_io::read_parquet(path).map_err(|error| FeatureSetsError::Read {
             path: path.to_path_buf(),
-            source,
+            error,
         })?;
     let column = |column: &'static str| {
         batch

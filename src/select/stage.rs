@@ -22,7 +22,7 @@ use crate::extract::registry::MetricGroup;
 use crate::extract::stage::METRICS_FILE;
 use crate::extract::table::canonical_groups;
 use crate::forest::RandomForest;
-use crate::manifest::{ClassifierSection, Manifest, SelectRun, SelectSection};
+use crate::manifest::{ClassifierSection, Manifest, SelectRun, SelectSection, set_role};
 
 /// The label every model predicts.
 pub const LABEL: &str = "success";
@@ -190,17 +190,17 @@ impl SelectStage {
                 })
                 .collect()
         };
-        let mut importance_rows = importances(reduced_set, "reduced");
-        importance_rows.extend(importances(forward_set, "forward"));
+        let mut importance_rows = importances(reduced_set, set_role::REDUCED);
+        importance_rows.extend(importances(forward_set, set_role::FORWARD));
 
         let removed: Vec<MetricGroup> = path
             .iter()
             .filter_map(|trial| trial.probe.candidate)
             .collect();
         let mut feature_sets = vec![
-            set_row(run, "all", &path[0].probe.groups),
-            set_row(run, "reduced", &sets[reduced_set].groups),
-            set_row(run, "forward", &forward_last.probe.groups),
+            set_row(run, set_role::ALL, &path[0].probe.groups),
+            set_row(run, set_role::REDUCED, &sets[reduced_set].groups),
+            set_row(run, set_role::FORWARD, &forward_last.probe.groups),
         ];
         if !removed.is_empty() {
             let first: Vec<MetricGroup> = removed
@@ -208,7 +208,7 @@ impl SelectStage {
                 .copied()
                 .take(ELIMINATED_FIRST_GROUPS)
                 .collect();
-            feature_sets.push(set_row(run, "eliminated_first", &first));
+            feature_sets.push(set_row(run, set_role::ELIMINATED_FIRST, &first));
         }
 
         let repeat_rows = repeats

@@ -5,6 +5,7 @@
 use mujoco_rs::prelude::*;
 
 use crate::scene::{SceneSpec, hand, objects::ObjectGeometry};
+use crate::simulate::design::Design;
 use crate::vocabulary::{Orientation, Shape, Size};
 
 /// Why a scene could not be built.
@@ -68,14 +69,25 @@ fn id(
         })
 }
 
+/// The scene `design` simulates for one configuration, with the hand at the nominal start of
+/// `orientation`: what `graspx scene M` writes. [`World::new`] compiles the same scene (at the
+/// normal orientation; each attempt then moves the hand), so both follow the design's settings.
+pub fn scene_of(design: &Design, shape: Shape, size: Size, orientation: Orientation) -> SceneSpec {
+    scene_spec(shape, size, orientation, design.timestep)
+}
+
+fn scene_spec(shape: Shape, size: Size, orientation: Orientation, timestep: f64) -> SceneSpec {
+    SceneSpec {
+        shape,
+        size,
+        orientation,
+        timestep,
+    }
+}
+
 impl World {
     pub fn new(shape: Shape, size: Size, timestep: f64) -> Result<World, WorldError> {
-        let spec = SceneSpec {
-            shape,
-            size,
-            orientation: Orientation::Normal,
-            timestep,
-        };
+        let spec = scene_spec(shape, size, Orientation::Normal, timestep);
         let model = MjModel::from_xml_string(&spec.xml()).map_err(|e| WorldError::Compile {
             shape: shape.name(),
             size: size.name(),
