@@ -99,7 +99,6 @@ fn a_name_alone_gets_the_papers_values() {
         manifest.evaluate.plot_formats,
         [PlotFormat::Svg, PlotFormat::Png]
     );
-    assert_eq!(manifest.evaluate.snapshot_precision, 4);
     assert!(manifest.evaluate.external_filter.is_empty());
     assert!(!manifest.evaluate.fill_object_size);
     assert!(manifest.evaluate.external_include_selected);

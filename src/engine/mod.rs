@@ -24,6 +24,7 @@ pub mod stage_id;
 pub mod status;
 pub mod store;
 pub mod timestamp;
+pub mod verify;
 
 pub use chunks::ChunkSet;
 pub use clean::{CleanReport, clean_output};
@@ -33,9 +34,12 @@ pub use lock::OutputLock;
 pub use progress::{ProgressFactory, StageProgress};
 pub use publish::PublishedState;
 pub use record::StageRecord;
-pub use runner::{Outcome, Pipeline, RunOptions, RunReport, ShardOutcome, StageReport};
+pub use runner::{
+    ChunksReady, Outcome, Pipeline, RunOptions, RunReport, ShardOutcome, StageReport,
+};
 pub use shard::{Shard, ShardMarker};
 pub use stage::{Chunking, Stage, StageContext, StageOutput};
 pub use stage_id::StageId;
 pub use status::{StageStatus, StaleReason, StatusLine};
-pub use store::ArtifactStore;
+pub use store::{ArtifactStore, Lookup};
+pub use verify::{ArtifactDigest, Corruption, Damage, Verifier};

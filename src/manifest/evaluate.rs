@@ -57,10 +57,6 @@ pub struct EvaluateSection {
     #[serde(deserialize_with = "checks::canonical_set")]
     #[schemars(length(min = 1), extend("uniqueItems" = true))]
     pub plot_formats: Vec<PlotFormat>,
-    /// Decimal places of numbers in result snapshots, in [0, 12] (default 4).
-    #[serde(deserialize_with = "precision")]
-    #[schemars(range(min = 0, max = 12))]
-    pub snapshot_precision: u32,
     /// The feature set whose classifiers Figure 7 trains at every noise level (noise on the
     /// training data, `train_and_test`) and scores on `external_dataset`, the one set beside
     /// the paper's real-robot result: a name from the select stage's feature sets
@@ -99,7 +95,6 @@ impl Default for EvaluateSection {
             fill_object_size: false,
             external_include_selected: true,
             plot_formats: PlotFormat::ALL.to_vec(),
-            snapshot_precision: 4,
             external_feature_set: DEFAULT_EVALUATE_FEATURE_SET.to_owned(),
             reference_feature_set: DEFAULT_EVALUATE_FEATURE_SET.to_owned(),
             discussion: None,
@@ -152,10 +147,6 @@ fn row_filter<'de, D: Deserializer<'de>>(
 
 fn markdown_path<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<PathBuf>, D::Error> {
     checks::path_with_extension(deserializer, &["md"]).map(Some)
-}
-
-fn precision<'de, D: Deserializer<'de>>(deserializer: D) -> Result<u32, D::Error> {
-    checks::integer_in(deserializer, 0, 12)
 }
 
 /// A feature-set name: one or two dot-separated parts of `[a-z0-9_-]`.
