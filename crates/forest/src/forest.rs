@@ -23,6 +23,70 @@ pub const FORMAT_VERSION: u32 = 1;
 #[derive(Debug, Clone, PartialEq)]
 pub struct RandomForest {
     body: ForestBody,
+    /// Out-of-bag scores of the training rows, when asked for (never serialised: they
+    /// describe the training run, not the model).
+    oob: Option<OutOfBag>,
+}
+
+/// Out-of-bag scores of a forest's training rows (see [`RandomForestParams::oob`]): row `i`'s
+/// score is the mean P(positive) over the trees whose bootstrap sample did not contain it.
+#[derive(Debug, Clone)]
+pub struct OutOfBag {
+    proba: Vec<f64>,
+    trees: Vec<u32>,
+    labels: Vec<bool>,
+    /// Bit `row` of tree `t`'s words: the row was in that tree's bootstrap sample.
+    in_bag: Vec<Vec<u64>>,
+}
+
+/// Equal when every score is the same number or both NaN (so a forest equals its clone).
+impl PartialEq for OutOfBag {
+    fn eq(&self, other: &Self) -> bool {
+        self.proba.len() == other.proba.len()
+            && self
+                .proba
+                .iter()
+                .zip(&other.proba)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+            && self.trees == other.trees
+            && self.labels == other.labels
+            && self.in_bag == other.in_bag
+    }
+}
+
+impl OutOfBag {
+    /// Per training row, the mean out-of-bag P(positive); NaN for a row every tree drew
+    /// (with 20 trees about one row in 2.4 million).
+    pub fn proba(&self) -> &[f64] {
+        &self.proba
+    }
+
+    /// Per training row, how many trees left it out of bag.
+    pub fn trees(&self) -> &[u32] {
+        &self.trees
+    }
+
+    /// Whether `row` was in tree `tree`'s bootstrap sample.
+    ///
+    /// # Panics
+    /// If `tree` or `row` is out of range.
+    pub fn in_bag(&self, tree: usize, row: usize) -> bool {
+        assert!(row < self.proba.len(), "in_bag: row {row} out of range");
+        self.in_bag[tree][row / 64] >> (row % 64) & 1 == 1
+    }
+
+    /// Tie-aware ROC AUC ([`roc_auc`](crate::metrics::roc_auc)) of the out-of-bag scores over
+    /// the rows that have one.
+    pub fn auc(&self) -> Result<f64, ForestError> {
+        let (scores, labels): (Vec<f64>, Vec<bool>) = self
+            .proba
+            .iter()
+            .zip(&self.labels)
+            .filter(|(p, _)| !p.is_nan())
+            .map(|(&p, &l)| (p, l))
+            .unzip();
+        crate::metrics::roc_auc(&scores, &labels)
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -70,23 +134,39 @@ impl RandomForestParams {
             min_samples_leaf: self.min_samples_leaf,
             min_impurity_decrease: self.min_impurity_decrease,
         };
-        let grown: Vec<(Tree, Vec<f64>)> = (0..self.trees)
+        let grown: Vec<(Tree, Vec<f64>, Vec<u64>)> = (0..self.trees)
             .into_par_iter()
             .map(|tree| {
                 let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
                 rng.set_stream(tree as u64);
                 let sample = self.sample(&mut rng, rows, &labels, class_weight);
-                grow(&data, &labels, sample, &settings, &mut rng)
+                let in_bag = if self.oob {
+                    in_bag_bits(&sample.rows, rows)
+                } else {
+                    Vec::new()
+                };
+                let (tree, importances) = grow(&data, &labels, sample, &settings, &mut rng);
+                (tree, importances, in_bag)
             })
             .collect();
-        let importances = mean_importances(grown.iter().map(|(_, i)| i.as_slice()), features);
+        let importances = mean_importances(grown.iter().map(|(_, i, _)| i.as_slice()), features);
+        let mut trees = Vec::with_capacity(grown.len());
+        let mut in_bag = Vec::with_capacity(grown.len());
+        for (tree, _, bits) in grown {
+            trees.push(tree);
+            in_bag.push(bits);
+        }
+        let oob = self
+            .oob
+            .then(|| out_of_bag(&trees, in_bag, records, targets));
         RandomForest {
             body: ForestBody {
                 features,
                 params: self.clone(),
                 importances,
-                trees: grown.into_iter().map(|(tree, _)| tree).collect(),
+                trees,
             },
+            oob,
         }
     }
 
@@ -131,6 +211,57 @@ impl RandomForestParams {
             rows: in_bag,
             weight,
         }
+    }
+}
+
+/// A bootstrap sample's distinct rows as a bit set over all rows.
+fn in_bag_bits(sample_rows: &[u32], rows: usize) -> Vec<u64> {
+    let mut bits = vec![0u64; rows.div_ceil(64)];
+    for &row in sample_rows {
+        bits[row as usize / 64] |= 1 << (row % 64);
+    }
+    bits
+}
+
+/// Every training row scored by the trees that left it out of bag (rows in parallel).
+fn out_of_bag(
+    trees: &[Tree],
+    in_bag: Vec<Vec<u64>>,
+    records: ArrayView2<f64>,
+    targets: ArrayView1<bool>,
+) -> OutOfBag {
+    let rows = records.nrows();
+    let scored: Vec<(f64, u32)> = (0..rows)
+        .into_par_iter()
+        .map_init(
+            || vec![0.0; records.ncols()],
+            |buffer, row| {
+                buffer
+                    .iter_mut()
+                    .zip(records.row(row))
+                    .for_each(|(b, &x)| *b = x);
+                let (mut sum, mut count) = (0.0, 0u32);
+                for (tree, bits) in trees.iter().zip(&in_bag) {
+                    if bits[row / 64] >> (row % 64) & 1 == 0 {
+                        sum += tree.proba(buffer);
+                        count += 1;
+                    }
+                }
+                let mean = if count > 0 {
+                    sum / count as f64
+                } else {
+                    f64::NAN
+                };
+                (mean, count)
+            },
+        )
+        .collect();
+    let (proba, trees) = scored.into_iter().unzip();
+    OutOfBag {
+        proba,
+        trees,
+        labels: targets.to_vec(),
+        in_bag,
     }
 }
 
@@ -208,6 +339,12 @@ impl RandomForest {
     /// The parameters it was trained with.
     pub fn params(&self) -> &RandomForestParams {
         &self.body.params
+    }
+
+    /// The training rows' out-of-bag scores, if the forest was trained with
+    /// [`RandomForestParams::oob`] (a model loaded from JSON has none).
+    pub fn out_of_bag(&self) -> Option<&OutOfBag> {
+        self.oob.as_ref()
     }
 
     /// Mean impurity decrease per feature (column order), summing to 1 (all 0 if no tree
@@ -340,7 +477,7 @@ impl TryFrom<Versioned> for RandomForest {
             tree.check(body.features)
                 .map_err(|reason| corrupt(format!("tree {index}: {reason}")))?;
         }
-        Ok(RandomForest { body })
+        Ok(RandomForest { body, oob: None })
     }
 }
 

@@ -7,7 +7,9 @@
 //! quantising every feature once into ≤ 256 bins ([`bins`]) and searching splits on class
 //! histograms with the parent − sibling trick ([`tree`]). Every tree draws from its own
 //! ChaCha8 stream keyed by (seed, tree index), so a forest is identical whatever the thread
-//! count; trees train in the caller's current rayon pool.
+//! count; trees train in the caller's current rayon pool. With [`RandomForestParams::oob`]
+//! the forest also scores each training row on the trees that left it out of bag
+//! ([`OutOfBag`]).
 //!
 //! ```
 //! use graspx_forest::{Fit, RandomForestParams};
@@ -30,7 +32,7 @@ mod params;
 mod tree;
 
 pub use error::ForestError;
-pub use forest::{FORMAT_VERSION, RandomForest};
+pub use forest::{FORMAT_VERSION, OutOfBag, RandomForest};
 pub use importance::sum_by_group;
 pub use linfa::traits::{Fit, Predict, PredictInplace};
 pub use params::{ClassWeight, Criterion, MaxFeatures, RandomForestParams};

@@ -67,6 +67,10 @@ pub struct RandomForestParams {
     pub(crate) min_impurity_decrease: f64,
     pub(crate) class_weight: ClassWeight,
     pub(crate) bootstrap: bool,
+    /// Keep out-of-bag scores. Written to JSON only when set, so the JSON of every other
+    /// parameter set (and any cache key made from it) is unchanged.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub(crate) oob: bool,
     pub(crate) seed: u64,
     #[serde(skip)]
     pub(crate) threads: Option<usize>,
@@ -84,6 +88,7 @@ impl Default for RandomForestParams {
             min_impurity_decrease: 0.0,
             class_weight: ClassWeight::Uniform,
             bootstrap: true,
+            oob: false,
             seed: 0,
             threads: None,
         }
@@ -145,6 +150,17 @@ impl RandomForestParams {
     /// Whether each tree trains on a bootstrap sample (default) or on every row once.
     pub fn bootstrap(mut self, bootstrap: bool) -> Self {
         self.bootstrap = bootstrap;
+        self
+    }
+
+    /// Whether to score every training row on the trees whose bootstrap sample left it out
+    /// (scikit-learn's `oob_score`), read back with [`RandomForest::out_of_bag`]. Off by
+    /// default: it keeps one in-bag bit per row and tree plus two numbers per row, and costs
+    /// one pass of every out-of-bag row through its trees after training. Needs bootstrap.
+    ///
+    /// [`RandomForest::out_of_bag`]: crate::RandomForest::out_of_bag
+    pub fn oob(mut self, oob: bool) -> Self {
+        self.oob = oob;
         self
     }
 
@@ -214,6 +230,13 @@ impl RandomForestParams {
             return invalid(
                 "min_impurity_decrease",
                 format!("{} is not a finite number ≥ 0", self.min_impurity_decrease),
+            );
+        }
+        if self.oob && !self.bootstrap {
+            return invalid(
+                "oob",
+                "out-of-bag scores need bootstrap samples; set bootstrap(true) or oob(false)"
+                    .into(),
             );
         }
         if self.threads == Some(0) {
