@@ -58,6 +58,8 @@ pub fn artifact_schemas() -> Vec<(&'static str, SchemaRef)> {
             "importances.arrow.json",
             select::artifacts::importances_schema(),
         ),
+        ("survival.arrow.json", select::artifacts::survival_schema()),
+        ("margins.arrow.json", select::artifacts::margins_schema()),
         ("noise.arrow.json", noise::artifacts::noise_schema()),
     ]
 }

@@ -2,9 +2,10 @@
 //! bytes every time, and the PNG is the size the layout promises. Set GRASPX_KEEP_FIGURES to
 //! a directory to keep the files for a look.
 
-use graspx::evaluate::figures::{figure_5, figure_6};
+use graspx::evaluate::figures::{SearchSpread, figure_5, figure_6};
 use graspx::evaluate::inputs::{NoiseRow, RepeatRow};
 use graspx::evaluate::plot::Figure;
+use graspx::evaluate::stats::MeanSd;
 use graspx::evaluate::tables::{noise_points, repeated_sets};
 
 fn elimination() -> Vec<RepeatRow> {
@@ -96,7 +97,34 @@ fn check(figure: &Figure) {
 
 #[test]
 fn figure_5_renders_deterministically() {
-    check(&figure_5(&repeated_sets(&elimination())));
+    let sets = repeated_sets(&elimination());
+    // Five search seeds whose kept sets spread more the fewer groups are left.
+    let spread = SearchSpread {
+        runs: ["all_groups", "without_rangefinders"]
+            .iter()
+            .map(|run| {
+                let points = sets
+                    .iter()
+                    .filter(|s| s.run == *run)
+                    .map(|s| {
+                        let groups = f64::from(s.group_count);
+                        let summary = MeanSd {
+                            mean: s.auc.mean - 0.002,
+                            sd: 0.004 / groups,
+                            n: 5,
+                        };
+                        (groups, summary)
+                    })
+                    .collect();
+                ((*run).to_owned(), points)
+            })
+            .collect(),
+        seeds: 5,
+        scoring: "out-of-bag AUC".into(),
+    };
+    let figure = figure_5(&sets, &spread);
+    assert_eq!(figure.panels.len(), 3);
+    check(&figure);
 }
 
 #[test]

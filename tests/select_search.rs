@@ -163,3 +163,41 @@ fn forward_selection_keeps_its_seed_when_nothing_helps() {
         "the start row and both rejected additions"
     );
 }
+
+#[test]
+fn each_elimination_step_names_the_runner_up_and_its_margin() {
+    let start = [
+        MetricGroup::ObjPos,
+        MetricGroup::ObjSize,
+        MetricGroup::FingerObjDistDistal,
+        MetricGroup::Gravity,
+    ];
+    let result = backward_elimination(&start, &weighted).unwrap();
+    let decisions = result.decisions();
+    // 4 → 3, 3 → 2, 2 → 1 groups.
+    assert_eq!(decisions.len(), 3);
+    let first = &decisions[0];
+    assert_eq!(first.candidates, 4);
+    assert_eq!(first.kept.probe.candidate, Some(MetricGroup::Gravity));
+    // Dropping gravity costs 0.004, the next cheapest (finger_obj_dist_distal) 0.05.
+    assert_eq!(
+        first.runner_up.probe.candidate,
+        Some(MetricGroup::FingerObjDistDistal)
+    );
+    assert!((first.margin() - 0.046).abs() < 1e-12);
+    let last = &decisions[2];
+    assert_eq!(last.kept.probe.candidate, Some(MetricGroup::ObjSize));
+    assert_eq!(last.runner_up.probe.candidate, Some(MetricGroup::ObjPos));
+    assert!((last.margin() - 0.1).abs() < 1e-12);
+    // The search's path passes through the set each step kept.
+    assert_eq!(
+        result.kept_with(2).unwrap().probe.groups,
+        vec![MetricGroup::ObjPos, MetricGroup::ObjSize]
+    );
+    // Ties: the runner-up is the first tied candidate in registry order after the kept one.
+    let flat = backward_elimination(&start, &|_: &Probe| Ok(auc(0.7))).unwrap();
+    let tie = &flat.decisions()[0];
+    assert_eq!(tie.kept.probe.candidate, Some(MetricGroup::ObjPos));
+    assert_eq!(tie.runner_up.probe.candidate, Some(MetricGroup::ObjSize));
+    assert_eq!(tie.margin(), 0.0);
+}

@@ -57,11 +57,13 @@ fn run(dir: &Path, text: &str, jobs: usize) -> RunReport {
         .unwrap()
 }
 
-const OUTPUTS: [&str; 7] = [
+const OUTPUTS: [&str; 9] = [
     "selection.parquet",
     "repeats.parquet",
     "feature_sets.parquet",
     "importances.parquet",
+    "survival.parquet",
+    "margins.parquet",
     "model_all_groups.json",
     "model_without_rangefinders.json",
     "noise.parquet",

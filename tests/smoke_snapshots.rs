@@ -158,7 +158,7 @@ fn smoke_experiment_results_are_pinned_and_independent_of_jobs() {
         .collect();
     insta::assert_snapshot!("smoke_tables", tables);
 
-    // The set kept at every iteration, straight from selection.parquet.
+    // The set kept at every iteration of every search seed, straight from selection.parquet.
     let selection = selection_rows(
         "selection.parquet",
         &read_parquet(&output.join("selection.parquet")).unwrap(),
@@ -169,8 +169,9 @@ fn smoke_experiment_results_are_pinned_and_independent_of_jobs() {
         .filter(|row| row.kept)
         .map(|row| {
             format!(
-                "{} {} {:>2} {:<28} auc {} | {}\n",
+                "{} seed {} {} {:>2} {:<28} auc {} | {}\n",
                 row.run,
+                row.search_seed,
                 row.direction,
                 row.iteration,
                 row.candidate.as_deref().unwrap_or("(start)"),

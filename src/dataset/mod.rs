@@ -18,5 +18,5 @@ pub use model::{FittedModel, fit_and_score};
 pub use perturb::{Perturbation, column_spans};
 pub use score::{Confusion, Score};
 pub use seed::{keyed_rng, keyed_seed};
-pub use split::{Split, stratified_split};
+pub use split::{Split, stratified_split, stratified_split_of};
 pub use table::MetricsTable;

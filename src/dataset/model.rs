@@ -38,12 +38,21 @@ pub fn fit_and_score(
     test: ArrayView2<f64>,
     test_labels: &[bool],
 ) -> Result<FittedModel, DatasetError> {
-    both_classes("training", &train_labels.to_vec())?;
     both_classes("test", test_labels)?;
-    let forest = params.fit(&Dataset::new(train, train_labels))?;
+    let forest = fit(params, train, train_labels)?;
     let probabilities = forest.try_predict_proba(test)?.to_vec();
     let score = Score::of(&probabilities, test_labels)?;
     Ok(FittedModel { forest, score })
+}
+
+/// Fits `params` on (`train`, `train_labels`), which must hold both outcomes.
+pub fn fit(
+    params: &RandomForestParams,
+    train: Array2<f64>,
+    train_labels: Array1<bool>,
+) -> Result<RandomForest, DatasetError> {
+    both_classes("training", &train_labels.to_vec())?;
+    Ok(params.fit(&Dataset::new(train, train_labels))?)
 }
 
 /// Fits `params` on `table`'s `columns` over `split.train` and scores it on `split.test`.

@@ -46,3 +46,24 @@ pub fn stratified_split(
     test.sort_unstable();
     Split { train, test }
 }
+
+/// [`stratified_split`] of the rows `rows` (ascending) of a table whose rows have `strata` and
+/// `labels`: an inner split, e.g. a validation part of a training part. Returned indices are
+/// the table's, each part ascending.
+pub fn stratified_split_of(
+    rows: &[usize],
+    strata: &[u32],
+    labels: &[bool],
+    test_fraction: f64,
+    stratify: bool,
+    rng: &mut ChaCha8Rng,
+) -> Split {
+    let inner_strata: Vec<u32> = rows.iter().map(|&row| strata[row]).collect();
+    let inner_labels: Vec<bool> = rows.iter().map(|&row| labels[row]).collect();
+    let inner = stratified_split(&inner_strata, &inner_labels, test_fraction, stratify, rng);
+    let map = |part: Vec<usize>| part.into_iter().map(|i| rows[i]).collect();
+    Split {
+        train: map(inner.train),
+        test: map(inner.test),
+    }
+}

@@ -2,18 +2,26 @@
 //! tables, the figures and the summary, plus notes on choices the data forced (e.g. a
 //! fallback feature set). Pure: no files, so it is tested on in-memory rows.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 use super::external::ExternalResult;
-use super::figures::{figure_5, figure_6, figure_7};
-use super::inputs::{FeatureSetRow, ImportanceRow, NoiseRow, RepeatRow, SelectionRow};
+use super::figures::{SearchSpread, figure_5, figure_6, figure_7};
+use super::inputs::{
+    FeatureSetRow, ImportanceRow, MarginRow, NoiseRow, RepeatRow, SelectionRow, SurvivalRow,
+};
 use super::paper;
 use super::plot::Figure;
+use super::stability::{
+    margins_table, scored_by, scoring_label, search_seeds, search_spread, survival_table,
+};
 use super::stats::MeanSd;
-use super::summary::{AttemptCounts, ExternalSummary, PaperNumbers, SetSummary, Summary};
+use super::summary::{
+    AttemptCounts, ExternalSummary, PaperNumbers, SelectionSummary, SetSummary, Summary,
+};
 use super::table::{Cell, Column, Format, Table};
 use super::tables::{
-    confusion, importances_table, level_key, noise_overview_table, noise_points, noise_table,
+    WITH_RANGEFINDERS, accuracy_at_mix, confusion, groups_label, importances_table,
+    lacks_rangefinders, level_key, noise_overview_table, noise_points, noise_table, repeats_cover,
     repeats_of, run_label, selection_path_table, table_ii, table_iii,
 };
 use crate::manifest::{DEFAULT_EVALUATE_FEATURE_SET, NoiseMode};
@@ -25,7 +33,20 @@ pub struct AnalysisRows {
     pub repeats: Vec<RepeatRow>,
     pub feature_sets: Vec<FeatureSetRow>,
     pub importances: Vec<ImportanceRow>,
+    pub survival: Vec<SurvivalRow>,
+    pub margins: Vec<MarginRow>,
     pub noise: Vec<NoiseRow>,
+}
+
+impl AnalysisRows {
+    /// The rangefinder groups, as `survival.parquet` flags them.
+    pub fn rangefinder_groups(&self) -> BTreeSet<String> {
+        self.survival
+            .iter()
+            .filter(|row| row.rangefinder)
+            .map(|row| row.group.clone())
+            .collect()
+    }
 }
 
 /// The external dataset's result and where it came from.
@@ -95,7 +116,11 @@ pub fn resolve_feature_set<'a>(
     }
 }
 
-fn set_summary(repeats: &[RepeatRow], set: &FeatureSetRow) -> SetSummary {
+fn set_summary(
+    repeats: &[RepeatRow],
+    set: &FeatureSetRow,
+    rangefinder: &BTreeSet<String>,
+) -> SetSummary {
     let rows = repeats_of(repeats, set);
     SetSummary {
         name: set.name.clone(),
@@ -103,15 +128,71 @@ fn set_summary(repeats: &[RepeatRow], set: &FeatureSetRow) -> SetSummary {
         metric_count: set.metric_count,
         auc: MeanSd::of(rows.iter().map(|r| r.auc)),
         accuracy: MeanSd::of(rows.iter().map(|r| r.accuracy)),
+        accuracy_at_paper_mix: MeanSd::of(
+            rows.iter()
+                .filter_map(|r| accuracy_at_mix(r, paper::POSITIVE_FRACTION)),
+        ),
+        kept_no_rangefinder_group: lacks_rangefinders(&set.run, &set.groups, rangefinder),
     }
 }
 
 fn sets_of_role(rows: &AnalysisRows, role: &str) -> BTreeMap<String, SetSummary> {
+    let rangefinder = rows.rangefinder_groups();
     rows.feature_sets
         .iter()
         .filter(|s| s.role == role)
-        .map(|s| (s.run.clone(), set_summary(&rows.repeats, s)))
+        .map(|s| (s.run.clone(), set_summary(&rows.repeats, s, &rangefinder)))
         .collect()
+}
+
+/// The search's settings and how often each group reached a run's 3-group set.
+fn selection_summary(rows: &AnalysisRows) -> SelectionSummary {
+    let mut reduced_survival: BTreeMap<String, BTreeMap<String, u32>> = BTreeMap::new();
+    for row in rows.survival.iter().filter(|r| r.in_reduced > 0) {
+        reduced_survival
+            .entry(row.run.clone())
+            .or_default()
+            .insert(row.group.clone(), row.in_reduced);
+    }
+    SelectionSummary {
+        candidate_scoring: scored_by(&rows.selection).to_owned(),
+        search_seeds: search_seeds(&rows.selection),
+        reduced_survival,
+    }
+}
+
+/// The corrections the report states under the headline: what ± sd covers, a "with
+/// rangefinders" set that has none, the class mix, and the metric count.
+fn correction_notes(rows: &AnalysisRows, summary: &Summary) -> Vec<String> {
+    let mut notes = Vec::new();
+    let repeats = rows.repeats.iter().map(|r| r.repeat + 1).max().unwrap_or(0);
+    notes.push(format!(
+        "Every \"mean ± sd\" of the selection (headline, Table II, Table III, Figure 5) is a mean ± sd {}. The noise results' sd is likewise over resplits (with fresh noise draws) of the same dataset.",
+        repeats_cover(repeats as usize)
+    ));
+    for role in ["reduced", "forward"] {
+        let set = rows
+            .feature_sets
+            .iter()
+            .find(|s| s.run == WITH_RANGEFINDERS && s.role == role);
+        if let Some(set) =
+            set.filter(|s| lacks_rangefinders(&s.run, &s.groups, &rows.rangefinder_groups()))
+        {
+            notes.push(format!(
+                "The \"with rangefinders\" run's {} set `{}` ({}) contains no rangefinder group: the run could keep one and did not, so its numbers are those of a rangefinder-free set.",
+                if role == "reduced" { "3-group" } else { "forward-selection" },
+                set.name,
+                groups_label(&set.groups)
+            ));
+        }
+    }
+    notes.push(format!(
+        "Class mix: {:.1} % of our attempts succeed, {:.0} % of the paper's. Accuracy depends on that mix, so Table II and the headline also give each repeat's accuracy reweighted to 24 % positives (0.24 × sensitivity + 0.76 × specificity): what the same classifiers would score on a test set with the paper's mix.",
+        summary.attempts.positive_fraction * 100.0,
+        paper::POSITIVE_FRACTION * 100.0
+    ));
+    notes.push(super::metric_count::metric_count_note());
+    notes
 }
 
 /// Builds every table, figure and the summary. `reference` is `[evaluate]
@@ -148,6 +229,7 @@ pub fn assemble(
         reference_feature_set: Some(reference.name.clone()),
         confusion: confusion(&reference_rows).map(|c| c.cells),
         accuracy_at_10_percent_noise: at_10_percent,
+        selection: selection_summary(rows),
         external: external.map(|run| ExternalSummary {
             dataset: run.dataset.clone(),
             blake3: run.blake3.clone(),
@@ -171,10 +253,17 @@ pub fn assemble(
     let mut add = |table: Table| {
         tables.insert(table.stem.clone(), table);
     };
-    add(table_ii(&rows.repeats));
+    let scoring = scored_by(&rows.selection);
+    add(table_ii(&rows.repeats, &rows.rangefinder_groups()));
     add(table_iii(&rows.repeats, reference));
     add(importances_table(&rows.importances));
     add(selection_path_table(&rows.selection));
+    if !rows.survival.is_empty() {
+        add(survival_table(&rows.survival, scoring));
+    }
+    if !rows.margins.is_empty() {
+        add(margins_table(&rows.margins, &rows.repeats, scoring));
+    }
     add(feature_sets_table(&rows.feature_sets));
     if !points.is_empty() {
         add(noise_table(&points));
@@ -186,7 +275,12 @@ pub fn assemble(
 
     let sets = super::tables::repeated_sets(&rows.repeats);
     let modes: Vec<&str> = NoiseMode::ALL.iter().map(|m| m.name()).collect();
-    let mut figures = vec![figure_5(&sets)];
+    let spread = SearchSpread {
+        runs: search_spread(&rows.selection),
+        seeds: search_seeds(&rows.selection),
+        scoring: scoring_label(scoring).to_owned(),
+    };
+    let mut figures = vec![figure_5(&sets, &spread)];
     if !points.is_empty() {
         figures.push(figure_6(&points, &modes));
     }
@@ -199,6 +293,7 @@ pub fn assemble(
             &run.dataset,
         ));
     }
+    notes.extend(correction_notes(rows, &summary));
     Ok(Evaluation {
         headline: headline_table(&summary),
         tables,
@@ -219,10 +314,15 @@ pub fn headline_table(summary: &Summary) -> Table {
         let ours = summary.reduced.get(run);
         let detail = ours.map_or(String::from("not selected"), |s| {
             format!(
-                "{}: {} metrics ({})",
+                "{}: {} metrics ({}){}",
                 s.name,
                 s.metric_count,
-                s.groups.join(", ")
+                s.groups.join(", "),
+                if s.kept_no_rangefinder_group {
+                    "; contains no rangefinder group"
+                } else {
+                    ""
+                }
             )
         });
         rows.push(vec![
@@ -242,6 +342,18 @@ pub fn headline_table(summary: &Summary) -> Table {
             Cell::summary(ours.and_then(|s| s.auc), Format::Decimals(3)),
             Cell::Number(reported.auc, Format::Decimals(3)),
             Cell::text(format!("paper: {} metrics", reported.metric_count)),
+        ]);
+        rows.push(vec![
+            Cell::text(format!(
+                "Accuracy at the paper's class mix (24 % positives), 3-group set, {}",
+                run_label(run).to_lowercase()
+            )),
+            Cell::summary(ours.and_then(|s| s.accuracy_at_paper_mix), Format::Percent),
+            Cell::Number(reported.accuracy, Format::Percent),
+            Cell::text(format!(
+                "each repeat reweighted to 24 % positives (ours: {:.1} %)",
+                summary.attempts.positive_fraction * 100.0
+            )),
         ]);
     }
     let reference = summary.reference_feature_set.clone().unwrap_or_default();
@@ -280,7 +392,7 @@ pub fn headline_table(summary: &Summary) -> Table {
     Table {
         stem: "headline".into(),
         title: "Headline numbers: ours beside the paper's".into(),
-        note: "Ours: mean ± sd over repeats.".into(),
+        note: "Ours: mean ± sd over the repeats (resplits of one simulated dataset; see the notes below).".into(),
         columns: vec![
             Column::new("Quantity", "quantity"),
             Column::summary("Ours", "ours"),

@@ -14,9 +14,20 @@ const ACCURACY_AXIS: &str = "Accuracy (%)";
 const NOISE_AXIS: &str = "Noise level p (% of each metric's training range)";
 const BASELINE_LABEL: &str = "always predict failure";
 
-/// Figure 5: AUC (left) and accuracy (right) of the kept set at each backward iteration, one
-/// curve per selection run, error bars = sd over repeats.
-pub fn figure_5(sets: &[RepeatedSet]) -> Figure {
+/// The search's AUC of its kept set at each group count, per run, mean ± sd over the search
+/// seeds (see `stability::search_spread`), and how many seeds and how they scored.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SearchSpread {
+    pub runs: Vec<(String, Vec<(f64, MeanSd)>)>,
+    pub seeds: u32,
+    /// E.g. "out-of-bag AUC".
+    pub scoring: String,
+}
+
+/// Figure 5: AUC (left) and accuracy (middle) of the kept set at each backward iteration, one
+/// curve per selection run, error bars = sd over repeats; with two or more search seeds, a
+/// right panel of the search's own score of its kept sets, error bars = sd over the seeds.
+pub fn figure_5(sets: &[RepeatedSet], spread: &SearchSpread) -> Figure {
     let backward: Vec<&RepeatedSet> = sets.iter().filter(|s| s.direction == "backward").collect();
     let mut runs: Vec<&str> = Vec::new();
     for set in &backward {
@@ -49,17 +60,32 @@ pub fn figure_5(sets: &[RepeatedSet]) -> Figure {
             value: MARKED_GROUP_COUNT,
         }],
     };
+    let mut panels = vec![
+        panel("AUC", "AUC (area under the ROC curve)", series(|s| s.auc)),
+        panel(
+            "Accuracy",
+            ACCURACY_AXIS,
+            series(|s| s.accuracy.scaled(100.0)),
+        ),
+    ];
+    if spread.seeds >= 2 {
+        panels.push(panel(
+            &format!("Spread over {} search seeds", spread.seeds),
+            &format!("Search score of the kept set ({})", spread.scoring),
+            spread
+                .runs
+                .iter()
+                .map(|(run, points)| Series {
+                    label: run_label(run),
+                    points: points.clone(),
+                })
+                .collect(),
+        ));
+    }
     Figure {
         stem: "figure_5".to_owned(),
         title: "Figure 5: backward elimination of feature groups".to_owned(),
-        panels: vec![
-            panel("AUC", "AUC (area under the ROC curve)", series(|s| s.auc)),
-            panel(
-                "Accuracy",
-                ACCURACY_AXIS,
-                series(|s| s.accuracy.scaled(100.0)),
-            ),
-        ],
+        panels,
     }
 }
 
@@ -179,6 +205,7 @@ mod tests {
             metric_count: group_count * 3,
             auc: summary(accuracy + 0.02),
             accuracy: summary(accuracy),
+            accuracy_at_paper_mix: None,
         }
     }
 
@@ -190,7 +217,12 @@ mod tests {
             set("all_groups", "forward", 3, 0.95),
             set("without_rangefinders", "backward", 3, 0.85),
         ];
-        let figure = figure_5(&sets);
+        let one_seed = SearchSpread {
+            runs: vec![],
+            seeds: 1,
+            scoring: "out-of-bag AUC".into(),
+        };
+        let figure = figure_5(&sets, &one_seed);
         assert_eq!(figure.panels.len(), 2);
         let accuracy = &figure.panels[1];
         assert_eq!(accuracy.series.len(), 2);
@@ -198,6 +230,30 @@ mod tests {
         assert!((accuracy.series[0].points[1].1.mean - 80.0).abs() < 1e-9);
         assert_eq!(accuracy.vertical[0].value, 3.0);
         assert!(accuracy.x_reversed);
+
+        // Two search seeds add a panel of the search's score, error bars over the seeds.
+        let spread = SearchSpread {
+            runs: vec![(
+                "all_groups".into(),
+                vec![(
+                    3.0,
+                    MeanSd {
+                        mean: 0.98,
+                        sd: 0.002,
+                        n: 2,
+                    },
+                )],
+            )],
+            seeds: 2,
+            scoring: "out-of-bag AUC".into(),
+        };
+        let figure = figure_5(&sets, &spread);
+        assert_eq!(figure.panels.len(), 3);
+        let seeds = &figure.panels[2];
+        assert_eq!(seeds.title, "Spread over 2 search seeds");
+        assert_eq!(seeds.series[0].label, "With rangefinders");
+        assert_eq!(seeds.series[0].points[0].1.sd, 0.002);
+        assert!(seeds.y_label.contains("out-of-bag AUC"));
     }
 
     #[test]

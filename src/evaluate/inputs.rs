@@ -1,6 +1,6 @@
 //! Typed rows of the artifacts evaluate reads (`selection.parquet`, `repeats.parquet`,
-//! `feature_sets.parquet`, `importances.parquet`, `noise.parquet`; schemas in the helpers'
-//! contract), parsed from Arrow batches so that the table and figure builders never see
+//! `feature_sets.parquet`, `importances.parquet`, `survival.parquet`, `margins.parquet`,
+//! `noise.parquet`; schemas under `schemas/`), parsed from Arrow batches so that the table and figure builders never see
 //! column names or null handling. Errors name the file, the column and the row.
 
 use arrow::array::{
@@ -40,6 +40,8 @@ pub enum InputError {
 #[derive(Debug, Clone, PartialEq)]
 pub struct SelectionRow {
     pub run: String,
+    /// Which search seed (0 named the feature sets).
+    pub search_seed: u32,
     pub direction: String,
     pub iteration: u32,
     /// The group removed (backward) or added (forward); `None` for the start set.
@@ -47,9 +49,44 @@ pub struct SelectionRow {
     pub groups: String,
     pub group_count: u32,
     pub metric_count: u32,
+    /// What `auc` was measured on: `out_of_bag` or `inner_split`.
+    pub scored_by: String,
+    /// The score the search decided by.
     pub auc: f64,
     pub accuracy: f64,
+    /// The same forest on the search's holdout rows (decides nothing).
+    pub holdout_auc: Option<f64>,
     pub kept: bool,
+}
+
+/// One group's survival over the search seeds of one run (`survival.parquet`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SurvivalRow {
+    pub run: String,
+    pub group: String,
+    pub rangefinder: bool,
+    pub seeds: u32,
+    pub in_reduced: u32,
+    pub in_forward: u32,
+    /// Per seed, comma-joined: the size of the smallest kept set still holding the group.
+    pub survived_to: String,
+    pub mean_survived_to: f64,
+}
+
+/// One elimination step of one search (`margins.parquet`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MarginRow {
+    pub run: String,
+    pub search_seed: u32,
+    pub iteration: u32,
+    pub groups_before: u32,
+    pub removed: String,
+    pub removed_auc: f64,
+    pub runner_up: String,
+    pub runner_up_auc: f64,
+    pub margin: f64,
+    /// The same two candidates' AUC difference on the search's holdout rows.
+    pub holdout_margin: Option<f64>,
 }
 
 /// One re-trained repeat of a kept set (`repeats.parquet`); positive = success.
@@ -188,6 +225,16 @@ macro_rules! primitive_getter {
 }
 
 primitive_getter!(real, Float64Array, DataType::Float64, f64);
+
+impl<'a> Columns<'a> {
+    fn optional_real(
+        &self,
+        column: &str,
+    ) -> Result<impl Fn(usize) -> Option<f64> + '_, InputError> {
+        let array: &Float64Array = self.array(column, DataType::Float64)?;
+        Ok(move |row| (!array.is_null(row)).then(|| array.value(row)))
+    }
+}
 primitive_getter!(count32, UInt32Array, DataType::UInt32, u32);
 primitive_getter!(count64, UInt64Array, DataType::UInt64, u64);
 primitive_getter!(flag, BooleanArray, DataType::Boolean, bool);
@@ -195,8 +242,9 @@ primitive_getter!(flag, BooleanArray, DataType::Boolean, bool);
 /// Rows of `selection.parquet` (`file` labels errors).
 pub fn selection_rows(file: &str, batch: &RecordBatch) -> Result<Vec<SelectionRow>, InputError> {
     let c = Columns { file, batch };
-    let (run, direction, iteration, candidate) = (
+    let (run, search_seed, direction, iteration, candidate) = (
         c.text("run")?,
+        c.count32("search_seed")?,
         c.text("direction")?,
         c.count32("iteration")?,
         c.optional_text("candidate")?,
@@ -207,18 +255,22 @@ pub fn selection_rows(file: &str, batch: &RecordBatch) -> Result<Vec<SelectionRo
         c.count32("metric_count")?,
     );
     let (auc, accuracy, kept) = (c.real("auc")?, c.real("accuracy")?, c.flag("kept")?);
+    let (scored_by, holdout_auc) = (c.text("scored_by")?, c.optional_real("holdout_auc")?);
     (0..batch.num_rows())
         .map(|row| {
             Ok(SelectionRow {
                 run: run(row)?,
+                search_seed: search_seed(row)?,
                 direction: direction(row)?,
                 iteration: iteration(row)?,
                 candidate: candidate(row),
                 groups: groups(row)?,
                 group_count: group_count(row)?,
                 metric_count: metric_count(row)?,
+                scored_by: scored_by(row)?,
                 auc: auc(row)?,
                 accuracy: accuracy(row)?,
+                holdout_auc: holdout_auc(row),
                 kept: kept(row)?,
             })
         })
@@ -309,6 +361,71 @@ pub fn importance_rows(file: &str, batch: &RecordBatch) -> Result<Vec<Importance
                 column: column(row)?,
                 group: group(row)?,
                 importance: importance(row)?,
+            })
+        })
+        .collect()
+}
+
+/// Rows of `survival.parquet`.
+pub fn survival_rows(file: &str, batch: &RecordBatch) -> Result<Vec<SurvivalRow>, InputError> {
+    let c = Columns { file, batch };
+    let (run, group, rangefinder, seeds) = (
+        c.text("run")?,
+        c.text("group")?,
+        c.flag("rangefinder")?,
+        c.count32("seeds")?,
+    );
+    let (in_reduced, in_forward, survived_to, mean_survived_to) = (
+        c.count32("in_reduced")?,
+        c.count32("in_forward")?,
+        c.text("survived_to")?,
+        c.real("mean_survived_to")?,
+    );
+    (0..batch.num_rows())
+        .map(|row| {
+            Ok(SurvivalRow {
+                run: run(row)?,
+                group: group(row)?,
+                rangefinder: rangefinder(row)?,
+                seeds: seeds(row)?,
+                in_reduced: in_reduced(row)?,
+                in_forward: in_forward(row)?,
+                survived_to: survived_to(row)?,
+                mean_survived_to: mean_survived_to(row)?,
+            })
+        })
+        .collect()
+}
+
+/// Rows of `margins.parquet`.
+pub fn margin_rows(file: &str, batch: &RecordBatch) -> Result<Vec<MarginRow>, InputError> {
+    let c = Columns { file, batch };
+    let (run, search_seed, iteration, groups_before) = (
+        c.text("run")?,
+        c.count32("search_seed")?,
+        c.count32("iteration")?,
+        c.count32("groups_before")?,
+    );
+    let (removed, removed_auc, runner_up, runner_up_auc) = (
+        c.text("removed")?,
+        c.real("removed_auc")?,
+        c.text("runner_up")?,
+        c.real("runner_up_auc")?,
+    );
+    let (margin, holdout_margin) = (c.real("margin")?, c.optional_real("holdout_margin")?);
+    (0..batch.num_rows())
+        .map(|row| {
+            Ok(MarginRow {
+                run: run(row)?,
+                search_seed: search_seed(row)?,
+                iteration: iteration(row)?,
+                groups_before: groups_before(row)?,
+                removed: removed(row)?,
+                removed_auc: removed_auc(row)?,
+                runner_up: runner_up(row)?,
+                runner_up_auc: runner_up_auc(row)?,
+                margin: margin(row)?,
+                holdout_margin: holdout_margin(row),
             })
         })
         .collect()

@@ -11,6 +11,31 @@ pub const TABLE_II: [(&str, u32, u32, f64, f64); 6] = [
     ("without_rangefinders", 2, 9, 0.982, 0.946),
 ];
 
+/// Table II's feature groups per row (same order as [`TABLE_II`]), in our group names.
+pub const TABLE_II_GROUPS: [&[&str]; 6] = [
+    &[
+        "obj_pos",
+        "range_distal",
+        "obj_size",
+        "finger_obj_dist_distal",
+    ],
+    &["obj_pos", "range_distal", "obj_size"],
+    &["obj_pos", "range_distal"],
+    &[
+        "obj_pos",
+        "finger_obj_dist_distal",
+        "obj_size",
+        "finger_pos_distal",
+    ],
+    &["obj_pos", "finger_obj_dist_distal", "obj_size"],
+    &["obj_pos", "finger_obj_dist_distal"],
+];
+
+/// Feature groups and metric values the paper's Section III-A states ("19 distinct feature
+/// groups built from 76 total individual metric values").
+pub const STATED_GROUPS: usize = 19;
+pub const STATED_METRICS: usize = 76;
+
 /// Table III, in the paper's layout: [predicted good, predicted bad] × [actual good, actual
 /// bad], as (mean, sd) fractions of each actual class.
 pub const TABLE_III: [[(f64, f64); 2]; 2] = [

@@ -35,7 +35,7 @@ pub struct ReportContext<'a> {
 fn caption(stem: &str) -> &'static str {
     match stem {
         "figure_5" => {
-            "AUC and accuracy of the best set at each backward-elimination iteration (mean ± sd over repeats). The dashed line marks 3 groups remaining, the paper's 12-metric models. Paper: 96.7 ± 0.1 % with and 96.2 ± 0.1 % without rangefinders at 3 groups."
+            "AUC and accuracy of the best set at each backward-elimination iteration of search seed 0 (mean ± sd over the repeats: fresh resplits of one dataset). With several search seeds, the right panel shows each run's search score of its kept set, mean ± sd over the seeds: how much the path itself moves when the search is re-run. The dashed line marks 3 groups remaining, the paper's 12-metric models. Paper: 96.7 ± 0.1 % with and 96.2 ± 0.1 % without rangefinders at 3 groups."
         }
         "figure_6" => {
             "Accuracy against the noise level p of Equation 3, noise on training and test data (left) and on test data only (right); mean ± sd over repeats. The dashed line is the accuracy of always predicting failure. Paper: all classifiers trained with noise beat that line up to 25 % noise; about 90 % at 10 %."
@@ -111,6 +111,8 @@ pub fn report_markdown(evaluation: &Evaluation, context: &ReportContext<'_>) -> 
         "table_iii",
         "importances",
         "selection_path",
+        "survival",
+        "margins",
         "feature_sets",
     ] {
         table_section(&mut out, table(stem));
@@ -200,6 +202,7 @@ mod tests {
                 reference_feature_set: None,
                 confusion: None,
                 accuracy_at_10_percent_noise: None,
+                selection: Default::default(),
                 external: None,
                 paper: Default::default(),
             },

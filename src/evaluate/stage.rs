@@ -30,7 +30,9 @@ use crate::manifest::{
     SimulateSection,
 };
 use crate::noise::artifacts::NOISE_FILE;
-use crate::select::artifacts::{FEATURE_SETS_FILE, IMPORTANCES_FILE, REPEATS_FILE, SELECTION_FILE};
+use crate::select::artifacts::{
+    FEATURE_SETS_FILE, IMPORTANCES_FILE, MARGINS_FILE, REPEATS_FILE, SELECTION_FILE, SURVIVAL_FILE,
+};
 
 /// Files at the top of the stage's output.
 pub const REPORT_FILE: &str = "report.md";
@@ -146,7 +148,7 @@ impl EvaluateStage {
             (
                 "Selection",
                 format!(
-                    "runs {}; {} repeats; test fraction {}{}; forward stops below +{} AUC",
+                    "runs {}; {} repeats; test fraction {}{}; forward stops below +{} AUC; candidates scored by {}; {} search seed{}",
                     list(self.select.runs.iter().map(|r| r.name()).collect()),
                     self.select.repeats,
                     self.select.test_fraction,
@@ -155,7 +157,14 @@ impl EvaluateStage {
                     } else {
                         ""
                     },
-                    self.select.forward_min_gain
+                    self.select.forward_min_gain,
+                    self.select.candidate_scoring.name(),
+                    self.select.search_seeds,
+                    if self.select.search_seeds == 1 {
+                        ""
+                    } else {
+                        "s"
+                    }
                 ),
             ),
             (
@@ -224,8 +233,11 @@ impl EvaluateStage {
                 rows.push(vec![
                     Cell::text(stage.name()),
                     Cell::text(format!("{:.2}", record.wall_time_s)),
-                    Cell::text(record.finished_at),
+                    Cell::text(record.finished_at.clone()),
                 ]);
+                if let Some(row) = extra_seeds_timing(&record) {
+                    rows.push(row);
+                }
             }
         }
         rows.push(vec![
@@ -265,6 +277,11 @@ impl EvaluateStage {
                 IMPORTANCES_FILE,
                 &batch(StageId::Select, IMPORTANCES_FILE)?,
             )?,
+            survival: inputs::survival_rows(
+                SURVIVAL_FILE,
+                &batch(StageId::Select, SURVIVAL_FILE)?,
+            )?,
+            margins: inputs::margin_rows(MARGINS_FILE, &batch(StageId::Select, MARGINS_FILE)?)?,
             noise: inputs::noise_rows(NOISE_FILE, &batch(StageId::Noise, NOISE_FILE)?)?,
         })
     }
@@ -384,6 +401,28 @@ impl EvaluateStage {
     }
 }
 
+/// The part of the select stage's time that its extra search seeds took (the survival study),
+/// when it ran more than one.
+fn extra_seeds_timing(record: &StageRecord) -> Option<Vec<Cell>> {
+    let extra = record.extra.as_ref()?;
+    let seeds = extra.get("search_seeds")?.as_u64()?;
+    let seconds = extra.get("extra_seeds_seconds")?.as_f64()?;
+    (record.stage == StageId::Select && seeds > 1).then(|| {
+        vec![
+            Cell::text(if seeds == 2 {
+                "select: of which search seed 1 (survival study)".to_owned()
+            } else {
+                format!(
+                    "select: of which search seeds 1–{} (survival study)",
+                    seeds - 1
+                )
+            }),
+            Cell::text(format!("{seconds:.2}")),
+            Cell::text("–"),
+        ]
+    })
+}
+
 impl Stage for EvaluateStage {
     fn id(&self) -> StageId {
         StageId::Evaluate
@@ -391,8 +430,10 @@ impl Stage for EvaluateStage {
 
     /// 2: legend columns fitted to the labels; Figure 7 titled by the file name.
     /// 3: the `[evaluate] discussion` section; noise levels without float residue.
+    /// 4: survival and margins tables, Figure 5's spread over search seeds, accuracy at the
+    /// paper's class mix, the correction notes.
     fn code_version(&self) -> u32 {
-        3
+        4
     }
 
     fn parameters(&self) -> serde_json::Value {

@@ -24,6 +24,8 @@ pub struct Summary {
     pub confusion: Option<[[MeanSd; 2]; 2]>,
     /// Accuracy of the reference set at noise level 0.10 on training and test data.
     pub accuracy_at_10_percent_noise: Option<MeanSd>,
+    /// How the selection's searches scored and how stable their 3-group sets were.
+    pub selection: SelectionSummary,
     pub external: Option<ExternalSummary>,
     pub paper: PaperNumbers,
 }
@@ -46,6 +48,21 @@ pub struct SetSummary {
     pub metric_count: u32,
     pub auc: Option<MeanSd>,
     pub accuracy: Option<MeanSd>,
+    /// Accuracy reweighted to the paper's 24 % positives (0.24 × sensitivity + 0.76 ×
+    /// specificity per repeat).
+    pub accuracy_at_paper_mix: Option<MeanSd>,
+    /// True for a set of the "with rangefinders" run that kept no rangefinder group.
+    pub kept_no_rangefinder_group: bool,
+}
+
+/// The selection's searches.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct SelectionSummary {
+    /// `out_of_bag` or `inner_split`.
+    pub candidate_scoring: String,
+    pub search_seeds: u32,
+    /// Per run, per group in at least one: how many searches kept it in the 3-group set.
+    pub reduced_survival: BTreeMap<String, BTreeMap<String, u32>>,
 }
 
 /// Figure 7's headline.

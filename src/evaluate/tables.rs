@@ -2,7 +2,7 @@
 //! elimination), Table III (the confusion matrix of one model), feature importances per
 //! group, the selection path, and accuracy under noise.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 use super::inputs::{FeatureSetRow, ImportanceRow, NoiseRow, RepeatRow, SelectionRow};
 use super::paper;
@@ -23,7 +23,7 @@ pub fn run_label(run: &str) -> String {
 }
 
 /// Sort key putting runs in the manifest's canonical order, unknown runs last.
-fn run_order(run: &str) -> usize {
+pub fn run_order(run: &str) -> usize {
     SelectRun::ALL
         .iter()
         .position(|r| r.name() == run)
@@ -33,6 +33,50 @@ fn run_order(run: &str) -> usize {
 /// `a,b,c` → `a, b, c` (groups are stored comma-joined in registry order).
 pub fn groups_label(groups: &str) -> String {
     groups.split(',').collect::<Vec<_>>().join(", ")
+}
+
+/// The run that was free to keep rangefinder groups.
+pub const WITH_RANGEFINDERS: &str = "all_groups";
+
+/// Whether a set of `run` could have kept a rangefinder group (of `rangefinder`) and holds
+/// none: a "with rangefinders" result that is in fact rangefinder-free. Unknown (no
+/// rangefinder groups given) counts as no.
+pub fn lacks_rangefinders(run: &str, groups: &str, rangefinder: &BTreeSet<String>) -> bool {
+    run == WITH_RANGEFINDERS
+        && !rangefinder.is_empty()
+        && !groups.split(',').any(|group| rangefinder.contains(group))
+}
+
+/// [`groups_label`], saying so when a "with rangefinders" set holds no rangefinder group.
+pub fn groups_label_of(run: &str, groups: &str, rangefinder: &BTreeSet<String>) -> String {
+    let label = groups_label(groups);
+    if lacks_rangefinders(run, groups, rangefinder) {
+        format!("{label} (no rangefinder group)")
+    } else {
+        label
+    }
+}
+
+/// Accuracy of one test split reweighted to a class mix with `positive_fraction` successes:
+/// `p · sensitivity + (1 − p) · specificity`, what the same classifier would score on a test
+/// set with the paper's mix. `None` if the split lacks a class.
+pub fn accuracy_at_mix(row: &RepeatRow, positive_fraction: f64) -> Option<f64> {
+    let positives = row.tp + row.false_negatives;
+    let negatives = row.tn + row.fp;
+    if positives == 0 || negatives == 0 {
+        return None;
+    }
+    let sensitivity = row.tp as f64 / positives as f64;
+    let specificity = row.tn as f64 / negatives as f64;
+    Some(positive_fraction * sensitivity + (1.0 - positive_fraction) * specificity)
+}
+
+/// What every "mean ± sd over repeats" of the select stage covers, for table notes: "over
+/// N resplits of …".
+pub fn repeats_cover(repeats: usize) -> String {
+    format!(
+        "over {repeats} resplits of one simulated dataset (a fresh seeded train/test split and forest seed each, the groups fixed); it does not cover a new simulation (other attempts) or a new selection (see the survival table for that)"
+    )
 }
 
 /// One kept set of a selection run, summarised over its repeats.
@@ -46,6 +90,8 @@ pub struct RepeatedSet {
     pub metric_count: u32,
     pub auc: MeanSd,
     pub accuracy: MeanSd,
+    /// Accuracy reweighted to the paper's class mix ([`accuracy_at_mix`]).
+    pub accuracy_at_paper_mix: Option<MeanSd>,
 }
 
 /// The repeated sets, ordered by run, then backward iterations, then forward.
@@ -73,6 +119,10 @@ pub fn repeated_sets(repeats: &[RepeatRow]) -> Vec<RepeatedSet> {
                 metric_count: first.metric_count,
                 auc: MeanSd::of(rows.iter().map(|r| r.auc))?,
                 accuracy: MeanSd::of(rows.iter().map(|r| r.accuracy))?,
+                accuracy_at_paper_mix: MeanSd::of(
+                    rows.iter()
+                        .filter_map(|r| accuracy_at_mix(r, paper::POSITIVE_FRACTION)),
+                ),
             })
         })
         .collect()
@@ -104,9 +154,10 @@ pub fn repeats_of<'a>(repeats: &'a [RepeatRow], set: &FeatureSetRow) -> Vec<&'a 
 }
 
 /// Table II: AUC and accuracy of the last three sets (4, 3 and 2 groups remaining) of each
-/// backward elimination, beside the paper's.
-pub fn table_ii(repeats: &[RepeatRow]) -> Table {
-    let rows = repeated_sets(repeats)
+/// backward elimination, with the accuracy at the paper's class mix, beside the paper's.
+/// `rangefinder` names the rangefinder groups (to flag a rangefinder-free "with" set).
+pub fn table_ii(repeats: &[RepeatRow], rangefinder: &BTreeSet<String>) -> Table {
+    let rows: Vec<Vec<Cell>> = repeated_sets(repeats)
         .into_iter()
         .filter(|set| set.direction == "backward" && (2..=4).contains(&set.group_count))
         .map(|set| {
@@ -115,9 +166,10 @@ pub fn table_ii(repeats: &[RepeatRow]) -> Table {
                 Cell::text(run_label(&set.run)),
                 Cell::Integer(set.group_count.into()),
                 Cell::Integer(set.metric_count.into()),
-                Cell::text(groups_label(&set.groups)),
+                Cell::text(groups_label_of(&set.run, &set.groups, rangefinder)),
                 Cell::Summary(set.auc, Format::Decimals(AUC_DECIMALS)),
                 Cell::Summary(set.accuracy, Format::Percent),
+                Cell::summary(set.accuracy_at_paper_mix, Format::Percent),
                 reported.map_or(Cell::Empty, |p| Cell::Integer(p.0.into())),
                 reported.map_or(Cell::Empty, |p| {
                     Cell::Number(p.1, Format::Decimals(AUC_DECIMALS))
@@ -126,10 +178,14 @@ pub fn table_ii(repeats: &[RepeatRow]) -> Table {
             ]
         })
         .collect();
+    let repeats_per_set = repeated_sets(repeats).first().map_or(0, |s| s.auc.n);
     Table {
         stem: "table_ii".into(),
         title: "Table II: AUC and accuracy of random forests trained on the last feature-group sets of each backward elimination".into(),
-        note: "Mean ± sd over the select stage's repeats (fresh seeded train/test splits). The paper's columns give its Table II for the same number of groups remaining; its groups may differ from ours.".into(),
+        note: format!(
+            "Mean ± sd {}. Accuracy at 24 % positives: each repeat's accuracy reweighted to the paper's class mix (0.24 × sensitivity + 0.76 × specificity), so that our class mix is not read as a property of the classifier. The paper's columns give its Table II for the same number of groups remaining; its groups may differ from ours.",
+            repeats_cover(repeats_per_set)
+        ),
         columns: vec![
             Column::new("Selection", "run"),
             Column::new("Groups", "group_count"),
@@ -137,6 +193,7 @@ pub fn table_ii(repeats: &[RepeatRow]) -> Table {
             Column::new("Feature groups", "groups"),
             Column::summary("AUC", "auc"),
             Column::summary("Accuracy", "accuracy"),
+            Column::summary("Accuracy at 24 % positives", "accuracy_at_paper_mix"),
             Column::new("Paper: metrics", "paper_metric_count"),
             Column::new("Paper: AUC", "paper_auc"),
             Column::new("Paper: accuracy", "paper_accuracy"),
@@ -298,9 +355,13 @@ pub fn importances_table(importances: &[ImportanceRow]) -> Table {
     }
 }
 
-/// The groups kept at every iteration of every selection (one row per kept forest).
+/// The groups kept at every iteration of search seed 0 of every selection (one row per kept
+/// forest), with the search's score and the holdout check.
 pub fn selection_path_table(selection: &[SelectionRow]) -> Table {
-    let mut kept: Vec<&SelectionRow> = selection.iter().filter(|r| r.kept).collect();
+    let mut kept: Vec<&SelectionRow> = selection
+        .iter()
+        .filter(|r| r.kept && r.search_seed == 0)
+        .collect();
     kept.sort_by_key(|r| {
         (
             run_order(&r.run),
@@ -314,10 +375,13 @@ pub fn selection_path_table(selection: &[SelectionRow]) -> Table {
         (Some(group), "backward") => format!("− {group}"),
         (Some(group), _) => format!("+ {group}"),
     };
+    let scoring = super::stability::scoring_label(super::stability::scored_by(selection));
     Table {
         stem: "selection_path".into(),
-        title: "Selection path: the set kept at each iteration".into(),
-        note: "AUC and accuracy of the single search forest that chose the set (Table II and Figure 5 use the repeats).".into(),
+        title: "Selection path: the set kept at each iteration (search seed 0)".into(),
+        note: format!(
+            "AUC and accuracy: the search's score ({scoring}) of the single forest that chose the set, on the training rows of the search's own split. Holdout AUC: the same forest on that split's test rows, which no decision used. Table II and Figure 5 use the repeats, which never reuse the search's split."
+        ),
         columns: vec![
             Column::new("Selection", "run"),
             Column::new("Direction", "direction"),
@@ -327,6 +391,7 @@ pub fn selection_path_table(selection: &[SelectionRow]) -> Table {
             Column::new("Metrics", "metric_count"),
             Column::new("AUC", "auc"),
             Column::new("Accuracy", "accuracy"),
+            Column::new("Holdout AUC", "holdout_auc"),
             Column::new("Groups kept", "groups"),
         ],
         rows: kept
@@ -341,6 +406,9 @@ pub fn selection_path_table(selection: &[SelectionRow]) -> Table {
                     Cell::Integer(row.metric_count.into()),
                     Cell::Number(row.auc, Format::Decimals(AUC_DECIMALS)),
                     Cell::Number(row.accuracy, Format::Percent),
+                    row.holdout_auc.map_or(Cell::Empty, |auc| {
+                        Cell::Number(auc, Format::Decimals(AUC_DECIMALS))
+                    }),
                     Cell::text(groups_label(&row.groups)),
                 ]
             })
@@ -408,7 +476,7 @@ pub fn noise_table(points: &[NoisePoint]) -> Table {
     Table {
         stem: "noise".into(),
         title: "Accuracy under noise (Equation 3) per feature set and noise level".into(),
-        note: "Mean ± sd over the noise stage's repeats. Baseline: accuracy of always predicting failure on the same test splits.".into(),
+        note: "Mean ± sd over the noise stage's repeats: resplits of one simulated dataset with fresh noise draws (not a new simulation or selection). Baseline: accuracy of always predicting failure on the same test splits.".into(),
         columns: vec![
             Column::new("Noise on", "mode"),
             Column::new("Feature set", "feature_set"),
@@ -562,7 +630,7 @@ mod tests {
 
     #[test]
     fn table_ii_keeps_the_last_three_backward_sets_of_each_run_in_run_order() {
-        let table = table_ii(&elimination());
+        let table = table_ii(&elimination(), &BTreeSet::new());
         let counts: Vec<(String, String)> = table
             .rows
             .iter()
@@ -575,9 +643,43 @@ mod tests {
         assert_eq!(counts, expected);
         let markdown = table.to_markdown();
         assert!(
-            markdown.contains("| a, b, c | 0.930 ± 0.010 | 91.0 ± 1.0 % | 12 | 0.991 | 96.2 % |"),
+            markdown.contains(
+                "| a, b, c | 0.930 ± 0.010 | 91.0 ± 1.0 % | 93.1 ± 1.0 % | 12 | 0.991 | 96.2 % |"
+            ),
             "{markdown}"
         );
+    }
+
+    #[test]
+    fn a_with_rangefinders_set_without_one_says_so_and_accuracy_follows_the_paper_mix() {
+        let rangefinder: BTreeSet<String> = ["range_distal".to_owned()].into();
+        let mut rows = elimination();
+        for row in &mut rows {
+            if row.run == "all_groups" && row.group_count == 2 {
+                row.groups = "a,range_distal".into();
+            }
+        }
+        let markdown = table_ii(&rows, &rangefinder).to_markdown();
+        assert!(
+            markdown.contains("| With rangefinders | 3 | 9 | a, b, c (no rangefinder group) |"),
+            "{markdown}"
+        );
+        assert!(markdown.contains("| With rangefinders | 2 | 6 | a, range_distal |"));
+        assert!(markdown.contains("| Without rangefinders | 3 | 9 | a, b, c |"));
+        assert!(markdown.contains("resplits of one simulated dataset"));
+        // 20 of 25 successes and 72 of 75 failures right: 0.24 · 0.8 + 0.76 · 0.96.
+        let row = &rows[0];
+        let at_mix = accuracy_at_mix(row, 0.24).unwrap();
+        assert!((at_mix - (0.24 * 0.8 + 0.76 * 0.96)).abs() < 1e-12);
+        // At the test split's own mix (25 %) the reweighting gives the plain accuracy.
+        let plain = (row.tp + row.tn) as f64 / 100.0;
+        assert!((accuracy_at_mix(row, 0.25).unwrap() - plain).abs() < 1e-12);
+        let no_successes = RepeatRow {
+            tp: 0,
+            false_negatives: 0,
+            ..row.clone()
+        };
+        assert_eq!(accuracy_at_mix(&no_successes, 0.24), None);
     }
 
     #[test]

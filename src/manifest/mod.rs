@@ -35,7 +35,7 @@ pub use experiment::ExperimentSection;
 pub use extract::{ExtractSection, Moment};
 pub use noise::{NoiseMode, NoiseSection};
 pub use schema::json_schema;
-pub use select::{SelectRun, SelectSection};
+pub use select::{CandidateScoring, SelectRun, SelectSection};
 pub use simulate::{PAPER_TILT_NOISE_CLIP, PAPER_TILT_NOISE_SIGMA, SimulateSection};
 
 use crate::vocabulary::Configuration;

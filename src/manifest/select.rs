@@ -1,5 +1,7 @@
 //! `[select]`: the feature-group selection experiments (backward elimination and forward
-//! selection over metric groups, scored by AUC on a held-out test split).
+//! selection over metric groups). The search scores candidates on data of its own — out-of-bag
+//! rows or an inner validation split of its training rows — and the kept sets are then
+//! re-trained on fresh splits for the reported mean ± sd.
 
 use schemars::JsonSchema;
 use serde::{Deserialize, Deserializer, Serialize};
@@ -15,6 +17,25 @@ named_enum! {
         AllGroups = "all_groups",
         /// Select among the extracted groups minus `rangefinder_groups`.
         WithoutRangefinders = "without_rangefinders",
+    }
+}
+
+named_enum! {
+    /// How the search scores a candidate group set. Either way the search sees only the
+    /// training rows of its own seeded split (keyed by the search seed, never one of the
+    /// repeats' splits); that split's test rows score every trial once more as a holdout
+    /// check that decides nothing.
+    pub enum CandidateScoring ("candidate scoring") {
+        /// AUC of the forest's out-of-bag votes: every training row is scored by the trees
+        /// whose bootstrap sample left it out (scikit-learn's `oob_score`). Uses every search
+        /// row for training and for scoring. Each vote comes from about 37 % of the trees, so
+        /// with 20 trees the score reads below the forest's held-out AUC, the more so the
+        /// noisier the labels (0.01 at a held-out 0.99; 0.02–0.045 at 0.7–0.87 on synthetic
+        /// tables); the holdout AUC beside it in `selection.parquet` shows by how much.
+        OutOfBag = "out_of_bag",
+        /// AUC on an inner validation split: `test_fraction` of the search rows (stratified
+        /// like the outer split) are held out of training and score the candidate.
+        InnerSplit = "inner_split",
     }
 }
 
@@ -40,8 +61,8 @@ pub struct SelectSection {
     pub forward_min_gain: f64,
     /// How many times the kept set of every backward iteration and the forward-selection
     /// result are re-trained, each time on a fresh seeded train/test split with a fresh forest
-    /// seed, for their mean ± sd (default 15, as the paper). The search itself scores every
-    /// candidate once, on the split of repeat 0.
+    /// seed, for their mean ± sd (default 15, as the paper). None of these splits is the one
+    /// the search scored its candidates on (see `candidate_scoring`).
     #[serde(deserialize_with = "repeats")]
     #[schemars(range(min = 1))]
     pub repeats: usize,
@@ -49,6 +70,16 @@ pub struct SelectSection {
     #[serde(deserialize_with = "checks::canonical_set")]
     #[schemars(length(min = 1), extend("uniqueItems" = true))]
     pub runs: Vec<SelectRun>,
+    /// How the search scores a candidate: "out_of_bag" (default) or "inner_split".
+    pub candidate_scoring: CandidateScoring,
+    /// How many times the whole search (elimination and forward selection) runs, each under
+    /// its own seed: its own search split and forest seeds (default 1). Seed 0's search names
+    /// the feature sets, the repeats and the model; every seed counts in the survival table
+    /// (how often each group is in a run's 3-group set) and the elimination margins, which
+    /// show how firm the search's verdicts are. Each extra seed costs about one search.
+    #[serde(deserialize_with = "repeats")]
+    #[schemars(range(min = 1))]
+    pub search_seeds: usize,
 }
 
 impl Default for SelectSection {
@@ -60,6 +91,8 @@ impl Default for SelectSection {
             forward_min_gain: 0.01,
             repeats: 15,
             runs: SelectRun::ALL.to_vec(),
+            candidate_scoring: CandidateScoring::OutOfBag,
+            search_seeds: 1,
         }
     }
 }

@@ -1,6 +1,6 @@
 //! The select stage's tables — `selection.parquet`, `repeats.parquet`, `feature_sets.parquet`,
-//! `importances.parquet` — as rows, Arrow schemas and batches. The schemas here are the
-//! interface the noise and evaluate stages read.
+//! `importances.parquet`, `survival.parquet`, `margins.parquet` — as rows, Arrow schemas and
+//! batches. The schemas here are the interface the noise and evaluate stages read.
 
 use std::sync::Arc;
 
@@ -12,11 +12,14 @@ use arrow::error::ArrowError;
 
 use crate::dataset::Score;
 use crate::extract::registry::MetricGroup;
+use crate::manifest::CandidateScoring;
 
 pub const SELECTION_FILE: &str = "selection.parquet";
 pub const REPEATS_FILE: &str = "repeats.parquet";
 pub const FEATURE_SETS_FILE: &str = "feature_sets.parquet";
 pub const IMPORTANCES_FILE: &str = "importances.parquet";
+pub const SURVIVAL_FILE: &str = "survival.parquet";
+pub const MARGINS_FILE: &str = "margins.parquet";
 
 /// `model_<run>.json`: the run's final classifier.
 pub fn model_file(run: &str) -> String {
@@ -49,6 +52,10 @@ fn f64_field(name: &str) -> Field {
     Field::new(name, DataType::Float64, false)
 }
 
+fn optional_f64_field(name: &str) -> Field {
+    Field::new(name, DataType::Float64, true)
+}
+
 fn u64_field(name: &str) -> Field {
     Field::new(name, DataType::UInt64, false)
 }
@@ -69,30 +76,45 @@ fn f64s(values: impl Iterator<Item = f64>) -> ArrayRef {
     Arc::new(Float64Array::from_iter_values(values))
 }
 
+fn optional_f64s(values: impl Iterator<Item = Option<f64>>) -> ArrayRef {
+    Arc::new(Float64Array::from_iter(values))
+}
+
 /// One forest of the search.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SelectionRow {
     pub run: String,
+    /// Which of `[select] search_seeds` searches (0 names the feature sets).
+    pub search_seed: u32,
     pub direction: String,
     pub iteration: u32,
     pub candidate: Option<MetricGroup>,
     pub groups: Vec<MetricGroup>,
+    /// What `auc` and `accuracy` were measured on (`[select] candidate_scoring`).
+    pub scored_by: CandidateScoring,
+    /// The score the search decided by.
     pub auc: f64,
     pub accuracy: f64,
+    /// The same forest on the search split's test rows, which decide nothing.
+    pub holdout: Option<Score>,
     pub kept: bool,
 }
 
 pub fn selection_schema() -> SchemaRef {
     Arc::new(Schema::new(vec![
         utf8("run"),
+        u32_field("search_seed"),
         utf8("direction"),
         u32_field("iteration"),
         Field::new("candidate", DataType::Utf8, true),
         utf8("groups"),
         u32_field("group_count"),
         u32_field("metric_count"),
+        utf8("scored_by"),
         f64_field("auc"),
         f64_field("accuracy"),
+        optional_f64_field("holdout_auc"),
+        optional_f64_field("holdout_accuracy"),
         Field::new("kept", DataType::Boolean, false),
     ]))
 }
@@ -103,6 +125,7 @@ pub fn selection_batch(rows: &[SelectionRow]) -> Result<RecordBatch, ArrowError>
         selection_schema(),
         vec![
             strings(rows.iter().map(|row| row.run.as_str())),
+            u32s(rows.iter().map(|row| row.search_seed)),
             strings(rows.iter().map(|row| row.direction.as_str())),
             u32s(rows.iter().map(|row| row.iteration)),
             Arc::new(StringArray::from_iter(
@@ -112,8 +135,11 @@ pub fn selection_batch(rows: &[SelectionRow]) -> Result<RecordBatch, ArrowError>
             strings(groups.iter().map(String::as_str)),
             u32s(rows.iter().map(|row| row.groups.len() as u32)),
             u32s(rows.iter().map(|row| metric_count(&row.groups))),
+            strings(rows.iter().map(|row| row.scored_by.name())),
             f64s(rows.iter().map(|row| row.auc)),
             f64s(rows.iter().map(|row| row.accuracy)),
+            optional_f64s(rows.iter().map(|row| row.holdout.map(|h| h.auc))),
+            optional_f64s(rows.iter().map(|row| row.holdout.map(|h| h.accuracy))),
             Arc::new(BooleanArray::from_iter(
                 rows.iter().map(|row| Some(row.kept)),
             )),
@@ -244,6 +270,125 @@ pub fn importances_batch(rows: &[ImportanceRow]) -> Result<RecordBatch, ArrowErr
             strings(rows.iter().map(|row| row.column)),
             strings(rows.iter().map(|row| row.group.name())),
             f64s(rows.iter().map(|row| row.importance)),
+        ],
+    )
+}
+
+/// How one group fared in one run's searches, over every search seed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SurvivalRow {
+    pub run: String,
+    pub group: MetricGroup,
+    /// Whether `[select] rangefinder_groups` lists it.
+    pub rangefinder: bool,
+    /// Searches (search seeds) of the run.
+    pub seeds: u32,
+    /// Searches whose 3-group set holds the group.
+    pub in_reduced: u32,
+    /// Searches whose forward-selection result holds it.
+    pub in_forward: u32,
+    /// Per search seed, the smallest kept set of the elimination that still held it (its
+    /// size; 1 = the last group left).
+    pub survived_to: Vec<u32>,
+}
+
+pub fn survival_schema() -> SchemaRef {
+    Arc::new(Schema::new(vec![
+        utf8("run"),
+        utf8("group"),
+        Field::new("rangefinder", DataType::Boolean, false),
+        u32_field("seeds"),
+        u32_field("in_reduced"),
+        u32_field("in_forward"),
+        utf8("survived_to"),
+        f64_field("mean_survived_to"),
+    ]))
+}
+
+pub fn survival_batch(rows: &[SurvivalRow]) -> Result<RecordBatch, ArrowError> {
+    let survived: Vec<String> = rows
+        .iter()
+        .map(|row| {
+            row.survived_to
+                .iter()
+                .map(u32::to_string)
+                .collect::<Vec<_>>()
+                .join(",")
+        })
+        .collect();
+    RecordBatch::try_new(
+        survival_schema(),
+        vec![
+            strings(rows.iter().map(|row| row.run.as_str())),
+            strings(rows.iter().map(|row| row.group.name())),
+            Arc::new(BooleanArray::from_iter(
+                rows.iter().map(|row| Some(row.rangefinder)),
+            )),
+            u32s(rows.iter().map(|row| row.seeds)),
+            u32s(rows.iter().map(|row| row.in_reduced)),
+            u32s(rows.iter().map(|row| row.in_forward)),
+            strings(survived.iter().map(String::as_str)),
+            f64s(rows.iter().map(|row| {
+                let sum: u32 = row.survived_to.iter().sum();
+                f64::from(sum) / row.survived_to.len().max(1) as f64
+            })),
+        ],
+    )
+}
+
+/// One elimination step of one search: the group removed against the runner-up.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MarginRow {
+    pub run: String,
+    pub search_seed: u32,
+    pub iteration: u32,
+    /// Groups in the set before the step.
+    pub groups_before: u32,
+    /// The group removed: the set without it scored best.
+    pub removed: MetricGroup,
+    pub removed_score: Score,
+    pub removed_holdout: Option<Score>,
+    /// The group whose removal scored second best.
+    pub runner_up: MetricGroup,
+    pub runner_up_score: Score,
+    pub runner_up_holdout: Option<Score>,
+}
+
+pub fn margins_schema() -> SchemaRef {
+    Arc::new(Schema::new(vec![
+        utf8("run"),
+        u32_field("search_seed"),
+        u32_field("iteration"),
+        u32_field("groups_before"),
+        utf8("removed"),
+        f64_field("removed_auc"),
+        utf8("runner_up"),
+        f64_field("runner_up_auc"),
+        f64_field("margin"),
+        optional_f64_field("holdout_margin"),
+    ]))
+}
+
+pub fn margins_batch(rows: &[MarginRow]) -> Result<RecordBatch, ArrowError> {
+    RecordBatch::try_new(
+        margins_schema(),
+        vec![
+            strings(rows.iter().map(|row| row.run.as_str())),
+            u32s(rows.iter().map(|row| row.search_seed)),
+            u32s(rows.iter().map(|row| row.iteration)),
+            u32s(rows.iter().map(|row| row.groups_before)),
+            strings(rows.iter().map(|row| row.removed.name())),
+            f64s(rows.iter().map(|row| row.removed_score.auc)),
+            strings(rows.iter().map(|row| row.runner_up.name())),
+            f64s(rows.iter().map(|row| row.runner_up_score.auc)),
+            f64s(
+                rows.iter()
+                    .map(|row| row.removed_score.auc - row.runner_up_score.auc),
+            ),
+            optional_f64s(
+                rows.iter()
+                    .map(|row| Some(row.removed_holdout?.auc - row.runner_up_holdout?.auc)),
+            ),
         ],
     )
 }

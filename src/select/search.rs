@@ -7,7 +7,8 @@
 //!   and keep the best while it raises the AUC by at least `min_gain`.
 //!
 //! Ties go to the candidate first in registry order, so the result never depends on thread
-//! order. The candidates of one iteration are scored in parallel.
+//! order. The candidates of one iteration are scored in parallel. A scorer may return a
+//! holdout score beside the one the search decides by ([`Scored`]); it is only recorded.
 
 use rayon::prelude::*;
 
@@ -49,13 +50,52 @@ pub struct Probe {
     pub groups: Vec<MetricGroup>,
 }
 
+/// What a scorer returns: the score the search decides by and, optionally, a score on rows
+/// the search never sees, recorded as a check of its verdicts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scored {
+    pub score: Score,
+    pub holdout: Option<Score>,
+}
+
+impl From<Score> for Scored {
+    fn from(score: Score) -> Scored {
+        Scored {
+            score,
+            holdout: None,
+        }
+    }
+}
+
 /// A scored probe, and whether the search kept it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trial {
     pub probe: Probe,
+    /// The score the search decided by.
     pub score: Score,
+    /// The scorer's holdout score, if it gave one.
+    pub holdout: Option<Score>,
     /// The chosen candidate of its iteration (the start set is kept).
     pub kept: bool,
+}
+
+impl Trial {
+    fn new(probe: Probe, scored: Scored, kept: bool) -> Trial {
+        Trial {
+            probe,
+            score: scored.score,
+            holdout: scored.holdout,
+            kept,
+        }
+    }
+
+    /// Its scores, as the scorer returned them (to seed a forward selection).
+    pub fn scored(&self) -> Scored {
+        Scored {
+            score: self.score,
+            holdout: self.holdout,
+        }
+    }
 }
 
 /// The outcome of one search.
@@ -75,12 +115,65 @@ impl SearchResult {
     pub fn last(&self) -> Option<&Trial> {
         self.path().last()
     }
+
+    /// The kept set with `groups` groups, if the path passes through one.
+    pub fn kept_with(&self, groups: usize) -> Option<&Trial> {
+        self.path().find(|trial| trial.probe.groups.len() == groups)
+    }
+
+    /// Every iteration that kept a candidate out of two or more: the kept one and the best of
+    /// the others (the first in registry order among equals, as the search breaks ties).
+    pub fn decisions(&self) -> Vec<Decision<'_>> {
+        let mut decisions = Vec::new();
+        let iterations = self.trials.iter().map(|t| t.probe.iteration).max();
+        for iteration in 1..=iterations.unwrap_or(0) {
+            let candidates: Vec<&Trial> = self
+                .trials
+                .iter()
+                .filter(|t| t.probe.iteration == iteration)
+                .collect();
+            let kept = candidates.iter().find(|t| t.kept);
+            let runner_up =
+                candidates
+                    .iter()
+                    .filter(|t| !t.kept)
+                    .fold(None, |best: Option<&&Trial>, t| match best {
+                        Some(b) if b.score.auc >= t.score.auc => Some(b),
+                        _ => Some(t),
+                    });
+            if let (Some(kept), Some(runner_up)) = (kept, runner_up) {
+                decisions.push(Decision {
+                    kept,
+                    runner_up,
+                    candidates: candidates.len(),
+                });
+            }
+        }
+        decisions
+    }
+}
+
+/// One iteration's verdict: the kept candidate against the best one not kept.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Decision<'a> {
+    pub kept: &'a Trial,
+    pub runner_up: &'a Trial,
+    /// How many candidates the iteration scored.
+    pub candidates: usize,
+}
+
+impl Decision<'_> {
+    /// AUC of the kept candidate minus the runner-up's (≥ 0: the search keeps the best).
+    pub fn margin(&self) -> f64 {
+        self.kept.score.auc - self.runner_up.score.auc
+    }
 }
 
 /// Backward elimination from `start` down to one group.
-pub fn backward_elimination<E>(start: &[MetricGroup], score: &E) -> anyhow::Result<SearchResult>
+pub fn backward_elimination<E, S>(start: &[MetricGroup], score: &E) -> anyhow::Result<SearchResult>
 where
-    E: Fn(&Probe) -> anyhow::Result<Score> + Sync,
+    E: Fn(&Probe) -> anyhow::Result<S> + Sync,
+    S: Into<Scored> + Send,
 {
     let mut current = canonical_groups(start);
     let start_probe = Probe {
@@ -89,11 +182,8 @@ where
         candidate: None,
         groups: current.clone(),
     };
-    let mut trials = vec![Trial {
-        score: score(&start_probe)?,
-        probe: start_probe,
-        kept: true,
-    }];
+    let start_score = score(&start_probe)?.into();
+    let mut trials = vec![Trial::new(start_probe, start_score, true)];
     let mut iteration = 1;
     while current.len() > 1 {
         let probes: Vec<Probe> = current
@@ -116,28 +206,30 @@ where
 /// Forward selection from `seed` (already scored as `seed_score`), adding groups of `pool`
 /// while the best addition raises the AUC by at least `min_gain`. The last iteration's
 /// trials are recorded even when none of them is kept.
-pub fn forward_selection<E>(
+pub fn forward_selection<E, S>(
     seed: &[MetricGroup],
-    seed_score: Score,
+    seed_score: impl Into<Scored>,
     pool: &[MetricGroup],
     min_gain: f64,
     score: &E,
 ) -> anyhow::Result<SearchResult>
 where
-    E: Fn(&Probe) -> anyhow::Result<Score> + Sync,
+    E: Fn(&Probe) -> anyhow::Result<S> + Sync,
+    S: Into<Scored> + Send,
 {
     let mut current = canonical_groups(seed);
-    let mut current_auc = seed_score.auc;
-    let mut trials = vec![Trial {
-        probe: Probe {
+    let seed_score: Scored = seed_score.into();
+    let mut current_auc = seed_score.score.auc;
+    let mut trials = vec![Trial::new(
+        Probe {
             direction: Direction::Forward,
             iteration: 0,
             candidate: None,
             groups: current.clone(),
         },
-        score: seed_score,
-        kept: true,
-    }];
+        seed_score,
+        true,
+    )];
     let mut iteration = 1;
     loop {
         let probes: Vec<Probe> = canonical_groups(pool)
@@ -174,17 +266,18 @@ where
 
 /// Scores `probes` in parallel; returns the index of the best (highest AUC, first on ties)
 /// and the trials with that one marked kept.
-fn score_iteration<E>(probes: Vec<Probe>, score: &E) -> anyhow::Result<(usize, Vec<Trial>)>
+fn score_iteration<E, S>(probes: Vec<Probe>, score: &E) -> anyhow::Result<(usize, Vec<Trial>)>
 where
-    E: Fn(&Probe) -> anyhow::Result<Score> + Sync,
+    E: Fn(&Probe) -> anyhow::Result<S> + Sync,
+    S: Into<Scored> + Send,
 {
-    let scores: Vec<Score> = probes
+    let scores: Vec<Scored> = probes
         .par_iter()
-        .map(score)
+        .map(|probe| score(probe).map(Into::into))
         .collect::<anyhow::Result<_>>()?;
     let mut best = 0;
     for (index, candidate) in scores.iter().enumerate() {
-        if candidate.auc > scores[best].auc {
+        if candidate.score.auc > scores[best].score.auc {
             best = index;
         }
     }
@@ -192,11 +285,7 @@ where
         .into_iter()
         .zip(scores)
         .enumerate()
-        .map(|(index, (probe, score))| Trial {
-            probe,
-            score,
-            kept: index == best,
-        })
+        .map(|(index, (probe, scored))| Trial::new(probe, scored, index == best))
         .collect();
     Ok((best, trials))
 }

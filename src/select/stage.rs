@@ -1,33 +1,41 @@
-//! The select stage on the engine: `metrics.parquet` in; the search, its repeats, the named
-//! feature sets, importances and each run's final model out.
+//! The select stage on the engine: `metrics.parquet` in; the searches, the repeats of search
+//! seed 0's kept sets, the named feature sets, importances, survival and margins over every
+//! search seed, and each run's final model out.
 //!
-//! Every forest's seed is keyed by what it is (run, direction, iteration, candidate, repeat),
-//! and repeat r's split by r alone, so the tables are the same at any `--jobs`. The search
-//! uses repeat 0's split.
+//! Every forest's seed is keyed by what it is (run, search seed, direction, iteration,
+//! candidate; or run, set, repeat), search seed s's split by s and repeat r's split by r, so
+//! the tables are the same at any `--jobs`. The searches score candidates on their own splits
+//! ([`super::scoring`]); no repeat reuses one.
 
 use std::collections::BTreeMap;
+use std::time::Instant;
 
 use anyhow::Context;
 use rayon::prelude::*;
 use serde_json::json;
 
-use super::artifacts::{self, FeatureSetRow, ImportanceRow, RepeatRow, SelectionRow, join_groups};
-use super::search::{Direction, Probe, SearchResult, backward_elimination, forward_selection};
+use super::artifacts::{
+    self, FeatureSetRow, ImportanceRow, MarginRow, RepeatRow, SelectionRow, SurvivalRow,
+    join_groups,
+};
+use super::scoring::SearchRows;
+use super::search::{
+    Direction, Probe, Scored, SearchResult, backward_elimination, forward_selection,
+};
+use super::stability::{REDUCED_GROUPS, SeedSearch, survival};
 use crate::classifier::{TrainedClassifier, forest_params};
 use crate::dataset::model::classifier_parameters;
-use crate::dataset::{FittedModel, MetricsTable, Score, Split, keyed_rng, keyed_seed};
+use crate::dataset::{FittedModel, MetricsTable, Split, keyed_rng, keyed_seed};
 use crate::engine::parquet_io::write_parquet_atomic;
 use crate::engine::{Stage, StageContext, StageId, StageOutput, StageProgress};
 use crate::extract::registry::MetricGroup;
 use crate::extract::stage::METRICS_FILE;
 use crate::extract::table::canonical_groups;
 use crate::forest::RandomForest;
-use crate::manifest::{ClassifierSection, Manifest, SelectRun, SelectSection};
+use crate::manifest::{CandidateScoring, ClassifierSection, Manifest, SelectRun, SelectSection};
 
 /// The label every model predicts.
 pub const LABEL: &str = "success";
-/// Groups in the `reduced` set: the paper's 3 groups (12 metrics).
-const REDUCED_GROUPS: usize = 3;
 /// Groups the forward selection starts from: the elimination's last two.
 const FORWARD_SEED_GROUPS: usize = 2;
 /// The `eliminated_first` set: the first groups the elimination removed.
@@ -87,15 +95,18 @@ impl SelectStage {
         )?)
     }
 
-    fn select_run(
+    /// `run`'s search (elimination, then forward selection) under search seed `search_seed`,
+    /// scored on `rows`.
+    fn search(
         &self,
         table: &MetricsTable,
-        splits: &[Split],
+        rows: &SearchRows,
+        search_seed: usize,
         run: SelectRun,
         start: &[MetricGroup],
         progress: &StageProgress,
-    ) -> anyhow::Result<RunResult> {
-        let search_score = |probe: &Probe| -> anyhow::Result<Score> {
+    ) -> anyhow::Result<SeedSearch> {
+        let score = |probe: &Probe| -> anyhow::Result<Scored> {
             let candidate = probe.candidate.map_or("start", |group| group.name());
             let seed = keyed_seed(
                 self.seed,
@@ -103,31 +114,49 @@ impl SelectStage {
                     &"select",
                     &"search",
                     &run.name(),
+                    &search_seed,
                     &probe.direction,
                     &probe.iteration,
                     &candidate,
                 ],
             );
-            let model = self.train(table, &splits[0], &probe.groups, seed)?;
+            let columns = table.column_indices(&probe.groups)?;
+            let scored = rows.score(table, &columns, &forest_params(&self.classifier, seed))?;
             progress.inc(1);
-            Ok(model.score)
+            Ok(scored)
         };
-        let backward = backward_elimination(start, &search_score)?;
-        let path: Vec<&super::search::Trial> = backward.path().collect();
-        let seed_size = start.len().min(FORWARD_SEED_GROUPS);
-        let forward_seed = path
-            .iter()
-            .find(|trial| trial.probe.groups.len() == seed_size)
+        let backward = backward_elimination(start, &score)?;
+        let forward_seed = backward
+            .kept_with(start.len().min(FORWARD_SEED_GROUPS))
             .context("the elimination path always reaches its two-group set")?;
         let forward = forward_selection(
             &forward_seed.probe.groups,
-            forward_seed.score,
+            forward_seed.scored(),
             start,
             self.select.forward_min_gain,
-            &search_score,
+            &score,
         )?;
-        let forward_last = forward
-            .last()
+        Ok(SeedSearch {
+            run,
+            seed: search_seed,
+            start: start.to_vec(),
+            backward,
+            forward,
+        })
+    }
+
+    /// The repeats, named sets, importances and model of seed 0's search of a run.
+    fn report_run(
+        &self,
+        table: &MetricsTable,
+        splits: &[Split],
+        search: &SeedSearch,
+        progress: &StageProgress,
+    ) -> anyhow::Result<RunResult> {
+        let (run, start) = (search.run, search.start.as_slice());
+        let path: Vec<&super::search::Trial> = search.backward.path().collect();
+        let forward_last = search
+            .forward_result()
             .context("forward selection keeps at least its seed")?;
 
         // The sets re-trained for mean ± sd: every elimination step and the forward result.
@@ -232,13 +261,8 @@ impl SelectStage {
             .iter()
             .map(|&column| table.columns[column].name.to_owned())
             .collect();
-        let selection_rows = [&backward, &forward]
-            .into_iter()
-            .flat_map(|search| selection_rows(run, search))
-            .collect();
         Ok(RunResult {
             run,
-            selection: selection_rows,
             repeats: repeat_rows,
             feature_sets,
             importances: importance_rows,
@@ -257,16 +281,14 @@ impl SelectStage {
     /// Forests trained for a run starting with `groups` groups, if forward selection stops
     /// after its first iteration (the usual case; the bar's total is an estimate).
     fn expected_models(&self, groups: usize) -> u64 {
-        let search = groups * (groups + 1) / 2;
-        let forward = groups.saturating_sub(FORWARD_SEED_GROUPS);
+        let search = groups * (groups + 1) / 2 + groups.saturating_sub(FORWARD_SEED_GROUPS);
         let repeated = (groups + 1) * self.select.repeats;
-        (search + forward + repeated) as u64
+        (search * self.select.search_seeds + repeated) as u64
     }
 }
 
 struct RunResult {
     run: SelectRun,
-    selection: Vec<SelectionRow>,
     repeats: Vec<RepeatRow>,
     feature_sets: Vec<FeatureSetRow>,
     importances: Vec<ImportanceRow>,
@@ -283,18 +305,22 @@ fn set_row(run: SelectRun, role: &'static str, groups: &[MetricGroup]) -> Featur
     }
 }
 
-fn selection_rows(run: SelectRun, search: &SearchResult) -> Vec<SelectionRow> {
-    search
-        .trials
-        .iter()
+fn selection_rows(search: &SeedSearch, scored_by: CandidateScoring) -> Vec<SelectionRow> {
+    let trials = |result: &SearchResult| result.trials.clone();
+    trials(&search.backward)
+        .into_iter()
+        .chain(trials(&search.forward))
         .map(|trial| SelectionRow {
-            run: run.name().to_owned(),
+            run: search.run.name().to_owned(),
+            search_seed: search.seed as u32,
             direction: trial.probe.direction.name().to_owned(),
             iteration: trial.probe.iteration,
             candidate: trial.probe.candidate,
             groups: trial.probe.groups.clone(),
+            scored_by,
             auc: trial.score.auc,
             accuracy: trial.score.accuracy,
+            holdout: trial.holdout,
             kept: trial.kept,
         })
         .collect()
@@ -310,8 +336,10 @@ impl Stage for SelectStage {
         StageId::Select
     }
 
+    /// 2: candidates scored out-of-bag or on an inner split of the search's own split (was:
+    /// repeat 0's test split); several search seeds; survival and margins tables.
     fn code_version(&self) -> u32 {
-        1
+        2
     }
 
     fn parameters(&self) -> serde_json::Value {
@@ -351,16 +379,48 @@ impl Stage for SelectStage {
             .map(|(_, start)| self.expected_models(start.len()))
             .sum();
         let progress = ctx.progress("models", expected);
-        let results: Vec<RunResult> = runs
+        let search_rows: Vec<SearchRows> = (0..self.select.search_seeds)
+            .map(|search_seed| SearchRows::new(&table, &self.select, self.seed, search_seed))
+            .collect();
+        // Seed 0 and its repeats first, then the extra seeds, so the record can say what
+        // the survival study added to the stage's time.
+        let started = Instant::now();
+        let primary: Vec<SeedSearch> = runs
             .par_iter()
-            .map(|(run, start)| self.select_run(&table, &splits, *run, start, &progress))
+            .map(|(run, start)| self.search(&table, &search_rows[0], 0, *run, start, &progress))
             .collect::<anyhow::Result<_>>()?;
+        let results: Vec<RunResult> = primary
+            .par_iter()
+            .map(|search| self.report_run(&table, &splits, search, &progress))
+            .collect::<anyhow::Result<_>>()?;
+        let primary_seconds = started.elapsed().as_secs_f64();
+        let started = Instant::now();
+        let jobs: Vec<(usize, &(SelectRun, Vec<MetricGroup>))> = (1..self.select.search_seeds)
+            .flat_map(|seed| runs.iter().map(move |run| (seed, run)))
+            .collect();
+        let extra: Vec<SeedSearch> = jobs
+            .par_iter()
+            .map(|&(seed, (run, start))| {
+                self.search(&table, &search_rows[seed], seed, *run, start, &progress)
+            })
+            .collect::<anyhow::Result<_>>()?;
+        let extra_seconds = started.elapsed().as_secs_f64();
         let trained = progress.position();
         progress.finish();
 
+        // Every search, by run then seed.
+        let mut searches: Vec<SeedSearch> = primary.into_iter().chain(extra).collect();
+        searches.sort_by_key(|search| (search.run, search.seed));
         let mut output = StageOutput::new();
-        let selection: Vec<SelectionRow> =
-            results.iter().flat_map(|r| r.selection.clone()).collect();
+        let selection: Vec<SelectionRow> = searches
+            .iter()
+            .flat_map(|search| selection_rows(search, self.select.candidate_scoring))
+            .collect();
+        let margins: Vec<MarginRow> = searches.iter().flat_map(SeedSearch::margins).collect();
+        let survival_rows: Vec<SurvivalRow> = runs
+            .iter()
+            .flat_map(|(run, _)| survival(*run, &searches, &self.select.rangefinder_groups))
+            .collect();
         let repeats: Vec<RepeatRow> = results.iter().flat_map(|r| r.repeats.clone()).collect();
         let sets: Vec<FeatureSetRow> = results
             .iter()
@@ -389,6 +449,16 @@ impl Stage for SelectStage {
                 artifacts::importances_schema(),
                 artifacts::importances_batch(&importances)?,
             ),
+            (
+                artifacts::SURVIVAL_FILE,
+                artifacts::survival_schema(),
+                artifacts::survival_batch(&survival_rows)?,
+            ),
+            (
+                artifacts::MARGINS_FILE,
+                artifacts::margins_schema(),
+                artifacts::margins_batch(&margins)?,
+            ),
         ];
         for (file, schema, batch) in tables {
             let rows = write_parquet_atomic(&ctx.output_file(file), &schema, &[batch])?;
@@ -412,6 +482,11 @@ impl Stage for SelectStage {
             "rows": table.rows(),
             "unstable_dropped": table.unstable_dropped,
             "forests": trained,
+            "candidate_scoring": self.select.candidate_scoring.name(),
+            "search_seeds": self.select.search_seeds,
+            // Wall time of seed 0's searches with the repeats, and of the other seeds'.
+            "seed_0_seconds": primary_seconds,
+            "extra_seeds_seconds": extra_seconds,
             "runs": summaries,
         })))
     }
