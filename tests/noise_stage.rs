@@ -179,3 +179,71 @@ fn changing_noise_reruns_only_noise_and_select_reruns_both() {
         "threads never change results"
     );
 }
+
+#[test]
+fn equal_sets_are_computed_once_and_level_0_is_shared_by_both_modes() {
+    let twins = MANIFEST.replace(
+        r#"feature_sets = { informative = ["obj_pos", "obj_size"] }"#,
+        r#"feature_sets = { informative = ["obj_pos", "obj_size"], twin = ["obj_size", "obj_pos"] }"#,
+    );
+    let dir = tempfile::tempdir().unwrap();
+    run(dir.path(), &twins);
+    let out = dir.path().join("out");
+    let rows = rows(&out);
+    // 4 selected sets + 2 named, 3 levels, 3 repeats, 2 modes: every name is reported.
+    assert_eq!(rows.len(), 6 * 3 * 3 * 2);
+    let find = |mode: &str, set: &str, level: f64, repeat: u32| {
+        rows.iter()
+            .find(|r| {
+                r.mode == mode
+                    && r.set == set
+                    && (r.level - level).abs() < 1e-9
+                    && r.repeat == repeat
+            })
+            .unwrap_or_else(|| panic!("no row {mode} {set} {level} {repeat}"))
+    };
+    let sets: std::collections::BTreeSet<&str> = rows.iter().map(|r| r.set.as_str()).collect();
+    for repeat in 0..3 {
+        for level in [0.0, 0.2, 0.4] {
+            for mode in ["train_and_test", "test_only"] {
+                assert_eq!(
+                    find(mode, "informative", level, repeat).accuracy,
+                    find(mode, "twin", level, repeat).accuracy,
+                    "{mode} {level} {repeat}"
+                );
+            }
+        }
+        // Both panels of Figure 6 start from the same forests.
+        for set in &sets {
+            assert_eq!(
+                find("train_and_test", set, 0.0, repeat).accuracy,
+                find("test_only", set, 0.0, repeat).accuracy,
+                "{set}, repeat {repeat}"
+            );
+        }
+    }
+    // The record counts one clean forest per distinct set and repeat, plus one per noisy
+    // level of train_and_test, and names the set reported under another's results.
+    let records: Vec<_> = std::fs::read_dir(out.join(".cache/noise"))
+        .unwrap()
+        .flatten()
+        .filter_map(|entry| {
+            graspx::engine::StageRecord::read_from(&entry.path())
+                .ok()
+                .flatten()
+        })
+        .collect();
+    assert_eq!(records.len(), 1);
+    let extra = records[0].extra.as_ref().unwrap();
+    let same: Vec<(String, String)> =
+        serde_json::from_value(extra["same_columns_as"].clone()).unwrap();
+    let computed_as = |name: &str| {
+        same.iter()
+            .find(|(set, _)| set == name)
+            .map_or(name.to_owned(), |(_, first)| first.clone())
+    };
+    assert_eq!(computed_as("twin"), computed_as("informative"), "{same:?}");
+    assert_ne!(computed_as("twin"), "twin");
+    let distinct = 6 - same.len() as u64;
+    assert_eq!(extra["forests"].as_u64(), Some(distinct * 3 * (1 + 2)));
+}

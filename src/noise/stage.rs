@@ -2,9 +2,17 @@
 //! scored on Equation 3 noisy data — trained on noisy data too (`train_and_test`, one forest
 //! per level) or trained clean once per repeat and tested at every level (`test_only`).
 //!
+//! Level 0 is clean data in both modes, so it is one forest per (set, repeat) that both modes
+//! report: the two panels of Figure 6 start from the same point. Sets with the same columns
+//! (e.g. a run's `reduced` and `forward`) are computed once and reported under every name;
+//! forest seeds are keyed by the columns, not the name, so a result depends only on what was
+//! trained.
+//!
 //! Repeat r has its own seeded split; v (each metric's range) comes from that split's training
 //! rows; each column's noise stream is keyed by (part, repeat, level, column), so the same
 //! column gets the same noise in every feature set and mode, and nothing depends on `--jobs`.
+
+use std::collections::BTreeMap;
 
 use anyhow::Context;
 use rayon::prelude::*;
@@ -134,56 +142,32 @@ impl NoiseStage {
         }
     }
 
-    /// `train_and_test`: one forest per level, trained and tested on noisy data.
-    fn train_and_test(
-        &self,
-        table: &MetricsTable,
-        set: &ResolvedSet,
-        level: usize,
-        repeat: (usize, &Repeat),
-        progress: &StageProgress,
-    ) -> anyhow::Result<NoiseRow> {
-        let shared = repeat.1;
-        let train = self.noisy(table, set, repeat, &shared.split.train, "train", level);
-        let test = self.noisy(table, set, repeat, &shared.split.test, "test", level);
-        let seed = keyed_seed(
-            self.seed,
-            &[
-                &"noise",
-                &"forest",
-                &NoiseMode::TrainAndTest.name(),
-                &set.set.name,
-                &level,
-                &repeat.0,
-            ],
-        );
-        let model = fit_and_score(
-            &forest_params(&self.classifier, seed),
-            train,
-            table.labels_of(&shared.split.train),
-            test.view(),
-            &shared.test_labels,
-        )?;
-        progress.inc(1);
-        Ok(self.row(NoiseMode::TrainAndTest, set, level, repeat, model.score))
+    /// What the forest seeds of `set` are keyed by: its columns.
+    fn set_key(table: &MetricsTable, set: &ResolvedSet) -> String {
+        set.columns
+            .iter()
+            .map(|&c| table.columns[c].name)
+            .collect::<Vec<_>>()
+            .join(",")
     }
 
-    /// `test_only`: one clean forest per repeat, tested at every level.
-    fn test_only(
+    /// The clean forest of `set` in `repeat`, scored on the clean test rows (level 0 of both
+    /// modes) and, under `test_only`, on the noisy test rows of every other level.
+    fn clean(
         &self,
         table: &MetricsTable,
         set: &ResolvedSet,
         repeat: (usize, &Repeat),
         progress: &StageProgress,
-    ) -> anyhow::Result<Vec<NoiseRow>> {
+    ) -> anyhow::Result<Vec<Score>> {
         let shared = repeat.1;
         let seed = keyed_seed(
             self.seed,
             &[
                 &"noise",
                 &"forest",
-                &NoiseMode::TestOnly.name(),
-                &set.set.name,
+                &"clean",
+                &Self::set_key(table, set),
                 &repeat.0,
             ],
         );
@@ -196,13 +180,48 @@ impl NoiseStage {
             &shared.test_labels,
         )?;
         progress.inc(1);
-        (0..self.noise.levels().len())
-            .map(|level| {
+        let mut scores = vec![model.score];
+        if self.noise.modes.contains(&NoiseMode::TestOnly) {
+            for level in 1..self.noise.levels().len() {
                 let test = self.noisy(table, set, repeat, &shared.split.test, "test", level);
-                let scored = score(&model.forest, test.view(), &shared.test_labels)?;
-                Ok(self.row(NoiseMode::TestOnly, set, level, repeat, scored))
-            })
-            .collect()
+                scores.push(score(&model.forest, test.view(), &shared.test_labels)?);
+            }
+        }
+        Ok(scores)
+    }
+
+    /// `train_and_test` at `level` ≥ 1: a forest trained and tested on noisy data.
+    fn train_and_test(
+        &self,
+        table: &MetricsTable,
+        set: &ResolvedSet,
+        level: usize,
+        repeat: (usize, &Repeat),
+        progress: &StageProgress,
+    ) -> anyhow::Result<Score> {
+        let shared = repeat.1;
+        let train = self.noisy(table, set, repeat, &shared.split.train, "train", level);
+        let test = self.noisy(table, set, repeat, &shared.split.test, "test", level);
+        let seed = keyed_seed(
+            self.seed,
+            &[
+                &"noise",
+                &"forest",
+                &NoiseMode::TrainAndTest.name(),
+                &Self::set_key(table, set),
+                &level,
+                &repeat.0,
+            ],
+        );
+        let model = fit_and_score(
+            &forest_params(&self.classifier, seed),
+            train,
+            table.labels_of(&shared.split.train),
+            test.view(),
+            &shared.test_labels,
+        )?;
+        progress.inc(1);
+        Ok(model.score)
     }
 
     /// The sets to test: the selection's (if `include_selected`), then the manifest's.
@@ -244,8 +263,10 @@ impl Stage for NoiseStage {
         StageId::Noise
     }
 
+    /// 2: level 0 is one clean forest both modes report; sets with equal columns computed
+    /// once; forest seeds keyed by the columns instead of the set's name.
     fn code_version(&self) -> u32 {
-        1
+        2
     }
 
     fn parameters(&self) -> serde_json::Value {
@@ -265,45 +286,63 @@ impl Stage for NoiseStage {
             .collect();
         let levels = self.noise.levels().len();
         let repeat_count = repeats.len();
-        let modes = &self.noise.modes;
-        let per_mode = |mode: &NoiseMode| match mode {
-            NoiseMode::TrainAndTest => sets.len() * levels * repeats.len(),
-            NoiseMode::TestOnly => sets.len() * repeats.len(),
-        };
-        let progress = ctx.progress("models", modes.iter().map(per_mode).sum::<usize>() as u64);
+        let train_and_test = self.noise.modes.contains(&NoiseMode::TrainAndTest);
+        // Each set's representative: the first set with the same columns.
+        let representative: Vec<usize> = (0..sets.len())
+            .map(|s| {
+                (0..s)
+                    .find(|&earlier| sets[earlier].columns == sets[s].columns)
+                    .unwrap_or(s)
+            })
+            .collect();
+        let distinct: Vec<usize> = (0..sets.len())
+            .filter(|&s| representative[s] == s)
+            .collect();
+        let noisy_levels = if train_and_test { levels - 1 } else { 0 };
+        let progress = ctx.progress(
+            "models",
+            (distinct.len() * repeat_count * (1 + noisy_levels)) as u64,
+        );
 
+        let clean_jobs: Vec<(usize, usize)> = distinct
+            .iter()
+            .flat_map(|&s| (0..repeat_count).map(move |r| (s, r)))
+            .collect();
+        let clean: BTreeMap<(usize, usize), Vec<Score>> = clean_jobs
+            .par_iter()
+            .map(|&(s, r)| {
+                let scores = self.clean(&table, &sets[s], (r, &repeats[r]), &progress)?;
+                Ok(((s, r), scores))
+            })
+            .collect::<anyhow::Result<_>>()?;
+        let noisy_jobs: Vec<(usize, usize, usize)> = distinct
+            .iter()
+            .flat_map(|&s| {
+                (1..=noisy_levels).flat_map(move |l| (0..repeat_count).map(move |r| (s, l, r)))
+            })
+            .collect();
+        let noisy: BTreeMap<(usize, usize, usize), Score> = noisy_jobs
+            .par_iter()
+            .map(|&(s, l, r)| {
+                let scored =
+                    self.train_and_test(&table, &sets[s], l, (r, &repeats[r]), &progress)?;
+                Ok(((s, l, r), scored))
+            })
+            .collect::<anyhow::Result<_>>()?;
+
+        // Rows by (mode, set, level, repeat); a set reports its representative's scores.
         let mut rows: Vec<NoiseRow> = Vec::new();
-        for mode in modes {
-            match mode {
-                NoiseMode::TrainAndTest => {
-                    let jobs: Vec<(usize, usize, usize)> = (0..sets.len())
-                        .flat_map(|s| {
-                            (0..levels).flat_map(move |l| (0..repeat_count).map(move |r| (s, l, r)))
-                        })
-                        .collect();
-                    let scored: Vec<NoiseRow> = jobs
-                        .par_iter()
-                        .map(|&(s, l, r)| {
-                            self.train_and_test(&table, &sets[s], l, (r, &repeats[r]), &progress)
-                        })
-                        .collect::<anyhow::Result<_>>()?;
-                    rows.extend(scored);
-                }
-                NoiseMode::TestOnly => {
-                    let jobs: Vec<(usize, usize)> = (0..sets.len())
-                        .flat_map(|s| (0..repeat_count).map(move |r| (s, r)))
-                        .collect();
-                    let by_repeat: Vec<Vec<NoiseRow>> = jobs
-                        .par_iter()
-                        .map(|&(s, r)| {
-                            self.test_only(&table, &sets[s], (r, &repeats[r]), &progress)
-                        })
-                        .collect::<anyhow::Result<_>>()?;
-                    // Rows by (set, level, repeat), as train_and_test's are.
-                    for one_set in by_repeat.chunks(repeat_count) {
-                        for level in 0..levels {
-                            rows.extend(one_set.iter().map(|repeat| repeat[level].clone()));
-                        }
+        for &mode in &self.noise.modes {
+            for (s, set) in sets.iter().enumerate() {
+                let computed = representative[s];
+                for level in 0..levels {
+                    for r in 0..repeat_count {
+                        let scored = match (mode, level) {
+                            (_, 0) => clean[&(computed, r)][0],
+                            (NoiseMode::TrainAndTest, _) => noisy[&(computed, level, r)],
+                            (NoiseMode::TestOnly, _) => clean[&(computed, r)][level],
+                        };
+                        rows.push(self.row(mode, set, level, (r, &repeats[r]), scored));
                     }
                 }
             }
@@ -322,6 +361,11 @@ impl Stage for NoiseStage {
                 "unstable_dropped": table.unstable_dropped,
                 "forests": forests,
                 "feature_sets": sets.iter().map(|s| s.set.name.clone()).collect::<Vec<_>>(),
+                // Sets reported with another set's results: (name, the set computed).
+                "same_columns_as": (0..sets.len())
+                    .filter(|&s| representative[s] != s)
+                    .map(|s| (sets[s].set.name.clone(), sets[representative[s]].set.name.clone()))
+                    .collect::<Vec<_>>(),
                 "levels": self.noise.levels(),
             })))
     }
