@@ -112,7 +112,9 @@ fn unknown_key_suggests_a_key_of_the_same_section() {
     assert_eq!(error.found.as_deref(), Some("stratfy"));
     assert_eq!(
         error.allowed.as_deref(),
-        Some("test_fraction, stratify, rangefinder_groups, forward_min_gain, repeats, runs")
+        Some(
+            "test_fraction, stratify, rangefinder_groups, forward_min_gain, repeats, runs, candidate_scoring, search_seeds"
+        )
     );
     assert_eq!(error.suggestion.as_deref(), Some("stratify"));
 }
@@ -451,4 +453,26 @@ fn a_manifest_on_disk_loads() {
     let path = directory.path().join("mine.toml");
     std::fs::write(&path, "[experiment]\nname = \"mine\"\nseed = 7\n").expect("write");
     assert_eq!(Manifest::load(&path).expect("valid").experiment.seed, 7);
+}
+
+#[test]
+fn candidate_scoring_and_search_seeds_are_checked_where_they_are_written() {
+    let scoring = error_after_header("[select]\ncandidate_scoring = \"out_of_bags\"\n");
+    assert_at(
+        &scoring,
+        ErrorKind::UnknownName,
+        4,
+        21,
+        "select.candidate_scoring",
+    );
+    assert_eq!(scoring.suggestion.as_deref(), Some("out_of_bag"));
+    assert!(scoring.to_string().contains("inner_split"), "{scoring}");
+    let seeds = error_after_header("[select]\nsearch_seeds = 0\n");
+    assert_at(
+        &seeds,
+        ErrorKind::InvalidValue,
+        4,
+        16,
+        "select.search_seeds",
+    );
 }
