@@ -163,7 +163,10 @@ fn main() {
     let (s, b) = (median(stage), median(bare));
     println!("attempt loop, this version      : {n:>7.2} attempts/s per core ({ns:.0} steps/s)");
     println!("attempt loop, before its shortcuts: {o:>7.2} attempts/s per core ({os:.0} steps/s)");
-    println!("speed-up of the loop = {:.2}x (median of {rounds} alternating rounds)", n / o);
+    println!(
+        "speed-up of the loop = {:.2}x (median of {rounds} alternating rounds)",
+        n / o
+    );
     println!("simulate stage : {s:>9.0} physics steps/s per core");
     println!("bare mj_step   : {b:>9.0} physics steps/s per core");
     println!(

@@ -46,7 +46,10 @@ fn alignment_of_a_zero_length_projection_is_zero() {
 
 #[test]
 fn misses_and_far_readings_read_the_maximum_range() {
-    assert_eq!(RANGEFINDER_MAX_RANGE, 6.0, "the reference's reading of a miss");
+    assert_eq!(
+        RANGEFINDER_MAX_RANGE, 6.0,
+        "the reference's reading of a miss"
+    );
     assert_eq!(range_reading(-1.0), RANGEFINDER_MAX_RANGE);
     assert_eq!(range_reading(7.3), RANGEFINDER_MAX_RANGE);
     assert_eq!(range_reading(0.73), 0.73);

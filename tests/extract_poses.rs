@@ -340,7 +340,10 @@ fn object_ratios_compare_side_and_top_silhouettes_with_the_finger_triangle() {
         // The top ratio's area is the reference's: the triangles of f1's links with f2's or
         // f3's seen from the palm centre, whichever pair spans more.
         let palm = |p: [f64; 3]| {
-            geometry::mat_t_vec(&placed.moment.palm_mat, geometry::sub(p, placed.moment.palm_pos))
+            geometry::mat_t_vec(
+                &placed.moment.palm_mat,
+                geometry::sub(p, placed.moment.palm_pos),
+            )
         };
         let link = |f: usize, l: usize| palm(placed.moment.link_centres[f][l]);
         let o = [0.0; 3];

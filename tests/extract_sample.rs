@@ -17,8 +17,8 @@ use graspx::engine::{
 use graspx::extract::registry::{COLUMN_COUNT, MetricGroup};
 use graspx::extract::stage::{EPISODES_FILE, ExtractStage, METRICS_FILE};
 use graspx::extract::table::{IDENTITY_COLUMNS, metrics_batch, metrics_schema};
-use graspx::manifest::{ExtractSection, Moment};
 use graspx::manifest::Manifest;
+use graspx::manifest::{ExtractSection, Moment};
 use graspx::simulate::design::Design;
 use graspx::simulate::stage::SimulateStage;
 use graspx::simulate::table::bool_column;

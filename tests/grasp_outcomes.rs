@@ -43,12 +43,15 @@ fn a_centred_medium_cylinder_closed_steadily_is_lifted_and_the_lift_stops_at_the
     assert_eq!(e.end, LiftEnd::Success);
     // The attempt ends on the step the centre first reaches the height, not at the lift's end.
     assert!(
-        (protocol.success_height..protocol.success_height + 0.002)
-            .contains(&e.object_peak_height),
+        (protocol.success_height..protocol.success_height + 0.002).contains(&e.object_peak_height),
         "peak {:.4} m",
         e.object_peak_height
     );
-    assert!(e.lift_time < 0.8 * protocol.lift_duration, "{} s", e.lift_time);
+    assert!(
+        e.lift_time < 0.8 * protocol.lift_duration,
+        "{} s",
+        e.lift_time
+    );
     // Saved before the grasp completes: the palm is still clear of the cylinder.
     assert_eq!(e.closed.palm_contacts, 0);
 }
@@ -76,7 +79,11 @@ fn open_fingers_far_from_the_object_touch_nothing_and_closed_ones_touch_the_box(
     closing.close_duration = 3.0;
     let (plan, _) = steady(Shape::Box, [0.0; 3], 0.8);
     let on = run_attempt(&mut world, Orientation::Normal, &plan, &closing);
-    assert!(on.closed.finger_contacts > 0, "{:?}", on.closed.finger_contacts);
+    assert!(
+        on.closed.finger_contacts > 0,
+        "{:?}",
+        on.closed.finger_contacts
+    );
     assert!(on.closed.distal_gap < 0.002, "{}", on.closed.distal_gap);
 }
 
@@ -94,7 +101,10 @@ fn sensors_read_only_when_captured_give_the_same_attempt_bit_for_bit() {
         let a = run_attempt(&mut lean, orientation, &plan, &protocol);
         let b = run_attempt(&mut sensing, orientation, &plan, &protocol);
         assert_eq!(a, b, "{shape} {orientation} attempt {attempt}");
-        assert!(a.closed.rangefinders.iter().any(|&r| r >= 0.0), "some ray hits");
+        assert!(
+            a.closed.rangefinders.iter().any(|&r| r >= 0.0),
+            "some ray hits"
+        );
     }
 }
 

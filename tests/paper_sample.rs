@@ -24,7 +24,10 @@ fn a_two_percent_sample_is_near_not_grasping_and_balanced_like_the_paper() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/paper.toml");
     let mut manifest = Manifest::load(&path).unwrap();
     assert_eq!(manifest.total_attempts(), 135_000);
-    assert!(manifest.simulate.balance.enabled, "paper.toml records by the balance");
+    assert!(
+        manifest.simulate.balance.enabled,
+        "paper.toml records by the balance"
+    );
     manifest.simulate.attempts_per_configuration = 38;
     let design = SimulateStage::new(&manifest).design();
     let dir = tempfile::tempdir().unwrap();
@@ -75,8 +78,14 @@ fn a_two_percent_sample_is_near_not_grasping_and_balanced_like_the_paper() {
         table.join("\n")
     );
     assert!(unstable * 100 <= recorded, "{unstable} unstable attempts");
-    assert!(share(touching) <= 0.05, "{touching} of {recorded} saved states touch");
-    assert!(share(near) >= 0.90, "{near} of {recorded} saved states are near");
+    assert!(
+        share(touching) <= 0.05,
+        "{touching} of {recorded} saved states touch"
+    );
+    assert!(
+        share(near) >= 0.90,
+        "{near} of {recorded} saved states are near"
+    );
     assert!(
         (0.20..=0.30).contains(&share(successes)),
         "recorded positives {:.3}",
@@ -86,7 +95,10 @@ fn a_two_percent_sample_is_near_not_grasping_and_balanced_like_the_paper() {
     // 17.8 cm wide, are beyond this hand's reach from every start pose (models/jaco2_3f/README.md).
     for (key, (s, n)) in &by {
         if key.ends_with("bowl") {
-            assert_eq!(*s, 0, "{key}: {s} of {n} succeeded; update the README and this test");
+            assert_eq!(
+                *s, 0,
+                "{key}: {s} of {n} succeeded; update the README and this test"
+            );
         } else {
             assert!(*s > 0 && s < n, "{key}: {s} of {n} succeeded");
         }

@@ -107,7 +107,11 @@ fn walk(dir: &Path) -> Vec<PathBuf> {
         .flatten()
         .flat_map(|e| {
             let path = e.path();
-            if path.is_dir() { walk(&path) } else { vec![path] }
+            if path.is_dir() {
+                walk(&path)
+            } else {
+                vec![path]
+            }
         })
         .collect()
 }
@@ -141,7 +145,10 @@ fn a_killed_run_resumes_from_its_stored_attempts_to_the_same_bytes() {
     child.kill().unwrap();
     child.wait().unwrap();
     let survivors = stored_attempts(&out);
-    assert!(survivors.len() >= 2, "no attempts were stored before the kill");
+    assert!(
+        survivors.len() >= 2,
+        "no attempts were stored before the kill"
+    );
     assert!(
         survivors.len() < 16,
         "the run finished before it could be killed"
@@ -199,7 +206,12 @@ fn a_grown_design_simulates_only_its_new_attempts_and_equals_a_fresh_run() {
         );
     run(dir.path(), &grown, 2);
     for (time, path) in &first {
-        assert_eq!(modified(path), *time, "{} was simulated again", path.display());
+        assert_eq!(
+            modified(path),
+            *time,
+            "{} was simulated again",
+            path.display()
+        );
     }
     let names: Vec<String> = stored_attempts(&out)
         .iter()

@@ -18,9 +18,7 @@ use super::stability::{
     margins_table, scored_by, scoring_label, search_seeds, search_spread, survival_table,
 };
 use super::stats::MeanSd;
-use super::summary::{
-    AttemptCounts, PaperNumbers, SelectionSummary, SetSummary, Summary,
-};
+use super::summary::{AttemptCounts, PaperNumbers, SelectionSummary, SetSummary, Summary};
 use super::table::{Cell, Column, Format, Table};
 use super::tables::{
     WITH_RANGEFINDERS, accuracy_at_mix, confusion, groups_label, importances_table,

@@ -172,8 +172,10 @@ impl PalmView<'_> {
     /// The object's silhouette seen along palm axis `axis`, over the proximal finger triangle
     /// (side, along X) or the reference's top area (top, along Z).
     fn object_ratio(&self, axis: usize) -> f64 {
-        let object_axes =
-            geometry::mat_mul(&geometry::transpose(&self.moment.palm_mat), &self.moment.object_mat);
+        let object_axes = geometry::mat_mul(
+            &geometry::transpose(&self.moment.palm_mat),
+            &self.moment.object_mat,
+        );
         let mut view = [0.0; 3];
         view[axis] = 1.0;
         let silhouette = box_silhouette_area(self.context.object_size, &object_axes, view);

@@ -347,8 +347,5 @@ fn tilt<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
 }
 
 fn near_contact_distance<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
-    checks::number(
-        deserializer,
-        Interval::open_closed(0.0, 0.25, "m"),
-    )
+    checks::number(deserializer, Interval::open_closed(0.0, 0.25, "m"))
 }

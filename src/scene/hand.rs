@@ -177,10 +177,7 @@ fn finger_xml(finger: usize, out: &mut String) {
         let (pos, orientation) = if link == 0 {
             (
                 base,
-                format!(
-                    " quat=\"{} {} {} {}\"",
-                    quat[0], quat[1], quat[2], quat[3]
-                ),
+                format!(" quat=\"{} {} {} {}\"", quat[0], quat[1], quat[2], quat[3]),
             )
         } else {
             (DISTAL_MOUNT, String::new())

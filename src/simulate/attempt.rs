@@ -356,7 +356,12 @@ pub fn start_state(
 }
 
 /// Steps `data` `count` times, stopping early (returning false) once the state is not finite.
-fn run_phase(data: &mut Data<'_>, count: u64, steps: &mut u64, mut each: impl FnMut(&mut Data<'_>)) {
+fn run_phase(
+    data: &mut Data<'_>,
+    count: u64,
+    steps: &mut u64,
+    mut each: impl FnMut(&mut Data<'_>),
+) {
     for _ in 0..count {
         each(data);
         data.step();

@@ -213,7 +213,13 @@ impl Design {
                 let attempts = table::to_attempt_batch(&rows, NQ, NV)?;
                 let recorded = vec![true; rows.len()];
                 let config_index = self.config_index(file, o);
-                files.push(table::to_file_batch(&attempts, config_index, &recorded, NQ, NV)?);
+                files.push(table::to_file_batch(
+                    &attempts,
+                    config_index,
+                    &recorded,
+                    NQ,
+                    NV,
+                )?);
             }
         }
         let all = arrow::compute::concat_batches(&table::file_schema(NQ, NV), &files)?;
@@ -229,7 +235,8 @@ impl Design {
     ) -> anyhow::Result<FileRows> {
         let orientations = self.orientations.len() as u64;
         let target = self.file_target();
-        let per_stream = |walked: u64, o: u64| walked / orientations + u64::from(walked % orientations > o);
+        let per_stream =
+            |walked: u64, o: u64| walked / orientations + u64::from(walked % orientations > o);
         let mut streams: Vec<StreamOutcomes> = self
             .orientations
             .iter()
@@ -239,7 +246,12 @@ impl Design {
             for stream in &mut streams {
                 stream.extend_to(self, store, self.attempts_per_configuration, tick)?;
             }
-            let batches = self.file_batches(file, &streams, |_, _| true, |_| self.attempts_per_configuration)?;
+            let batches = self.file_batches(
+                file,
+                &streams,
+                |_, _| true,
+                |_| self.attempts_per_configuration,
+            )?;
             return Ok(FileRows {
                 batches,
                 attempts: target,
@@ -270,7 +282,8 @@ impl Design {
         };
         let walked = walk.recorded.len() as u64;
         let verdict = |o: usize, k: u64| walk.recorded[(k * orientations + o as u64) as usize];
-        let batches = self.file_batches(file, &streams, verdict, |o| per_stream(walked, o as u64))?;
+        let batches =
+            self.file_batches(file, &streams, verdict, |o| per_stream(walked, o as u64))?;
         Ok(FileRows {
             batches,
             attempts: walked,
@@ -292,7 +305,13 @@ impl Design {
             for batch in stream.take(length(o)) {
                 let rows = batch.num_rows() as u64;
                 let recorded: Vec<bool> = (offset..offset + rows).map(|k| verdict(o, k)).collect();
-                batches.push(table::to_file_batch(&batch, config_index, &recorded, NQ, NV)?);
+                batches.push(table::to_file_batch(
+                    &batch,
+                    config_index,
+                    &recorded,
+                    NQ,
+                    NV,
+                )?);
                 offset += rows;
             }
         }
@@ -337,7 +356,8 @@ impl StreamOutcomes {
         let key = (self.file.shape, self.file.size, self.orientation);
         for batch in store.attempts(design, key, self.len()..count, tick)? {
             let success = table::bool_column(&batch, "success")?;
-            self.success.extend(success.iter().map(|v| v.unwrap_or(false)));
+            self.success
+                .extend(success.iter().map(|v| v.unwrap_or(false)));
             self.batches.push(batch);
         }
         Ok(())

@@ -139,7 +139,11 @@ impl AttemptStore {
                         let rows = design.simulate_range(config, wanted.clone(), tick)?;
                         let batch = table::to_attempt_batch(&rows, NQ, NV)?;
                         std::fs::create_dir_all(&dir)?;
-                        write_parquet_atomic(&dir.join(file_name(&wanted)), &schema, &[batch.clone()])?;
+                        write_parquet_atomic(
+                            &dir.join(file_name(&wanted)),
+                            &schema,
+                            &[batch.clone()],
+                        )?;
                         Ok(batch)
                     }
                 }
@@ -156,7 +160,13 @@ mod tests {
     fn file_names_round_trip_and_reject_others() {
         let name = file_name(&(250..500));
         assert_eq!(name, "attempts-0000250-0000500.parquet");
-        assert_eq!(parse_name(&name), Some(Stored { start: 250, end: 500 }));
+        assert_eq!(
+            parse_name(&name),
+            Some(Stored {
+                start: 250,
+                end: 500
+            })
+        );
         assert_eq!(parse_name("attempts-0000250-0000250.parquet"), None);
         assert_eq!(parse_name("chunk-000001.parquet"), None);
         assert_eq!(parse_name("attempts-12-x.parquet"), None);

@@ -122,7 +122,12 @@ pub fn file_schema(nq: usize, nv: usize) -> SchemaRef {
 /// The `episodes.parquet` layout: `episode` (the row number) and the file layout.
 pub fn schema(nq: usize, nv: usize) -> SchemaRef {
     let mut fields = vec![Field::new("episode", DataType::UInt64, false)];
-    fields.extend(file_schema(nq, nv).fields().iter().map(|f| f.as_ref().clone()));
+    fields.extend(
+        file_schema(nq, nv)
+            .fields()
+            .iter()
+            .map(|f| f.as_ref().clone()),
+    );
     Arc::new(Schema::new(fields))
 }
 
@@ -156,9 +161,8 @@ pub fn to_episodes_batch(
     nv: usize,
 ) -> Result<RecordBatch, arrow::error::ArrowError> {
     let rows = file.num_rows() as u64;
-    let mut columns: Vec<ArrayRef> = vec![Arc::new(UInt64Array::from_iter_values(
-        first..first + rows,
-    ))];
+    let mut columns: Vec<ArrayRef> =
+        vec![Arc::new(UInt64Array::from_iter_values(first..first + rows))];
     columns.extend(file.columns().iter().cloned());
     RecordBatch::try_new(schema(nq, nv), columns)
 }
