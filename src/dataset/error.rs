@@ -55,7 +55,7 @@ pub enum DatasetError {
     #[error("could not read {path}: {error}")]
     Read {
         path: PathBuf,
-        error: crate::engine::EngineError,
+        error: Box<crate::engine::EngineError>,
     },
     #[error("random forest: {0}")]
     Forest(crate::forest::ForestError),

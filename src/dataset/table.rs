@@ -39,7 +39,7 @@ impl MetricsTable {
     pub fn read(path: &Path) -> Result<MetricsTable, DatasetError> {
         let batch = read_parquet(path).map_err(|error| DatasetError::Read {
             path: path.to_path_buf(),
-            error,
+            error: Box::new(error),
         })?;
         MetricsTable::from_batch(&batch, path)
     }

@@ -407,7 +407,7 @@ pub enum FeatureSetsError {
     #[error("could not read {path}: {error}")]
     Read {
         path: std::path::PathBuf,
-        error: crate::engine::EngineError,
+        error: Box<crate::engine::EngineError>,
     },
     #[error("{path}: column {column:?} is missing or not Utf8 (re-run the select stage)")]
     Column {
@@ -427,7 +427,7 @@ pub fn read_feature_sets(path: &std::path::Path) -> Result<Vec<NamedSet>, Featur
     let batch =
         crate::engine::parquet_io::read_parquet(path).map_err(|error| FeatureSetsError::Read {
             path: path.to_path_buf(),
-            error,
+            error: Box::new(error),
         })?;
     let column = |column: &'static str| {
         batch

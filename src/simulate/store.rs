@@ -142,7 +142,7 @@ impl AttemptStore {
                         write_parquet_atomic(
                             &dir.join(file_name(&wanted)),
                             &schema,
-                            &[batch.clone()],
+                            std::slice::from_ref(&batch),
                         )?;
                         Ok(batch)
                     }
