@@ -510,7 +510,7 @@ fn rules_across_keys_are_checked_and_located() {
 
 #[test]
 fn a_lift_that_cannot_reach_the_success_height_is_located_at_the_key_written() {
-    // 0.2 m/s for 0.5 s lifts 0.1 m, short of the default 0.195 m: the error is at the key
+    // 0.15 m/s for 0.5 s lifts 0.075 m, short of the default 0.195 m: the error is at the key
     // the file writes.
     let short = error_after_header("[simulate]\nlift_duration = 0.5\n");
     assert_at(
@@ -521,7 +521,7 @@ fn a_lift_that_cannot_reach_the_success_height_is_located_at_the_key_written() {
         "simulate.lift_duration",
     );
     assert!(
-        short.message.contains("at most 0.100 m")
+        short.message.contains("at most 0.075 m")
             && short.message.contains("success_height 0.195 m"),
         "{short}"
     );
@@ -529,7 +529,7 @@ fn a_lift_that_cannot_reach_the_success_height_is_located_at_the_key_written() {
         short
             .allowed
             .as_deref()
-            .is_some_and(|a| a.starts_with("success_height ≤ 0.100 m")),
+            .is_some_and(|a| a.starts_with("success_height ≤ 0.075 m")),
         "{short}"
     );
 
@@ -544,8 +544,8 @@ fn a_lift_that_cannot_reach_the_success_height_is_located_at_the_key_written() {
         "{capped}"
     );
 
-    // The slide travels 0.3 m at most, whatever the speed and duration.
-    let beyond = error_after_header("[simulate]\nlift_speed = 0.5\nsuccess_height = 0.35\n");
+    // The slide travels 0.5 m at most, whatever the speed and duration.
+    let beyond = error_after_header("[simulate]\nlift_speed = 0.5\nsuccess_height = 0.55\n");
     assert_at(
         &beyond,
         ErrorKind::InvalidValue,
@@ -553,11 +553,11 @@ fn a_lift_that_cannot_reach_the_success_height_is_located_at_the_key_written() {
         18,
         "simulate.success_height",
     );
-    assert!(beyond.message.contains("at most 0.300 m"), "{beyond}");
+    assert!(beyond.message.contains("at most 0.500 m"), "{beyond}");
 
-    // Exactly reachable is fine: 0.2 m/s × 1.5 s = 0.3 m ≥ 0.195 m (the defaults), and 0.3 m.
+    // Reachable is fine: 0.15 m/s × 3 s = 0.45 m ≥ 0.195 m (the defaults), and 0.4 m.
     Manifest::from_str(
-        &format!("{HEADER}[simulate]\nsuccess_height = 0.3\n"),
+        &format!("{HEADER}[simulate]\nsuccess_height = 0.4\n"),
         "x.toml",
     )
     .unwrap();

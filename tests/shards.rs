@@ -18,10 +18,10 @@ seed = 5
 output = "out"
 
 [simulate]
-shapes = ["box", "hourglass"]
-sizes = ["small"]
-orientations = ["normal", "top_down"]
-attempts_per_configuration = 3
+shapes = ["box", "hourglass", "vase"]
+sizes = ["small", "large"]
+orientations = ["normal"]
+attempts_per_configuration = 2
 chunk_size = 2
 "#;
 
@@ -63,7 +63,7 @@ fn merged_shards_equal_a_single_machine_run_byte_for_byte() {
     }
     let ready = p.check_shards().unwrap();
     let shards: Vec<Shard> = [0, 1, 2].map(|i| Shard::new(i, 3).unwrap()).to_vec();
-    // 2 shapes × 2 orientations × 3 attempts in chunks of 2.
+    // A chunk is a (shape, size) file: 3 shapes × 2 sizes.
     assert_eq!(ready, Some(ChunksReady { chunks: 6, shards }));
     p.run(&until_simulate(1)).unwrap();
 
