@@ -28,7 +28,7 @@ attempts_per_configuration = 4
 chunk_size = 2
 "#;
 
-/// Long enough per task (20 chunks of 2 attempts) to kill one while it runs.
+/// Long enough per task (6 files of 40 attempts) to kill one while it runs.
 const RECOVERY_MANIFEST: &str = r#"
 [experiment]
 name = "slurm-recovery"
@@ -36,11 +36,9 @@ seed = 4
 output = "out"
 
 [simulate]
-shapes = ["box", "cylinder"]
-sizes = ["large"]
-orientations = ["normal", "rotated"]
+orientations = ["normal"]
 attempts_per_configuration = 40
-chunk_size = 2
+chunk_size = 10
 "#;
 
 const GRASPX: &str = env!("CARGO_BIN_EXE_graspx");
@@ -283,7 +281,8 @@ fn a_killed_task_resubmitted_alone_completes_the_merge_to_the_single_machine_byt
     let array = job_id(&log, "submitted the simulate array as job ");
     let merge = job_id(&log, "submitted the merge as job ");
 
-    // Shard 2 of 4 owns chunks 2, 6, 10, …, 78: kill its task once it has finished one.
+    // A chunk is a (shape, size) file: 8 shapes × 3 sizes = 24. Shard 2 of 4 owns chunks 2, 6,
+    // 10, 14, 18, 22: kill its task once it has finished one.
     let task = format!("{array}_2");
     let out = dir.join("out");
     wait_until("shard 2 has written its first chunk", || {
@@ -294,13 +293,13 @@ fn a_killed_task_resubmitted_alone_completes_the_merge_to_the_single_machine_byt
         state(&array).is_none() && state(&merge).is_none()
     });
     let chunks = chunks_dir(&out).expect("the chunks stay");
-    let kept: Vec<u64> = (2..80)
+    let kept: Vec<u64> = (2..24)
         .step_by(4)
         .filter(|i| chunks.join(format!("chunk-{i:06}.parquet")).is_file())
         .collect();
     assert!(
-        !kept.is_empty() && kept.len() < 20,
-        "shard 2 finished {} of its 20 chunks before it was killed; the kill came too late",
+        !kept.is_empty() && kept.len() < 6,
+        "shard 2 finished {} of its 6 chunks before it was killed; the kill came too late",
         kept.len()
     );
     assert!(
@@ -315,7 +314,7 @@ fn a_killed_task_resubmitted_alone_completes_the_merge_to_the_single_machine_byt
     assert!(
         message.contains("`graspx run MANIFEST --shard 2/4`")
             && message.contains("`sbatch --array=2 simulate.sbatch`")
-            && message.contains(&format!("{} of its 80 chunks are missing", 20 - kept.len())),
+            && message.contains(&format!("{} of its 24 chunks are missing", 6 - kept.len())),
         "{message}"
     );
     for i in &kept {
@@ -333,8 +332,8 @@ fn a_killed_task_resubmitted_alone_completes_the_merge_to_the_single_machine_byt
     );
     let task_log = std::fs::read_to_string(scripts.join("logs/simulate-2.out")).unwrap();
     let done = format!(
-        "shard 2/4 done: {} chunks computed of its 20",
-        20 - kept.len()
+        "shard 2/4 done: {} chunks computed of its 6",
+        6 - kept.len()
     );
     assert!(
         task_log.contains(&done),
@@ -342,6 +341,6 @@ fn a_killed_task_resubmitted_alone_completes_the_merge_to_the_single_machine_byt
     );
     succeed(dir, "sbatch", &["--wait", merge_script.to_str().unwrap()]);
     let merge_log = std::fs::read_to_string(scripts.join("logs/merge.out")).unwrap();
-    assert!(merge_log.contains("all 80 chunks present"), "{merge_log}");
+    assert!(merge_log.contains("all 24 chunks present"), "{merge_log}");
     assert_same_results(local.path(), dir);
 }
