@@ -7,10 +7,11 @@
 //! globally sorted column, not the node's rows), so on data with repeated values it misses
 //! splits and leaves impure leaves where an exact tree (and ours) keeps splitting.
 //!
-//! Fully grown trees are compared on the training rows only: their deepest nodes hold a few
-//! rows, where two different cuts often score exactly the same, and linfa-trees breaks such
-//! ties by f32 rounding (so the trees may differ between training points). Depth- and
-//! size-limited trees, whose nodes are large, are compared on off-grid probe points too.
+//! Fully grown trees agree exactly on the training rows, and on off-grid probe points up to a
+//! few per cent: their deepest nodes hold a few rows, where two different cuts often score
+//! exactly the same, and linfa-trees breaks such ties by f32 rounding (so the trees may differ
+//! between training points; measured: 34 of 2000 probes for Gini, none for entropy). Depth- and
+//! size-limited trees, whose nodes are large, must agree exactly on the probes too.
 
 mod common;
 
@@ -25,7 +26,7 @@ fn compare(
     max_depth: Option<usize>,
     min_split: usize,
     min_leaf: usize,
-    probe_too: bool,
+    probe_tolerance: f64,
 ) {
     let (x, y) = common::distinct_levels(250, 4, 17);
     // Points off the training grid too, so thresholds (not only partitions) must agree.
@@ -51,12 +52,7 @@ fn compare(
         .min_weight_leaf(min_leaf as f32)
         .fit(&Dataset::new(x.clone(), y.clone()))
         .unwrap();
-    let sets = if probe_too {
-        vec![&x, &probe]
-    } else {
-        vec![&x]
-    };
-    for points in sets {
+    for (points, tolerance) in [(&x, 0.0), (&probe, probe_tolerance)] {
         let expected: Array1<bool> = oracle.predict(points);
         let p = ours.predict_proba(points.view());
         let disagree: Vec<usize> = (0..points.nrows())
@@ -66,7 +62,7 @@ fn compare(
             })
             .collect();
         assert!(
-            disagree.is_empty(),
+            disagree.len() as f64 <= tolerance * points.nrows() as f64,
             "{criterion:?} depth {max_depth:?}: {} of {} rows disagree, e.g. row {:?}",
             disagree.len(),
             points.nrows(),
@@ -77,21 +73,21 @@ fn compare(
 
 #[test]
 fn fully_grown_gini_tree_matches_linfa_trees() {
-    compare(Criterion::Gini, None, 2, 1, false);
+    compare(Criterion::Gini, None, 2, 1, 0.025);
 }
 
 #[test]
 fn fully_grown_entropy_tree_matches_linfa_trees() {
-    compare(Criterion::Entropy, None, 2, 1, false);
+    compare(Criterion::Entropy, None, 2, 1, 0.025);
 }
 
 #[test]
 fn limited_trees_match_linfa_trees() {
-    compare(Criterion::Gini, Some(3), 2, 1, true);
-    compare(Criterion::Gini, Some(4), 3, 2, true);
-    compare(Criterion::Entropy, Some(4), 2, 1, true);
-    compare(Criterion::Gini, None, 40, 15, true);
-    compare(Criterion::Entropy, None, 30, 12, true);
+    compare(Criterion::Gini, Some(3), 2, 1, 0.0);
+    compare(Criterion::Gini, Some(4), 3, 2, 0.0);
+    compare(Criterion::Entropy, Some(4), 2, 1, 0.0);
+    compare(Criterion::Gini, None, 40, 15, 0.0);
+    compare(Criterion::Entropy, None, 30, 12, 0.0);
 }
 
 #[test]
