@@ -105,3 +105,52 @@ fn a_truncated_cached_file_is_reported_and_recomputed_never_published() {
     );
     assert_eq!(std::fs::read(&stored).unwrap(), original);
 }
+
+#[test]
+fn a_removed_or_rewritten_cached_file_is_reported_and_recomputed_to_the_same_bytes() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("m.toml"), MANIFEST).unwrap();
+    let run = ["run", "m.toml", "--until", "extract", "--jobs", "2"];
+    graspx(dir.path(), &run);
+    let out = dir.path().join("out");
+    let original = std::fs::read(out.join("metrics.parquet")).unwrap();
+    for damage in ["removed", "rewritten"] {
+        let stored = stored_metrics(&out);
+        let mut permissions = std::fs::metadata(&stored).unwrap().permissions();
+        #[allow(clippy::permissions_set_readonly_false)]
+        permissions.set_readonly(false);
+        std::fs::set_permissions(&stored, permissions).unwrap();
+        // The published hard link shares the stored bytes: unlink it first so the damage stays
+        // in the cache.
+        std::fs::remove_file(out.join("metrics.parquet")).unwrap();
+        if damage == "removed" {
+            std::fs::remove_file(&stored).unwrap();
+        } else {
+            // Same size, one byte changed: only the hash can tell.
+            let mut bytes = std::fs::read(&stored).unwrap();
+            let middle = bytes.len() / 2;
+            bytes[middle] ^= 0xff;
+            std::fs::remove_file(&stored).unwrap();
+            std::fs::write(&stored, &bytes).unwrap();
+        }
+        let status = String::from_utf8(graspx(dir.path(), &["status", "m.toml"]).stdout).unwrap();
+        let extract = status
+            .lines()
+            .find(|l| l.starts_with("extract"))
+            .unwrap_or_else(|| panic!("no extract line in {status}"));
+        assert!(
+            extract.contains("corrupt (") && extract.contains(&stored.display().to_string()),
+            "{damage}: {status}"
+        );
+        let log = String::from_utf8(graspx(dir.path(), &run).stderr).unwrap();
+        assert!(
+            log.contains("the stored run is damaged") && log.contains("metrics.parquet"),
+            "{damage}: {log}"
+        );
+        assert_eq!(
+            std::fs::read(out.join("metrics.parquet")).unwrap(),
+            original,
+            "{damage}"
+        );
+    }
+}
