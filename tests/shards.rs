@@ -153,7 +153,7 @@ fn a_shard_from_another_manifest_is_named() {
     run_shard(&ours, 0, 2);
     let error = ours.check_shards().unwrap_err();
     assert!(
-        matches!(&error, EngineError::ChunksMissing { other_manifest: Some((shard, _)), .. } if *shard == Shard::new(1, 2).unwrap()),
+        matches!(&error, EngineError::ChunksMissing { other_manifest: Some(other), .. } if other.0 == Shard::new(1, 2).unwrap()),
         "{error}"
     );
     let message = error.to_string();

@@ -161,8 +161,9 @@ pub enum EngineError {
         super::shard::index_ranges(missing),
         other_manifest
             .as_ref()
-            .map(|(shard, key)| format!(
-                "; shard {shard} was computed from a different manifest (stage key {key})"
+            .map(|other| format!(
+                "; shard {} was computed from a different manifest (stage key {})",
+                other.0, other.1
             ))
             .unwrap_or_default()
     )]
@@ -173,8 +174,9 @@ pub enum EngineError {
         missing: Vec<u64>,
         /// What to run, from [`super::shard::missing_chunks_advice`].
         advice: String,
-        /// A shard of this split that did run, but with another manifest's key.
-        other_manifest: Option<(super::shard::Shard, Key)>,
+        /// A shard of this split that did run, but with another manifest's key (boxed: rare,
+        /// and it would double the size of every error).
+        other_manifest: Option<Box<(super::shard::Shard, Key)>>,
     },
 
     #[error(

@@ -394,7 +394,7 @@ impl Pipeline {
                         .iter()
                         .any(|c| c % other.shard.count == other.shard.index)
             })
-            .map(|other| (other.shard, other.key));
+            .map(|other| Box::new((other.shard, other.key)));
         Err(EngineError::ChunksMissing {
             stage: planned.stage,
             total: chunks.chunk_count(),
