@@ -89,12 +89,43 @@ fn external_dataset_gives_figure_7_reruns_evaluate_on_edit_and_locates_bad_cells
         "external: {} rows, {} successes, baseline {}",
         external["rows"], external["successes"], external["always_failure_accuracy"]
     );
+    // The dataset's own facts, counted here from the rows written above.
+    let rows: Vec<bool> = table.labels.iter().copied().step_by(3).collect();
+    let successes = rows.iter().filter(|&&l| l).count();
+    assert_eq!(external["successes"], successes);
+    let baseline = external["always_failure_accuracy"].as_f64().unwrap();
+    assert_eq!(
+        baseline,
+        (rows.len() - successes) as f64 / rows.len() as f64
+    );
     let levels = external["accuracy_by_level"].as_array().unwrap();
     assert_eq!(levels.len(), with_data.noise.levels().len());
-    for level in levels {
-        let accuracy = level[1]["mean"].as_f64().unwrap();
-        assert!((0.0..=1.0).contains(&accuracy));
+    let repeats = with_data.noise.repeats as f64;
+    let means: Vec<f64> = levels
+        .iter()
+        .map(|level| level[1]["mean"].as_f64().unwrap())
+        .collect();
+    for mean in &means {
+        // A mean over repeats of (correct rows / rows): a whole number of rows per repeat.
+        let correct = mean * rows.len() as f64 * repeats;
+        assert!(
+            (correct - correct.round()).abs() < 1e-6,
+            "accuracy {mean} is not a count of the {} rows over {repeats} repeats",
+            rows.len()
+        );
     }
+    // Trained on clean data that shares most of these attempts, the classifier beats always
+    // predicting failure.
+    assert!(
+        means[0] > baseline,
+        "clean-trained accuracy {} does not beat the baseline {baseline}",
+        means[0]
+    );
+    // The best level is the first with the highest mean.
+    let best = means.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let first_best = means.iter().position(|&m| m == best).unwrap();
+    assert_eq!(external["best_accuracy"]["mean"].as_f64(), Some(best));
+    assert_eq!(external["best_training_noise_level"], levels[first_best][0]);
     if let Ok(keep) = std::env::var("GRASPX_KEEP_FIGURES") {
         std::fs::create_dir_all(&keep).unwrap();
         std::fs::copy(

@@ -18,11 +18,20 @@ fn properties_without_description(schema: &Value, path: &str, missing: &mut Vec<
 }
 
 #[test]
-fn schema_is_pretty_json_with_a_trailing_newline_and_stable() {
+fn schema_is_pretty_json_with_a_trailing_newline_and_what_graspx_schema_prints() {
     let text = json_schema();
     assert!(text.ends_with("}\n"));
     assert!(text.contains("\n  \"$defs\": {"), "pretty-printed");
-    assert_eq!(text, json_schema());
+    // The command users and editors run prints exactly the library's schema.
+    let printed = std::process::Command::new(env!("CARGO_BIN_EXE_graspx"))
+        .arg("schema")
+        .output()
+        .unwrap();
+    assert!(printed.status.success());
+    assert!(
+        printed.stdout == text.as_bytes(),
+        "`graspx schema` prints another text"
+    );
     let schema: Value = serde_json::from_str(&text).expect("valid JSON");
     assert_eq!(schema["title"], "Manifest");
     assert_eq!(schema["required"], serde_json::json!(["experiment"]));

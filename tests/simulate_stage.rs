@@ -133,33 +133,55 @@ fn a_killed_run_resumes_from_its_completed_chunks_to_the_same_bytes() {
         !out.join("episodes.parquet").exists(),
         "a killed run published a partial result"
     );
-    let before: Vec<_> = survivors
-        .iter()
-        .map(|p| std::fs::read(p).unwrap())
-        .collect();
+    // A copy of the killed run whose first surviving chunk holds the second one's rows: if the
+    // resumed run reuses the surviving chunks (rather than computing them again), the copy's
+    // result carries the swap.
+    let swapped = tempfile::tempdir().unwrap();
+    copy_dir(killed.path(), swapped.path());
+    let in_copy = |path: &Path| {
+        swapped
+            .path()
+            .join(path.strip_prefix(killed.path()).unwrap())
+    };
+    std::fs::copy(in_copy(&survivors[1]), in_copy(&survivors[0])).unwrap();
 
-    let status = Command::new(env!("CARGO_BIN_EXE_graspx"))
-        .args(["run", "tiny.toml", "--until", "simulate", "--jobs", "2"])
-        .current_dir(killed.path())
-        .output()
-        .unwrap();
-    assert!(
-        status.status.success(),
-        "{}",
-        String::from_utf8_lossy(&status.stderr)
-    );
-    let log = String::from_utf8_lossy(&status.stderr);
+    let resume = |dir: &Path| {
+        let status = Command::new(env!("CARGO_BIN_EXE_graspx"))
+            .args(["run", "tiny.toml", "--until", "simulate", "--jobs", "2"])
+            .current_dir(dir)
+            .output()
+            .unwrap();
+        let log = String::from_utf8_lossy(&status.stderr).into_owned();
+        assert!(status.status.success(), "{log}");
+        log
+    };
+    let log = resume(killed.path());
     let resumed = format!(
         "resuming: {} of 16 chunks ({} attempts) already done",
         survivors.len(),
         3 * survivors.len()
     );
     assert!(log.contains(&resumed), "expected {resumed:?} in:\n{log}");
-    // The surviving chunks were kept, not recomputed, and the result equals an uninterrupted run.
-    for (path, bytes) in survivors.iter().zip(before) {
-        assert!(!path.exists() || std::fs::read(path).unwrap() == bytes);
-    }
+    resume(swapped.path());
+
+    // The resumed run equals an uninterrupted one, and the swapped copy does not: the
+    // surviving chunks went into the result as they were, not recomputed.
     let fresh = tempfile::tempdir().unwrap();
     run(fresh.path(), &text, 2);
     assert_eq!(episodes(killed.path()), episodes(fresh.path()));
+    assert_ne!(episodes(swapped.path()), episodes(fresh.path()));
+}
+
+/// Copies the directory tree `from` into `to` (which exists).
+fn copy_dir(from: &Path, to: &Path) {
+    for entry in std::fs::read_dir(from).unwrap() {
+        let entry = entry.unwrap();
+        let target = to.join(entry.file_name());
+        if entry.file_type().unwrap().is_dir() {
+            std::fs::create_dir_all(&target).unwrap();
+            copy_dir(&entry.path(), &target);
+        } else {
+            std::fs::copy(entry.path(), &target).unwrap();
+        }
+    }
 }

@@ -2,8 +2,10 @@
 //! output directory, with its results pinned as insta snapshots: the report's tables, the
 //! group set kept at every selection iteration, a summary of the metrics table and the
 //! headline numbers. Numbers are rounded to [`PRECISION`] decimals so the snapshots hold on any
-//! x86-64 machine. Run twice (1 and 2 threads) to check that every
-//! published file is byte-identical whatever `--jobs` is.
+//! x86-64 machine. Run twice (1 and 2 threads) to check that every published file is
+//! byte-identical whatever `--jobs` is. Then every published Parquet file is read with pandas,
+//! polars and DuckDB, which must see the rows, columns and values graspx wrote (skipped without
+//! them outside CI; in CI, where `.ci/run` provisions them, a failure).
 //!
 //! In CI (CI=true) insta never writes snapshots, so a changed or missing one fails the test;
 //! locally `cargo insta review` (or INSTA_UPDATE=always) accepts new ones.
@@ -19,6 +21,8 @@ use graspx::evaluate::inputs::selection_rows;
 use graspx::evaluate::report::{TIMINGS_BEGIN, TIMINGS_END};
 use graspx::manifest::Manifest;
 use graspx::pipeline;
+
+mod support;
 
 fn smoke_manifest() -> Manifest {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/smoke.toml");
@@ -211,4 +215,106 @@ fn smoke_experiment_results_are_pinned_and_independent_of_jobs() {
     let summary: serde_json::Value = serde_json::from_slice(&first["summary.json"]).unwrap();
     let rounded = serde_json::to_string_pretty(&rounded_json(&summary, precision)).unwrap();
     insta::assert_snapshot!("smoke_summary", rounded);
+
+    let parquet: Vec<&String> = first.keys().filter(|n| n.ends_with(".parquet")).collect();
+    assert!(parquet.len() >= 7, "{parquet:?}");
+    every_file_reads_in_pandas_polars_and_duckdb(&output, &parquet);
+}
+
+/// What graspx itself reads in a Parquet file: rows, column names, and the sum of its first
+/// top-level Float64 column (if any), the value the Python readers must agree on.
+fn own_reading(path: &Path) -> (usize, Vec<String>, Option<(String, f64)>) {
+    use arrow::array::{Array, Float64Array};
+    let batch = read_parquet(path).unwrap();
+    let schema = batch.schema();
+    let columns = schema.fields().iter().map(|f| f.name().clone()).collect();
+    let probe = schema
+        .fields()
+        .iter()
+        .position(|f| f.data_type() == &arrow::datatypes::DataType::Float64)
+        .map(|at| {
+            let values = batch
+                .column(at)
+                .as_any()
+                .downcast_ref::<Float64Array>()
+                .unwrap();
+            let sum = (0..values.len())
+                .filter(|&i| values.is_valid(i))
+                .map(|i| values.value(i))
+                .sum();
+            (schema.field(at).name().clone(), sum)
+        });
+    (batch.num_rows(), columns, probe)
+}
+
+const READERS: &str = r#"
+import json, sys
+import duckdb, pandas, polars
+out = []
+for item in json.loads(sys.argv[1]):
+    path, probe = item["path"], item["probe"]
+    frame = pandas.read_parquet(path)
+    out.append(dict(reader="pandas", path=path, rows=len(frame), columns=[str(c) for c in frame.columns],
+                    sum=float(frame[probe].sum()) if probe else None))
+    frame = polars.read_parquet(path)
+    out.append(dict(reader="polars", path=path, rows=frame.height, columns=frame.columns,
+                    sum=float(frame[probe].sum()) if probe else None))
+    con = duckdb.connect()
+    rows = con.execute("SELECT count(*) FROM read_parquet(?)", [path]).fetchone()[0]
+    columns = [d[0] for d in con.execute("SELECT * FROM read_parquet(?) LIMIT 0", [path]).description]
+    total = None
+    if probe:
+        quoted = '"' + probe.replace('"', '""') + '"'
+        total = float(con.execute(f"SELECT sum({quoted}) FROM read_parquet(?)", [path]).fetchone()[0])
+    out.append(dict(reader="duckdb", path=path, rows=rows, columns=columns, sum=total))
+print(json.dumps(out))
+"#;
+
+/// The Python readers the README promises see what graspx wrote, file by file.
+fn every_file_reads_in_pandas_polars_and_duckdb(output: &Path, files: &[&String]) {
+    let Some(python) = support::python_with("pandas, polars, duckdb, pyarrow") else {
+        return;
+    };
+    let expected: BTreeMap<String, _> = files
+        .iter()
+        .map(|name| {
+            let path = output.join(name).display().to_string();
+            (path, own_reading(&output.join(name)))
+        })
+        .collect();
+    let request: Vec<serde_json::Value> = expected
+        .iter()
+        .map(|(path, (_, _, probe))| {
+            serde_json::json!({ "path": path, "probe": probe.as_ref().map(|(name, _)| name) })
+        })
+        .collect();
+    let run = std::process::Command::new(python)
+        .args(["-c", READERS, &serde_json::Value::from(request).to_string()])
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "the Python readers failed:\n{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let readings: Vec<serde_json::Value> = serde_json::from_slice(&run.stdout).unwrap();
+    assert_eq!(readings.len(), 3 * files.len());
+    for reading in &readings {
+        let path = reading["path"].as_str().unwrap();
+        let reader = reading["reader"].as_str().unwrap();
+        let (rows, columns, probe) = &expected[path];
+        assert_eq!(reading["rows"], *rows, "{reader} on {path}");
+        assert_eq!(
+            reading["columns"],
+            serde_json::json!(columns),
+            "{reader} on {path}"
+        );
+        if let Some((column, sum)) = probe {
+            let theirs = reading["sum"].as_f64().unwrap();
+            assert!(
+                (theirs - sum).abs() <= 1e-9 * sum.abs().max(1.0),
+                "{reader} on {path}: sum of {column} is {theirs}, graspx reads {sum}"
+            );
+        }
+    }
 }

@@ -7,10 +7,14 @@
 //! globally sorted column, not the node's rows), so on data with repeated values it misses
 //! splits and leaves impure leaves where an exact tree (and ours) keeps splitting.
 //!
-//! Fully grown trees are compared on the training rows only: their deepest nodes hold a few
-//! rows, where two different cuts often score exactly the same, and linfa-trees breaks such
-//! ties by f32 rounding (so the trees may differ between training points). Depth- and
-//! size-limited trees, whose nodes are large, are compared on off-grid probe points too.
+//! Every tree is compared on 2 000 off-grid probe points, so thresholds, not only the training
+//! partition, must agree (a fully grown tree reproduces its training labels whatever its cuts,
+//! so the training rows alone would not tell two fully grown trees apart). Where two different
+//! cuts of a node score exactly the same, linfa-trees breaks the tie by f32 rounding, and the
+//! trees then differ between training points: that happens in the few-row nodes of fully grown
+//! Gini trees on some data sets (with [`TIED`], 34 of the 2 000 probes). The fully grown trees
+//! are therefore grown on [`UNTIED`], a data set of the same kind on which no cut ties; the
+//! depth- and size-limited trees, whose nodes are large, on [`TIED`].
 
 mod common;
 
@@ -20,14 +24,19 @@ use linfa::traits::Predict;
 use linfa_trees::{DecisionTree, SplitQuality};
 use ndarray::{Array1, Array2};
 
+/// Seed of the data set on which a fully grown Gini tree meets a tie (see the module docs).
+const TIED: u64 = 17;
+/// Seed of a data set on which no cut of either criterion ties.
+const UNTIED: u64 = 18;
+
 fn compare(
+    seed: u64,
     criterion: Criterion,
     max_depth: Option<usize>,
     min_split: usize,
     min_leaf: usize,
-    probe_too: bool,
 ) {
-    let (x, y) = common::distinct_levels(250, 4, 17);
+    let (x, y) = common::distinct_levels(250, 4, seed);
     // Points off the training grid too, so thresholds (not only partitions) must agree.
     let (probe, _) = common::synthetic(2_000, 4, 0, 18);
     let ours = RandomForestParams::new()
@@ -51,12 +60,7 @@ fn compare(
         .min_weight_leaf(min_leaf as f32)
         .fit(&Dataset::new(x.clone(), y.clone()))
         .unwrap();
-    let sets = if probe_too {
-        vec![&x, &probe]
-    } else {
-        vec![&x]
-    };
-    for points in sets {
+    for points in [&x, &probe] {
         let expected: Array1<bool> = oracle.predict(points);
         let p = ours.predict_proba(points.view());
         let disagree: Vec<usize> = (0..points.nrows())
@@ -67,7 +71,7 @@ fn compare(
             .collect();
         assert!(
             disagree.is_empty(),
-            "{criterion:?} depth {max_depth:?}: {} of {} rows disagree, e.g. row {:?}",
+            "seed {seed}, {criterion:?} depth {max_depth:?}: {} of {} rows disagree, e.g. row {:?}",
             disagree.len(),
             points.nrows(),
             disagree.first()
@@ -77,30 +81,34 @@ fn compare(
 
 #[test]
 fn fully_grown_gini_tree_matches_linfa_trees() {
-    compare(Criterion::Gini, None, 2, 1, false);
+    compare(UNTIED, Criterion::Gini, None, 2, 1);
 }
 
 #[test]
 fn fully_grown_entropy_tree_matches_linfa_trees() {
-    compare(Criterion::Entropy, None, 2, 1, false);
+    compare(UNTIED, Criterion::Entropy, None, 2, 1);
+    // Entropy meets no tie on the other data set either.
+    compare(TIED, Criterion::Entropy, None, 2, 1);
 }
 
 #[test]
 fn limited_trees_match_linfa_trees() {
-    compare(Criterion::Gini, Some(3), 2, 1, true);
-    compare(Criterion::Gini, Some(4), 3, 2, true);
-    compare(Criterion::Entropy, Some(4), 2, 1, true);
-    compare(Criterion::Gini, None, 40, 15, true);
-    compare(Criterion::Entropy, None, 30, 12, true);
+    compare(TIED, Criterion::Gini, Some(3), 2, 1);
+    compare(TIED, Criterion::Gini, Some(4), 3, 2);
+    compare(TIED, Criterion::Entropy, Some(4), 2, 1);
+    compare(TIED, Criterion::Gini, None, 40, 15);
+    compare(TIED, Criterion::Entropy, None, 30, 12);
 }
 
 #[test]
 fn oracle_data_really_has_at_most_256_levels() {
-    let (x, _): (Array2<f64>, _) = common::distinct_levels(250, 4, 17);
-    for column in x.columns() {
-        let mut values: Vec<f64> = column.to_vec();
-        values.sort_by(f64::total_cmp);
-        values.dedup();
-        assert_eq!(values.len(), 250);
+    for seed in [TIED, UNTIED] {
+        let (x, _): (Array2<f64>, _) = common::distinct_levels(250, 4, seed);
+        for column in x.columns() {
+            let mut values: Vec<f64> = column.to_vec();
+            values.sort_by(f64::total_cmp);
+            values.dedup();
+            assert_eq!(values.len(), 250);
+        }
     }
 }
