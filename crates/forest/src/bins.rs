@@ -1,7 +1,13 @@
 //! Quantisation: every feature is cut once, before any tree grows, into at most 256 bins at
 //! quantiles of its training values, so split search works on u8 bins and histograms instead
-//! of sorting f64 values at every node. The cut between bin `b` and `b + 1` is stored as an f64
-//! threshold (`x <= edges[b]` ⇔ bin ≤ b), which is what trees keep for prediction on raw values.
+//! of sorting f64 values at every node (`x <= edges[b]` ⇔ bin ≤ b).
+//!
+//! Bins are only the coarse level of the search. A feature with at most 256 distinct values
+//! gets one bin per value, so its bins are exact; any other feature keeps its raw values
+//! beside the bins, and the tree grower refines a split inside the bins next to it with
+//! them: 256 quantile bins alone cost a fully grown forest about 0.01 AUC on a 100 000-row
+//! table with sharp boundaries (a bin straddling a boundary can never be cut), whereas
+//! scikit-learn splits between any two distinct values.
 
 use ndarray::ArrayView2;
 use rayon::prelude::*;
@@ -9,35 +15,61 @@ use rayon::prelude::*;
 /// Most bins per feature (a bin index fits in a u8).
 pub const MAX_BINS: usize = 256;
 
-/// The training records as bin indices, column-major, with each feature's cut points.
+/// The training records as bin indices, column-major, with each feature's cut points, its
+/// distinct values when there are at most [`MAX_BINS`], and the raw records.
 pub(crate) struct BinnedData {
     rows: usize,
     bins: Vec<u8>,
     edges: Vec<Vec<f64>>,
+    /// Per feature: the value of each bin when bins are exact (one distinct value each).
+    levels: Vec<Option<Vec<f64>>>,
+    /// The raw values, column-major (gathering a node's values from one column stays in
+    /// cache, where rows of the caller's row-major records would not).
+    raw: Vec<f64>,
 }
+
+/// One feature quantised: cut points, distinct values if exact, bin of each row.
+type QuantisedColumn = (Vec<f64>, Option<Vec<f64>>, Vec<u8>);
 
 impl BinnedData {
     /// Quantises finite `records` (checked by the caller), one feature per rayon task.
     pub(crate) fn quantise(records: ArrayView2<f64>) -> BinnedData {
         let rows = records.nrows();
-        let columns: Vec<(Vec<f64>, Vec<u8>)> = (0..records.ncols())
+        let columns: Vec<QuantisedColumn> = (0..records.ncols())
             .into_par_iter()
             .map(|feature| {
                 let column = records.column(feature);
                 let values: Vec<f64> = column.iter().copied().collect();
-                let edges = quantile_edges(&values);
+                let (edges, levels) = match few_distinct(&values) {
+                    Some(distinct) => (
+                        distinct
+                            .windows(2)
+                            .map(|pair| split_threshold(pair[0], pair[1]))
+                            .collect(),
+                        Some(distinct),
+                    ),
+                    None => (quantile_edges(&values), None),
+                };
                 let search = BinSearch::new(&edges);
                 let bins = values.iter().map(|&x| search.bin_of(x)).collect();
-                (edges, bins)
+                (edges, levels, bins)
             })
             .collect();
         let mut bins = Vec::with_capacity(rows * columns.len());
         let mut edges = Vec::with_capacity(columns.len());
-        for (feature_edges, feature_bins) in columns {
+        let mut levels = Vec::with_capacity(columns.len());
+        for (feature_edges, feature_levels, feature_bins) in columns {
             bins.extend_from_slice(&feature_bins);
             edges.push(feature_edges);
+            levels.push(feature_levels);
         }
-        BinnedData { rows, bins, edges }
+        BinnedData {
+            rows,
+            bins,
+            edges,
+            levels,
+            raw: records.t().iter().copied().collect(),
+        }
     }
 
     pub(crate) fn features(&self) -> usize {
@@ -49,10 +81,24 @@ impl BinnedData {
         &self.bins[feature * self.rows..(feature + 1) * self.rows]
     }
 
-    /// The raw-value threshold of the split "bin ≤ `bin`" of `feature`.
-    pub(crate) fn threshold(&self, feature: usize, bin: u8) -> f64 {
-        self.edges[feature][bin as usize]
+    /// The distinct value of each bin, if `feature`'s bins are exact.
+    pub(crate) fn levels(&self, feature: usize) -> Option<&[f64]> {
+        self.levels[feature].as_deref()
     }
+
+    /// The raw training value of `feature` at `row`.
+    #[inline]
+    pub(crate) fn value(&self, feature: usize, row: u32) -> f64 {
+        self.raw[feature * self.rows + row as usize]
+    }
+}
+
+/// A cut between two distinct values `low < high` with `low <= cut < high`, as scikit-learn
+/// places it between a node's adjacent values: the midpoint (as halves, which cannot
+/// overflow), or `low` if rounding lands it on `high`.
+pub(crate) fn split_threshold(low: f64, high: f64) -> f64 {
+    let mid = low / 2.0 + high / 2.0;
+    if mid < high { mid } else { low }
 }
 
 /// The bin of `x`: how many cut points lie strictly below it (the definition [`BinSearch`]
@@ -95,17 +141,10 @@ impl BinSearch {
 /// every column in full would cost more than growing a tree).
 const QUANTILE_SAMPLE: usize = 32_768;
 
-/// Cut points (strictly increasing, at most 255) for a feature's values. With ≤ 256 distinct
-/// values every value gets its own bin, so the histogram split search is exact (the same
-/// partitions an exact tree considers); otherwise bins hold about equal row counts of a
-/// subsample. Each cut lies midway between the last value of a bin and the first of the next.
+/// Cut points (strictly increasing, at most 255) for a feature with more than 256 distinct
+/// values: bins holding about equal row counts of a subsample, each cut midway between the
+/// last value of a bin and the first of the next.
 fn quantile_edges(values: &[f64]) -> Vec<f64> {
-    if let Some(distinct) = few_distinct(values) {
-        return distinct
-            .windows(2)
-            .map(|pair| midpoint(pair[0], pair[1]))
-            .collect();
-    }
     let stride = values.len().div_ceil(QUANTILE_SAMPLE).max(1);
     let mut sample: Vec<f64> = values.iter().copied().step_by(stride).collect();
     sample.sort_unstable_by(f64::total_cmp);
@@ -125,7 +164,7 @@ fn quantile_edges(values: &[f64]) -> Vec<f64> {
         if cumulative as f64 >= total * bins_closed as f64 / MAX_BINS as f64
             && edges.len() < MAX_BINS - 1
         {
-            edges.push(midpoint(distinct[i].0, distinct[i + 1].0));
+            edges.push(split_threshold(distinct[i].0, distinct[i + 1].0));
         }
     }
     edges
@@ -147,13 +186,6 @@ fn few_distinct(values: &[f64]) -> Option<Vec<f64>> {
     Some(distinct)
 }
 
-/// A cut between `low < high` with `low <= cut < high` (the midpoint, unless rounding lands it
-/// on `high`).
-fn midpoint(low: f64, high: f64) -> f64 {
-    let mid = low + (high - low) / 2.0;
-    if mid < high { mid } else { low }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -161,13 +193,13 @@ mod tests {
 
     #[test]
     fn few_distinct_values_get_one_bin_each_and_thresholds_separate_them() {
-        let values = vec![3.0, 1.0, 2.0, 2.0, 1.0];
-        let edges = quantile_edges(&values);
-        assert_eq!(edges, vec![1.5, 2.5]);
-        assert_eq!(bin_of(&edges, 1.0), 0);
-        assert_eq!(bin_of(&edges, 2.0), 1);
-        assert_eq!(bin_of(&edges, 3.0), 2);
-        assert_eq!(bin_of(&edges, 1.5), 0, "x <= edge goes to the lower bin");
+        let records = Array2::from_shape_vec((5, 1), vec![3.0, 1.0, 2.0, 2.0, 1.0]).unwrap();
+        let binned = BinnedData::quantise(records.view());
+        let edges = &binned.edges[0];
+        assert_eq!(edges, &vec![1.5, 2.5]);
+        assert_eq!(binned.levels(0), Some(&[1.0, 2.0, 3.0][..]));
+        assert_eq!(binned.column(0), &[2, 0, 1, 1, 0]);
+        assert_eq!(bin_of(edges, 1.5), 0, "x <= edge goes to the lower bin");
     }
 
     #[test]
@@ -175,6 +207,8 @@ mod tests {
         let records = Array2::from_shape_fn((10_000, 1), |(i, _)| ((i * 7919) % 10_000) as f64);
         let binned = BinnedData::quantise(records.view());
         assert_eq!(binned.edges[0].len(), MAX_BINS - 1);
+        assert!(binned.levels(0).is_none());
+        assert_eq!(binned.value(0, 17), records[[17, 0]]);
         let mut counts = [0usize; MAX_BINS];
         for &bin in binned.column(0) {
             counts[bin as usize] += 1;
@@ -183,10 +217,10 @@ mod tests {
         for (row, &bin) in binned.column(0).iter().enumerate() {
             let x = records[[row, 0]];
             if bin > 0 {
-                assert!(x > binned.threshold(0, bin - 1));
+                assert!(x > binned.edges[0][bin as usize - 1]);
             }
             if (bin as usize) < MAX_BINS - 1 {
-                assert!(x <= binned.threshold(0, bin));
+                assert!(x <= binned.edges[0][bin as usize]);
             }
         }
     }
@@ -212,7 +246,10 @@ mod tests {
     fn adjacent_floats_still_split() {
         let low = 1.0f64;
         let high = f64::from_bits(low.to_bits() + 1);
-        let cut = midpoint(low, high);
+        let cut = split_threshold(low, high);
         assert!(low <= cut && cut < high);
+        assert_eq!(split_threshold(-3.0, 5.0), 1.0);
+        let huge = split_threshold(f64::MAX / 1.5, f64::MAX);
+        assert!(huge.is_finite() && huge < f64::MAX);
     }
 }

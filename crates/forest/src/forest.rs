@@ -12,8 +12,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::bins::BinnedData;
 use crate::error::ForestError;
+use crate::grow::{GrowSettings, TreeSample, grow};
 use crate::params::{ClassWeight, MaxFeatures, RandomForestParams};
-use crate::tree::{GrowSettings, Tree, TreeSample, grow};
+use crate::tree::Tree;
 
 /// Version of the JSON model layout; bumped whenever it changes, checked on load.
 pub const FORMAT_VERSION: u32 = 1;

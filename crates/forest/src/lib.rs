@@ -5,7 +5,9 @@
 //! feature subset at every split, gini/entropy, depth and leaf limits, balanced class weights,
 //! probabilities = mean leaf class fraction, mean-impurity-decrease importances), made fast by
 //! quantising every feature once into ≤ 256 bins ([`bins`]) and searching splits on class
-//! histograms with the parent − sibling trick ([`tree`]). Every tree draws from its own
+//! histograms with the parent − sibling trick, refined with raw values inside the bins next
+//! to a cut, so that cuts fall between the node's values as scikit-learn's do ([`grow`]).
+//! Every tree draws from its own
 //! ChaCha8 stream keyed by (seed, tree index), so a forest is identical whatever the thread
 //! count; trees train in the caller's current rayon pool. With [`RandomForestParams::oob`]
 //! the forest also scores each training row on the trees that left it out of bag
@@ -26,9 +28,11 @@
 mod bins;
 mod error;
 mod forest;
+mod grow;
 pub mod importance;
 pub mod metrics;
 mod params;
+mod split;
 mod tree;
 
 pub use error::ForestError;

@@ -7,10 +7,10 @@
 //! globally sorted column, not the node's rows), so on data with repeated values it misses
 //! splits and leaves impure leaves where an exact tree (and ours) keeps splitting.
 //!
-//! Fully grown trees are compared on the training rows only: their deepest nodes hold a few
-//! rows, where two different cuts often score exactly the same, and linfa-trees breaks such
-//! ties by f32 rounding (so the trees may differ between training points). Depth- and
-//! size-limited trees, whose nodes are large, are compared on off-grid probe points too.
+//! Trees are compared on the training rows, which fixes every cut's partition. Between two
+//! training values the trees differ by convention: linfa-trees places a threshold midway
+//! between adjacent values of the whole column, we place it midway between the node's
+//! adjacent values, as scikit-learn does (`forest_accuracy` checks where).
 
 mod common;
 
@@ -20,16 +20,8 @@ use linfa::traits::Predict;
 use linfa_trees::{DecisionTree, SplitQuality};
 use ndarray::{Array1, Array2};
 
-fn compare(
-    criterion: Criterion,
-    max_depth: Option<usize>,
-    min_split: usize,
-    min_leaf: usize,
-    probe_too: bool,
-) {
+fn compare(criterion: Criterion, max_depth: Option<usize>, min_split: usize, min_leaf: usize) {
     let (x, y) = common::distinct_levels(250, 4, 17);
-    // Points off the training grid too, so thresholds (not only partitions) must agree.
-    let (probe, _) = common::synthetic(2_000, 4, 0, 18);
     let ours = RandomForestParams::new()
         .trees(1)
         .bootstrap(false)
@@ -51,12 +43,8 @@ fn compare(
         .min_weight_leaf(min_leaf as f32)
         .fit(&Dataset::new(x.clone(), y.clone()))
         .unwrap();
-    let sets = if probe_too {
-        vec![&x, &probe]
-    } else {
-        vec![&x]
-    };
-    for points in sets {
+    {
+        let points = &x;
         let expected: Array1<bool> = oracle.predict(points);
         let p = ours.predict_proba(points.view());
         let disagree: Vec<usize> = (0..points.nrows())
@@ -77,21 +65,21 @@ fn compare(
 
 #[test]
 fn fully_grown_gini_tree_matches_linfa_trees() {
-    compare(Criterion::Gini, None, 2, 1, false);
+    compare(Criterion::Gini, None, 2, 1);
 }
 
 #[test]
 fn fully_grown_entropy_tree_matches_linfa_trees() {
-    compare(Criterion::Entropy, None, 2, 1, false);
+    compare(Criterion::Entropy, None, 2, 1);
 }
 
 #[test]
 fn limited_trees_match_linfa_trees() {
-    compare(Criterion::Gini, Some(3), 2, 1, true);
-    compare(Criterion::Gini, Some(4), 3, 2, true);
-    compare(Criterion::Entropy, Some(4), 2, 1, true);
-    compare(Criterion::Gini, None, 40, 15, true);
-    compare(Criterion::Entropy, None, 30, 12, true);
+    compare(Criterion::Gini, Some(3), 2, 1);
+    compare(Criterion::Gini, Some(4), 3, 2);
+    compare(Criterion::Entropy, Some(4), 2, 1);
+    compare(Criterion::Gini, None, 40, 15);
+    compare(Criterion::Entropy, None, 30, 12);
 }
 
 #[test]

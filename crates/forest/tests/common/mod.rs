@@ -54,3 +54,5 @@ pub fn distinct_levels(rows: usize, features: usize, seed: u64) -> (Array2<f64>,
     });
     (records, targets)
 }
+
+pub mod families;

@@ -1,0 +1,789 @@
+//! Growing one tree on quantised data, with scikit-learn's best-split semantics at histogram
+//! speed.
+//!
+//! At every node features are drawn without replacement until `max_features` were drawn and
+//! at least one of them was not constant in the node (scikit-learn's rule: a constant feature
+//! counts as drawn); the best cut of each is scored by weighted impurity and the best one
+//! wins, its threshold the midpoint of the node's two raw values either side of it.
+//!
+//! A feature's best cut: nodes of at least [`SMALL_NODE`] rows build a class histogram over
+//! the feature's bins (as parent − sibling when the parent has one and the sibling is, or can
+//! cheaply be made, available, so no node scans more rows than the smaller child) and find
+//! the best cut between bins; bins are exact for features with ≤ 256 values, and for the
+//! others the cut is then refined inside the two bins next to it (or inside the only occupied
+//! bin) by sorting those bins' rows on raw values — but only where a bound on what a cut
+//! inside could reach beats the best score found so far at the node. Smaller nodes sort
+//! their rows, by bin and within a bin by raw value. Both give the cut an exact search would
+//! find whenever it lies next to the best cut between bins.
+
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::bins::{BinnedData, MAX_BINS, split_threshold};
+use crate::params::Criterion;
+use crate::split::{
+    BinCut, Histogram, HistogramScan, Stats, cut_score, inside_bin_bound, scan_histogram,
+    weighted_impurity,
+};
+use crate::tree::{LEAF, Node, Tree};
+
+/// Nodes with fewer rows search cuts by sorting their rows instead of histograms (zeroing
+/// and scanning 256 bins would cost more than sorting a few rows).
+const SMALL_NODE: usize = 64;
+
+/// The growth limits of one tree (resolved from the forest parameters).
+pub(crate) struct GrowSettings {
+    /// Features drawn per split (more only while every one drawn was constant).
+    pub(crate) max_features: usize,
+    /// Examine features in column order without drawing (max_features = all).
+    pub(crate) in_order: bool,
+    pub(crate) criterion: Criterion,
+    pub(crate) max_depth: usize,
+    pub(crate) min_samples_split: usize,
+    pub(crate) min_samples_leaf: usize,
+    pub(crate) min_impurity_decrease: f64,
+}
+
+/// What one tree trains on: in-bag rows (distinct) and a weight per data row
+/// (bootstrap count × class weight; 0 out of bag).
+pub(crate) struct TreeSample {
+    pub(crate) rows: Vec<u32>,
+    pub(crate) weight: Vec<f64>,
+}
+
+/// How a cut sends the rows of its boundary bins `low..=high` (rows below `low` go left,
+/// above `high` right).
+#[derive(Debug, Clone, Copy)]
+enum Boundary {
+    /// Bin `low` left, bin `high` right: the bins decide, the threshold is placed between the
+    /// node's raw values when the node is partitioned.
+    Bins,
+    /// Rows of the boundary bins go left when their raw value is ≤ this.
+    Raw(f64),
+}
+
+/// A feature's best cut at a node.
+#[derive(Debug, Clone, Copy)]
+struct Cut {
+    score: f64,
+    low: u8,
+    high: u8,
+    boundary: Boundary,
+    left: Stats,
+}
+
+/// A cut that may still be refined with raw values: bins `low` and `high` of the cut between
+/// bins, with the totals of the bins below `low`, and the bound on a cut inside them.
+#[derive(Debug, Clone, Copy)]
+struct Refinable {
+    prefix: Stats,
+    bound: f64,
+    /// Where this node's bins of the feature were written while filling its histogram.
+    local: Option<usize>,
+}
+
+/// One drawn, non-constant feature of a node.
+#[derive(Debug, Clone, Copy)]
+struct Candidate {
+    feature: u32,
+    cut: Option<Cut>,
+    refinable: Option<Refinable>,
+}
+
+/// The chosen split of a node.
+#[derive(Debug, Clone, Copy)]
+struct Split {
+    feature: u32,
+    cut: Cut,
+    /// Weighted impurity decrease (parent − children), for importances.
+    decrease: f64,
+}
+
+/// The histograms a node has built, by feature.
+type HistogramSet = Vec<(u32, Histogram)>;
+
+fn find_histogram(set: &[(u32, Histogram)], feature: u32) -> Option<usize> {
+    set.iter().position(|(f, _)| *f == feature)
+}
+
+/// A node waiting to be written: its rows are `rows[start..end]`.
+struct Pending {
+    start: usize,
+    end: usize,
+    depth: usize,
+    stats: Stats,
+    histograms: HistogramSet,
+    split: Option<Split>,
+    /// The parent whose right-child pointer this node fills (None for left children and root).
+    right_of: Option<usize>,
+}
+
+/// One side of a split's candidate: where the sibling's rows are and its histograms.
+struct Sibling<'s> {
+    start: usize,
+    end: usize,
+    histograms: &'s mut HistogramSet,
+}
+
+/// A tree being grown.
+struct Grower<'a> {
+    data: &'a BinnedData,
+    settings: &'a GrowSettings,
+    rng: &'a mut ChaCha8Rng,
+    rows: Vec<u32>,
+    /// Per position in `rows` (moved with it): the row's weight in its class's slot.
+    class_weight: Vec<[f64; 2]>,
+    order: Vec<u32>,
+    spare: Vec<Histogram>,
+    /// The node's drawn features.
+    candidates: Vec<Candidate>,
+    /// Per filled histogram of the current node, the bin of each of its rows (so a refinement
+    /// finds the rows of two bins without gathering again).
+    local_bins: Vec<Vec<u8>>,
+    local_used: usize,
+    /// Small-node sort keys: (bin << 16 | position in the node, raw value or NaN).
+    keys: Vec<(u32, f64)>,
+    /// Raw values with positions in the node, for sorting inside bins.
+    raw: Vec<(f64, u32)>,
+    nodes: Vec<Node>,
+    importances: Vec<f64>,
+    root_weight: f64,
+}
+
+/// Grows one tree; returns it with its raw (unnormalised) impurity decrease per feature.
+pub(crate) fn grow(
+    data: &BinnedData,
+    labels: &[u8],
+    sample: TreeSample,
+    settings: &GrowSettings,
+    rng: &mut ChaCha8Rng,
+) -> (Tree, Vec<f64>) {
+    let features = data.features();
+    let mut root = Stats::default();
+    for &row in &sample.rows {
+        let w = sample.weight[row as usize];
+        if labels[row as usize] == 1 {
+            root.positive += w;
+        } else {
+            root.negative += w;
+        }
+        root.rows += 1.0;
+    }
+    let end = sample.rows.len();
+    let class_weight = sample
+        .rows
+        .iter()
+        .map(|&row| {
+            let mut slots = [0.0; 2];
+            slots[labels[row as usize] as usize] = sample.weight[row as usize];
+            slots
+        })
+        .collect();
+    let mut grower = Grower {
+        data,
+        settings,
+        rng,
+        rows: sample.rows,
+        class_weight,
+        order: (0..features as u32).collect(),
+        spare: Vec::new(),
+        candidates: Vec::new(),
+        local_bins: Vec::new(),
+        local_used: 0,
+        keys: Vec::new(),
+        raw: Vec::new(),
+        nodes: Vec::new(),
+        importances: vec![0.0; features],
+        root_weight: root.weight(),
+    };
+    let mut first = Pending {
+        start: 0,
+        end,
+        depth: 0,
+        stats: root,
+        histograms: Vec::new(),
+        split: None,
+        right_of: None,
+    };
+    first.split = grower.find_split(0, end, 0, root, &mut first.histograms, None, None);
+    grower.emit(first);
+    (
+        Tree {
+            nodes: grower.nodes,
+        },
+        grower.importances,
+    )
+}
+
+impl Grower<'_> {
+    /// Writes nodes depth-first (left first), finding both children's splits as soon as their
+    /// parent is split so the right child can still subtract the left one's histograms.
+    fn emit(&mut self, root: Pending) {
+        let mut stack = vec![root];
+        while let Some(node) = stack.pop() {
+            let index = self.nodes.len();
+            if let Some(parent) = node.right_of {
+                self.nodes[parent].1 = index as u32;
+            }
+            let Some(split) = node.split else {
+                let weight = node.stats.weight();
+                let value = if weight > 0.0 {
+                    (node.stats.positive / weight).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                self.nodes.push(Node(LEAF, 0, value));
+                self.recycle(node.histograms);
+                continue;
+            };
+            let feature = split.feature as usize;
+            let (middle, threshold) = self.partition(node.start, node.end, feature, &split.cut);
+            self.nodes.push(Node(split.feature, 0, threshold));
+            self.importances[feature] += split.decrease;
+            let mut left = Pending {
+                start: node.start,
+                end: middle,
+                depth: node.depth + 1,
+                stats: split.cut.left,
+                histograms: Vec::new(),
+                split: None,
+                right_of: None,
+            };
+            let mut right = Pending {
+                start: middle,
+                end: node.end,
+                depth: node.depth + 1,
+                stats: node.stats.minus(split.cut.left),
+                histograms: Vec::new(),
+                split: None,
+                right_of: Some(index),
+            };
+            left.split = self.find_split(
+                left.start,
+                left.end,
+                left.depth,
+                left.stats,
+                &mut left.histograms,
+                Some(&node.histograms),
+                Some(Sibling {
+                    start: right.start,
+                    end: right.end,
+                    histograms: &mut right.histograms,
+                }),
+            );
+            right.split = self.find_split(
+                right.start,
+                right.end,
+                right.depth,
+                right.stats,
+                &mut right.histograms,
+                Some(&node.histograms),
+                Some(Sibling {
+                    start: left.start,
+                    end: left.end,
+                    histograms: &mut left.histograms,
+                }),
+            );
+            self.recycle(node.histograms);
+            stack.push(right);
+            stack.push(left);
+        }
+    }
+
+    /// Moves the rows that `cut` sends left to the front of `rows[start..end]`; returns where
+    /// the right side begins and the threshold on raw values that sends the same rows left.
+    fn partition(&mut self, start: usize, end: usize, feature: usize, cut: &Cut) -> (usize, f64) {
+        let column = self.data.column(feature);
+        let (low, high) = (cut.low, cut.high);
+        let mut middle = start;
+        let threshold = match cut.boundary {
+            Boundary::Raw(threshold) => {
+                for i in start..end {
+                    let row = self.rows[i];
+                    let bin = column[row as usize];
+                    let goes_left =
+                        bin < low || (bin <= high && self.data.value(feature, row) <= threshold);
+                    if goes_left {
+                        self.rows.swap(i, middle);
+                        self.class_weight.swap(i, middle);
+                        middle += 1;
+                    }
+                }
+                threshold
+            }
+            Boundary::Bins => {
+                let levels = self.data.levels(feature);
+                let (mut left_max, mut right_min) = (f64::NEG_INFINITY, f64::INFINITY);
+                for i in start..end {
+                    let row = self.rows[i];
+                    let bin = column[row as usize];
+                    if levels.is_none() && (bin == low || bin == high) {
+                        let value = self.data.value(feature, row);
+                        if bin == low {
+                            left_max = left_max.max(value);
+                        } else {
+                            right_min = right_min.min(value);
+                        }
+                    }
+                    if bin <= low {
+                        self.rows.swap(i, middle);
+                        self.class_weight.swap(i, middle);
+                        middle += 1;
+                    }
+                }
+                if let Some(levels) = levels {
+                    (left_max, right_min) = (levels[low as usize], levels[high as usize]);
+                }
+                split_threshold(left_max, right_min)
+            }
+        };
+        (middle, threshold)
+    }
+
+    /// The best split of a node, or None if it must be a leaf (limits, purity, no valid
+    /// split, too small a decrease).
+    #[allow(clippy::too_many_arguments)]
+    fn find_split(
+        &mut self,
+        start: usize,
+        end: usize,
+        depth: usize,
+        stats: Stats,
+        own: &mut HistogramSet,
+        parent: Option<&HistogramSet>,
+        mut sibling: Option<Sibling<'_>>,
+    ) -> Option<Split> {
+        let s = self.settings;
+        let rows = end - start;
+        if rows < s.min_samples_split
+            || rows < 2 * s.min_samples_leaf
+            || depth >= s.max_depth
+            || stats.is_pure()
+        {
+            return None;
+        }
+        let features = self.order.len();
+        self.candidates.clear();
+        self.local_used = 0;
+        let mut drawn = 0;
+        while drawn < features && (drawn < s.max_features || self.candidates.is_empty()) {
+            let feature = if s.in_order {
+                drawn as u32
+            } else {
+                let pick = self.rng.gen_range(drawn..features);
+                self.order.swap(drawn, pick);
+                self.order[drawn]
+            };
+            drawn += 1;
+            let candidate = if rows < SMALL_NODE {
+                self.scan_sorted(start, end, feature, stats)
+            } else {
+                self.scan_binned(start, end, feature, stats, own, parent, sibling.as_mut())
+            };
+            if let Some(candidate) = candidate {
+                self.candidates.push(candidate);
+            }
+        }
+        let mut best: Option<(u32, Cut)> = None;
+        for candidate in &self.candidates {
+            if let Some(cut) = candidate.cut
+                && best.is_none_or(|(_, b)| cut.score < b.score)
+            {
+                best = Some((candidate.feature, cut));
+            }
+        }
+        // Refine where a cut inside the boundary bins could beat the best so far; a bound at
+        // or above it cannot, so skipping it changes nothing.
+        for index in 0..self.candidates.len() {
+            let candidate = self.candidates[index];
+            let (Some(refinable), Some(cut)) = (candidate.refinable, candidate.cut) else {
+                continue;
+            };
+            if best.is_some_and(|(_, b)| refinable.bound >= b.score) {
+                continue;
+            }
+            if let Some(refined) = self.refine(start, end, candidate.feature, cut, refinable, stats)
+                && best.is_none_or(|(_, b)| refined.score < b.score)
+            {
+                best = Some((candidate.feature, refined));
+            }
+        }
+        let (feature, cut) = best?;
+        let decrease = weighted_impurity(s.criterion, stats) - cut.score;
+        if decrease / self.root_weight + f64::EPSILON < s.min_impurity_decrease {
+            return None;
+        }
+        Some(Split {
+            feature,
+            cut,
+            decrease: decrease.max(0.0),
+        })
+    }
+
+    /// A feature's candidate from its histogram; None if it is constant in the node.
+    #[allow(clippy::too_many_arguments)]
+    fn scan_binned(
+        &mut self,
+        start: usize,
+        end: usize,
+        feature: u32,
+        stats: Stats,
+        own: &mut HistogramSet,
+        parent: Option<&HistogramSet>,
+        sibling: Option<&mut Sibling<'_>>,
+    ) -> Option<Candidate> {
+        let s = self.settings;
+        let (slot, local) = self.histogram(start, end, feature, own, parent, sibling);
+        let histogram = &own[slot].1;
+        let exact_bins = self.data.levels(feature as usize).is_some();
+        match scan_histogram(histogram, stats, s.criterion, s.min_samples_leaf as f64) {
+            HistogramScan::OneBin(_) if exact_bins => None,
+            HistogramScan::OneBin(bin) => {
+                // Every row in one bin: only raw values can cut it (or show it constant).
+                let whole = Cut {
+                    score: f64::INFINITY,
+                    low: bin,
+                    high: bin,
+                    boundary: Boundary::Bins,
+                    left: Stats::default(),
+                };
+                let refinable = Refinable {
+                    prefix: Stats::default(),
+                    bound: f64::NEG_INFINITY,
+                    local,
+                };
+                let cut = self.refine_inside(start, end, feature, whole, refinable, stats)?;
+                Some(Candidate {
+                    feature,
+                    cut: cut.cut,
+                    refinable: None,
+                })
+            }
+            HistogramScan::Cuts(best) => {
+                let cut = best.map(|c: BinCut| Cut {
+                    score: c.score,
+                    low: c.low,
+                    high: c.high,
+                    boundary: Boundary::Bins,
+                    left: c.left,
+                });
+                let refinable = match best {
+                    Some(c) if !exact_bins => {
+                        let below = histogram[c.low as usize];
+                        let prefix = c.left.minus(Stats {
+                            negative: below[0],
+                            positive: below[1],
+                            rows: below[2],
+                        });
+                        let bound = inside_bin_bound(s.criterion, prefix, &below, stats).min(
+                            inside_bin_bound(
+                                s.criterion,
+                                c.left,
+                                &histogram[c.high as usize],
+                                stats,
+                            ),
+                        );
+                        bound.is_finite().then_some(Refinable {
+                            prefix,
+                            bound,
+                            local,
+                        })
+                    }
+                    _ => None,
+                };
+                Some(Candidate {
+                    feature,
+                    cut,
+                    refinable,
+                })
+            }
+        }
+    }
+
+    /// The best cut over the rows of bins `cut.low` and `cut.high` sorted by raw value (the
+    /// cut between the two bins among them); None if it is no better than `cut`.
+    fn refine(
+        &mut self,
+        start: usize,
+        end: usize,
+        feature: u32,
+        cut: Cut,
+        refinable: Refinable,
+        stats: Stats,
+    ) -> Option<Cut> {
+        let refined = self.refine_inside(start, end, feature, cut, refinable, stats)?;
+        refined.cut.filter(|r| r.score < cut.score)
+    }
+
+    /// Sorts the node's rows in bins `cut.low` and `cut.high` by raw value and scans the cuts
+    /// between distinct values, starting from `refinable.prefix` on the left. None if those
+    /// rows all have one value (the feature is constant there).
+    fn refine_inside(
+        &mut self,
+        start: usize,
+        end: usize,
+        feature: u32,
+        cut: Cut,
+        refinable: Refinable,
+        stats: Stats,
+    ) -> Option<Sorted> {
+        let (low, high) = (cut.low, cut.high);
+        self.raw.clear();
+        let data = self.data;
+        let f = feature as usize;
+        match refinable.local {
+            Some(buffer) => {
+                for (position, &bin) in self.local_bins[buffer][..end - start].iter().enumerate() {
+                    if bin == low || bin == high {
+                        let row = self.rows[start + position];
+                        self.raw.push((data.value(f, row), position as u32));
+                    }
+                }
+            }
+            None => {
+                let column = data.column(f);
+                for (position, &row) in self.rows[start..end].iter().enumerate() {
+                    let bin = column[row as usize];
+                    if bin == low || bin == high {
+                        self.raw.push((data.value(f, row), position as u32));
+                    }
+                }
+            }
+        }
+        self.raw.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        let (first, last) = (self.raw.first()?.0, self.raw.last()?.0);
+        if first == last {
+            return None;
+        }
+        let s = self.settings;
+        let min_leaf = s.min_samples_leaf as f64;
+        let mut left = refinable.prefix;
+        let mut best: Option<Cut> = None;
+        for i in 0..self.raw.len() - 1 {
+            let (value, position) = self.raw[i];
+            let weight = self.class_weight[start + position as usize];
+            left.add(&[weight[0], weight[1], 1.0]);
+            let next = self.raw[i + 1].0;
+            if next == value || left.rows < min_leaf || stats.rows - left.rows < min_leaf {
+                continue;
+            }
+            let score = cut_score(s.criterion, left, stats);
+            if best.is_none_or(|b| score < b.score) {
+                best = Some(Cut {
+                    score,
+                    low,
+                    high,
+                    boundary: Boundary::Raw(split_threshold(value, next)),
+                    left,
+                });
+            }
+        }
+        Some(Sorted { cut: best })
+    }
+
+    /// A small node's candidate: its rows sorted by bin, and by raw value inside a bin (bins
+    /// of a feature with > 256 values hold several); None if the feature is constant here.
+    fn scan_sorted(
+        &mut self,
+        start: usize,
+        end: usize,
+        feature: u32,
+        stats: Stats,
+    ) -> Option<Candidate> {
+        let f = feature as usize;
+        let data = self.data;
+        let column = data.column(f);
+        let exact_bins = data.levels(f).is_some();
+        // (bin << 16 | position in the node, raw value or NaN where the bin alone orders it).
+        let keys = &mut self.keys;
+        keys.clear();
+        for (position, &row) in self.rows[start..end].iter().enumerate() {
+            keys.push((
+                u32::from(column[row as usize]) << 16 | position as u32,
+                f64::NAN,
+            ));
+        }
+        keys.sort_unstable_by_key(|k| k.0);
+        let bin = |key: u32| (key >> 16) as u8;
+        let row_at = |key: u32| self.rows[start + (key & 0xFFFF) as usize];
+        let n = keys.len();
+        if !exact_bins {
+            let mut run = 0;
+            while run < n {
+                let mut run_end = run + 1;
+                while run_end < n && bin(keys[run_end].0) == bin(keys[run].0) {
+                    run_end += 1;
+                }
+                if run_end - run > 1 {
+                    for entry in &mut keys[run..run_end] {
+                        entry.1 = data.value(f, row_at(entry.0));
+                    }
+                    keys[run..run_end].sort_unstable_by(|a, b| a.1.total_cmp(&b.1));
+                }
+                run = run_end;
+            }
+        }
+        // Rows sharing a bin have raw values; other neighbours differ by bin.
+        let distinct = |i: usize| {
+            bin(keys[i].0) != bin(keys[i + 1].0) || (!exact_bins && keys[i].1 != keys[i + 1].1)
+        };
+        // Sorted, so the feature is constant here when the first and last entries are equal.
+        let (first, last) = (keys[0], keys[n - 1]);
+        if bin(first.0) == bin(last.0) && (exact_bins || first.1 == last.1) {
+            return None;
+        }
+        let s = self.settings;
+        let min_leaf = s.min_samples_leaf as f64;
+        let mut left = Stats::default();
+        let mut best: Option<(f64, usize, Stats)> = None;
+        for (i, key) in keys[..n - 1].iter().enumerate() {
+            let weight = self.class_weight[start + (key.0 & 0xFFFF) as usize];
+            left.add(&[weight[0], weight[1], 1.0]);
+            if !distinct(i) || left.rows < min_leaf || stats.rows - left.rows < min_leaf {
+                continue;
+            }
+            let score = cut_score(s.criterion, left, stats);
+            if best.is_none_or(|(b, ..)| score < b) {
+                best = Some((score, i, left));
+            }
+        }
+        let cut = best.map(|(score, i, left)| {
+            let boundary = if exact_bins {
+                Boundary::Bins
+            } else {
+                let value = |k: usize| match keys[k].1 {
+                    v if v.is_nan() => data.value(f, row_at(keys[k].0)),
+                    v => v,
+                };
+                Boundary::Raw(split_threshold(value(i), value(i + 1)))
+            };
+            Cut {
+                score,
+                low: bin(keys[i].0),
+                high: bin(keys[i + 1].0),
+                boundary,
+                left,
+            }
+        });
+        Some(Candidate {
+            feature,
+            cut,
+            refinable: None,
+        })
+    }
+
+    /// The node's histogram of `feature` (its index in `own`, and where the node's bins were
+    /// written if it was filled from the node's rows), built as parent − sibling when the
+    /// parent has it and the sibling is (or can cheaply be made) available.
+    fn histogram(
+        &mut self,
+        start: usize,
+        end: usize,
+        feature: u32,
+        own: &mut HistogramSet,
+        parent: Option<&HistogramSet>,
+        sibling: Option<&mut Sibling<'_>>,
+    ) -> (usize, Option<usize>) {
+        if let Some(slot) = find_histogram(own, feature) {
+            return (slot, None);
+        }
+        let from_parent = parent.and_then(|p| find_histogram(p, feature).map(|i| &p[i].1));
+        let mut histogram = self.fresh_histogram();
+        let mut local = None;
+        let subtracted = match (from_parent, sibling) {
+            (Some(parent_histogram), Some(sibling)) => {
+                let sibling_rows = sibling.end - sibling.start;
+                let sibling_slot = match find_histogram(sibling.histograms, feature) {
+                    Some(slot) => Some(slot),
+                    None if sibling_rows < end - start => {
+                        let mut built = self.fresh_histogram();
+                        self.fill(&mut built, sibling.start, sibling.end, feature, None);
+                        sibling.histograms.push((feature, built));
+                        Some(sibling.histograms.len() - 1)
+                    }
+                    None => None,
+                };
+                if let Some(slot) = sibling_slot {
+                    let sibling_histogram = &sibling.histograms[slot].1;
+                    for ((out, p), q) in histogram
+                        .iter_mut()
+                        .zip(parent_histogram.iter())
+                        .zip(sibling_histogram.iter())
+                    {
+                        for k in 0..3 {
+                            out[k] = p[k] - q[k];
+                        }
+                    }
+                }
+                sibling_slot.is_some()
+            }
+            _ => false,
+        };
+        if !subtracted {
+            let buffer = self.local_used;
+            self.local_used += 1;
+            if self.local_bins.len() < self.local_used {
+                self.local_bins.push(Vec::new());
+            }
+            self.fill(&mut histogram, start, end, feature, Some(buffer));
+            local = Some(buffer);
+        }
+        own.push((feature, histogram));
+        (own.len() - 1, local)
+    }
+
+    /// Adds rows `start..end` to `histogram`, writing their bins to local buffer `local`.
+    fn fill(
+        &mut self,
+        histogram: &mut Histogram,
+        start: usize,
+        end: usize,
+        feature: u32,
+        local: Option<usize>,
+    ) {
+        let column = self.data.column(feature as usize);
+        let rows = &self.rows[start..end];
+        let weights = &self.class_weight[start..end];
+        match local {
+            Some(buffer) => {
+                let out = &mut self.local_bins[buffer];
+                out.clear();
+                for (&row, weight) in rows.iter().zip(weights) {
+                    let bin = column[row as usize];
+                    out.push(bin);
+                    let entry = &mut histogram[bin as usize];
+                    entry[0] += weight[0];
+                    entry[1] += weight[1];
+                    entry[2] += 1.0;
+                }
+            }
+            None => {
+                for (&row, weight) in rows.iter().zip(weights) {
+                    let entry = &mut histogram[column[row as usize] as usize];
+                    entry[0] += weight[0];
+                    entry[1] += weight[1];
+                    entry[2] += 1.0;
+                }
+            }
+        }
+    }
+
+    fn fresh_histogram(&mut self) -> Histogram {
+        match self.spare.pop() {
+            Some(mut histogram) => {
+                histogram.fill([0.0; 3]);
+                histogram
+            }
+            None => Box::new([[0.0; 3]; MAX_BINS]),
+        }
+    }
+
+    fn recycle(&mut self, set: HistogramSet) {
+        self.spare.extend(set.into_iter().map(|(_, h)| h));
+    }
+}
+
+/// The result of sorting rows on raw values: the best valid cut among them, if any.
+struct Sorted {
+    cut: Option<Cut>,
+}
