@@ -23,13 +23,14 @@ pub(crate) struct BinnedData {
     edges: Vec<Vec<f64>>,
     /// Per feature: the value of each bin when bins are exact (one distinct value each).
     levels: Vec<Option<Vec<f64>>>,
-    /// The raw values, column-major (gathering a node's values from one column stays in
-    /// cache, where rows of the caller's row-major records would not).
-    raw: Vec<f64>,
+    /// The raw values, one vector per feature: gathering a node's values from one column
+    /// stays in cache, where rows of the caller's row-major records would not; the copy is
+    /// the one quantisation reads anyway.
+    raw: Vec<Vec<f64>>,
 }
 
 /// One feature quantised: cut points, distinct values if exact, bin of each row.
-type QuantisedColumn = (Vec<f64>, Option<Vec<f64>>, Vec<u8>);
+type QuantisedColumn = (Vec<f64>, Option<Vec<f64>>, Vec<u8>, Vec<f64>);
 
 impl BinnedData {
     /// Quantises finite `records` (checked by the caller), one feature per rayon task.
@@ -52,13 +53,15 @@ impl BinnedData {
                 };
                 let search = BinSearch::new(&edges);
                 let bins = values.iter().map(|&x| search.bin_of(x)).collect();
-                (edges, levels, bins)
+                (edges, levels, bins, values)
             })
             .collect();
         let mut bins = Vec::with_capacity(rows * columns.len());
         let mut edges = Vec::with_capacity(columns.len());
         let mut levels = Vec::with_capacity(columns.len());
-        for (feature_edges, feature_levels, feature_bins) in columns {
+        let mut raw = Vec::with_capacity(columns.len());
+        for (feature_edges, feature_levels, feature_bins, values) in columns {
+            raw.push(values);
             bins.extend_from_slice(&feature_bins);
             edges.push(feature_edges);
             levels.push(feature_levels);
@@ -68,7 +71,7 @@ impl BinnedData {
             bins,
             edges,
             levels,
-            raw: records.t().iter().copied().collect(),
+            raw,
         }
     }
 
@@ -89,7 +92,7 @@ impl BinnedData {
     /// The raw training value of `feature` at `row`.
     #[inline]
     pub(crate) fn value(&self, feature: usize, row: u32) -> f64 {
-        self.raw[feature * self.rows + row as usize]
+        self.raw[feature][row as usize]
     }
 }
 
