@@ -1,11 +1,13 @@
 //! The shared analysis library of the select and noise stages: the metrics table as a feature
 //! matrix ([`MetricsTable`]), seeded stratified train/test splits, Equation 3 noise, keyed
-//! seeds, and training-and-scoring one forest.
+//! seeds, training-and-scoring one forest, and measured tables from outside graspx (real-robot
+//! grasps: [`measured`]), which the evaluate stage scores and the simulate stage replays.
 //!
 //! Everything random here takes its seed from [`keyed_seed`], so a result depends on what it
 //! is (experiment seed, stage, run, repeat, …), never on which thread computed it.
 
 pub mod error;
+pub mod measured;
 pub mod model;
 pub mod perturb;
 pub mod score;

@@ -223,6 +223,7 @@ pub fn assemble(
         accuracy_at_10_percent_noise: at_10_percent,
         selection: selection_summary(rows),
         external: external.map(external_summary),
+        replays: None,
         paper: PaperNumbers::new(),
     };
 

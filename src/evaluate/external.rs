@@ -15,10 +15,10 @@
 use rayon::prelude::*;
 
 use super::figures::ExternalPoint;
-use super::measured::MeasuredTable;
 use super::stats::MeanSd;
 use super::tables::level_key;
 use crate::classifier::forest_params;
+use crate::dataset::measured::MeasuredTable;
 use crate::dataset::score::always_failure_accuracy;
 use crate::dataset::table::gather;
 use crate::dataset::{
@@ -29,7 +29,7 @@ use crate::engine::StageProgress;
 use crate::extract::registry::MetricColumn;
 use crate::manifest::{ClassifierSection, NoiseSection, SelectSection};
 
-pub use super::measured::LABEL_COLUMN;
+pub use crate::dataset::measured::LABEL_COLUMN;
 
 /// A feature set to score: its name, its groups or columns (comma-joined) and the columns
 /// they stand for.

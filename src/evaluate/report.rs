@@ -144,6 +144,7 @@ pub fn report_markdown(evaluation: &Evaluation, context: &ReportContext<'_>) -> 
             );
         }
     }
+    table_section(&mut out, table("replays"));
     let _ = writeln!(out, "## Wall time per stage\n");
     let _ = writeln!(out, "{TIMINGS_BEGIN}");
     let _ = writeln!(out, "{}", context.timings.to_markdown());
@@ -209,6 +210,7 @@ mod tests {
                 accuracy_at_10_percent_noise: None,
                 selection: Default::default(),
                 external: None,
+                replays: None,
                 paper: Default::default(),
             },
             notes: vec![],

@@ -15,13 +15,14 @@ use super::assemble::{AnalysisRows, Evaluation, ExternalRun, assemble, resolve_f
 use super::external::{ExternalSettings, SetSpec, evaluate_external, plan_sets};
 use super::inputs;
 use super::inputs::FeatureSetRow;
-use super::measured::{MeasuredOptions, read_measured};
 use super::predictions::{PREDICTIONS_FILE, predictions_batch, predictions_schema};
+use super::replays;
 use super::report::{ReportContext, report_markdown};
 use super::summary::AttemptCounts;
 use super::table::{Cell, Column, Table};
 use super::tables::level_percent;
 use crate::dataset::MetricsTable;
+use crate::dataset::measured::{MeasuredFile, MeasuredOptions, read_measured};
 use crate::dataset::model::classifier_parameters;
 use crate::engine::atomic::write_file_atomic;
 use crate::engine::parquet_io::{read_parquet, write_parquet_atomic};
@@ -37,29 +38,11 @@ use crate::noise::artifacts::NOISE_FILE;
 use crate::select::artifacts::{
     FEATURE_SETS_FILE, IMPORTANCES_FILE, MARGINS_FILE, REPEATS_FILE, SELECTION_FILE, SURVIVAL_FILE,
 };
+use crate::simulate::replay::{self, REPLAYS_FILE};
 
 /// Files at the top of the stage's output.
 pub const REPORT_FILE: &str = "report.md";
 pub const SUMMARY_FILE: &str = "summary.json";
-
-/// The external dataset and its content hash (or why it could not be read), taken when the
-/// stage is built so the key reflects the file's content.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ExternalDataset {
-    pub path: PathBuf,
-    pub blake3: Result<String, String>,
-}
-
-impl ExternalDataset {
-    pub fn hash(path: &Path) -> ExternalDataset {
-        ExternalDataset {
-            path: path.to_path_buf(),
-            blake3: std::fs::read(path)
-                .map(|bytes| blake3::hash(&bytes).to_hex().to_string())
-                .map_err(|error| format!("cannot read {}: {error}", path.display())),
-        }
-    }
-}
 
 /// The `[evaluate] discussion` file, read when the stage is built so that its text is part of
 /// the stage's key.
@@ -99,7 +82,7 @@ pub struct EvaluateStage {
     pub select: SelectSection,
     pub noise: NoiseSection,
     pub classifier: ClassifierSection,
-    pub external: Option<ExternalDataset>,
+    pub external: Option<MeasuredFile>,
     pub discussion: Option<Discussion>,
 }
 
@@ -118,7 +101,7 @@ impl EvaluateStage {
                 .evaluate
                 .external_dataset
                 .as_deref()
-                .map(ExternalDataset::hash),
+                .map(MeasuredFile::hash),
             discussion: manifest
                 .evaluate
                 .discussion
@@ -319,19 +302,11 @@ impl EvaluateStage {
         let Some(external) = &self.external else {
             return Ok(None);
         };
-        let blake3 = external.blake3.clone().map_err(anyhow::Error::msg)?;
-        // The file must still be what the key was computed from.
-        let now = ExternalDataset::hash(&external.path)
-            .blake3
-            .map_err(anyhow::Error::msg)?;
-        anyhow::ensure!(
-            now == blake3,
-            "{} changed while graspx was running; run again",
-            external.path.display()
-        );
+        external.ensure_unchanged()?;
         let measured = read_measured(
             &external.path,
             MeasuredOptions {
+                filter_key: "[evaluate] external_filter",
                 filter: &self.evaluate.external_filter,
                 fill_object_size: self.evaluate.fill_object_size,
             },
@@ -364,7 +339,7 @@ impl EvaluateStage {
         Ok(Some((
             ExternalRun {
                 dataset: external.path.display().to_string(),
-                blake3,
+                blake3: external.key(),
                 filter: self.evaluate.external_filter.clone(),
                 result,
             },
@@ -507,10 +482,7 @@ impl Stage for EvaluateStage {
         json!({
             "experiment": { "name": self.name, "description": self.description, "seed": self.seed },
             "evaluate": self.evaluate,
-            "external_dataset_blake3": self.external.as_ref().map(|e| match &e.blake3 {
-                Ok(hash) => hash.clone(),
-                Err(problem) => format!("unreadable: {problem}"),
-            }),
+            "external_dataset_blake3": self.external.as_ref().map(MeasuredFile::key),
             "discussion_blake3": self.discussion.as_ref().map(|d| match &d.text {
                 Ok(text) => blake3::hash(text.as_bytes()).to_hex().to_string(),
                 Err(problem) => format!("unreadable: {problem}"),
@@ -547,6 +519,14 @@ impl Stage for EvaluateStage {
         )?;
         if let Some((_, notes)) = &external {
             evaluation.notes.extend(notes.iter().cloned());
+        }
+        if self.simulate.replay.dataset.is_some() {
+            let path = ctx.input_file(StageId::Simulate, REPLAYS_FILE)?;
+            let outcomes = replay::read_outcomes(&read_parquet(&path)?)?;
+            let (table, summary) =
+                replays::replay_table(&outcomes, self.simulate.replay.closing_speed);
+            evaluation.tables.insert(table.stem.clone(), table);
+            evaluation.summary.replays = Some(summary);
         }
         let context = ReportContext {
             experiment: &self.name,

@@ -28,6 +28,9 @@ pub struct Summary {
     /// How the selection's searches scored and how stable their 3-group sets were.
     pub selection: SelectionSummary,
     pub external: Option<ExternalSummary>,
+    /// The simulate stage's replays of measured start poses, when the manifest asks for them.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub replays: Option<super::replays::ReplaySummary>,
     pub paper: PaperNumbers,
 }
 

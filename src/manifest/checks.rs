@@ -276,3 +276,42 @@ pub(crate) fn path_with_extension<'de, D: Deserializer<'de>>(
         ))
     }
 }
+
+pub(crate) fn row_filter_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+    schemars::json_schema!({
+        "type": "object",
+        "additionalProperties": { "type": ["string", "integer", "boolean"] }
+    })
+}
+
+/// `column = value` pairs: a non-empty column name and a string, integer or boolean value
+/// (kept as its text, the form the dataset's cells are compared in).
+pub(crate) fn row_filter<'de, D: Deserializer<'de>>(
+    deserializer: D,
+) -> Result<BTreeMap<String, String>, D::Error> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Value {
+        Text(String),
+        Integer(i64),
+        Flag(bool),
+    }
+
+    let allowed = "`column = value` pairs with a string, integer or boolean value, e.g. { source = \"real_robot\" }";
+    let pairs = BTreeMap::<String, Value>::deserialize(deserializer)
+        .map_err(|_| problem("invalid row filter", allowed))?;
+    pairs
+        .into_iter()
+        .map(|(column, value)| {
+            if column.trim().is_empty() {
+                return Err(problem("empty column name", allowed));
+            }
+            let text = match value {
+                Value::Text(text) => text,
+                Value::Integer(number) => number.to_string(),
+                Value::Flag(flag) => flag.to_string(),
+            };
+            Ok((column, text))
+        })
+        .collect()
+}

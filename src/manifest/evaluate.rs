@@ -37,10 +37,10 @@ pub struct EvaluateSection {
     /// `{ source = "real_robot", moment = "after_closing" }`; the other rows stay in the file
     /// for other uses. Default: every row.
     #[serde(
-        deserialize_with = "row_filter",
+        deserialize_with = "checks::row_filter",
         skip_serializing_if = "BTreeMap::is_empty"
     )]
-    #[schemars(schema_with = "row_filter_schema")]
+    #[schemars(schema_with = "checks::row_filter_schema")]
     pub external_filter: BTreeMap<String, String>,
     /// Fill `obj_size.x/y/z` of the external rows from the simulated object of each row's
     /// `shape` and `size` columns (the bounding-box extents the simulation writes, from
@@ -104,45 +104,6 @@ impl Default for EvaluateSection {
 
 fn dataset_path<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<PathBuf>, D::Error> {
     checks::path_with_extension(deserializer, &["csv", "parquet"]).map(Some)
-}
-
-fn row_filter_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
-    schemars::json_schema!({
-        "type": "object",
-        "additionalProperties": { "type": ["string", "integer", "boolean"] }
-    })
-}
-
-/// `column = value` pairs: a non-empty column name and a string, integer or boolean value
-/// (kept as its text, the form the dataset's cells are compared in).
-fn row_filter<'de, D: Deserializer<'de>>(
-    deserializer: D,
-) -> Result<BTreeMap<String, String>, D::Error> {
-    #[derive(Deserialize)]
-    #[serde(untagged)]
-    enum Value {
-        Text(String),
-        Integer(i64),
-        Flag(bool),
-    }
-
-    let allowed = "`column = value` pairs with a string, integer or boolean value, e.g. { source = \"real_robot\" }";
-    let pairs = BTreeMap::<String, Value>::deserialize(deserializer)
-        .map_err(|_| checks::problem("invalid row filter", allowed))?;
-    pairs
-        .into_iter()
-        .map(|(column, value)| {
-            if column.trim().is_empty() {
-                return Err(checks::problem("empty column name", allowed));
-            }
-            let text = match value {
-                Value::Text(text) => text,
-                Value::Integer(number) => number.to_string(),
-                Value::Flag(flag) => flag.to_string(),
-            };
-            Ok((column, text))
-        })
-        .collect()
 }
 
 fn markdown_path<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<PathBuf>, D::Error> {

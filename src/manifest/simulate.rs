@@ -1,6 +1,9 @@
 //! `[simulate]`: which configurations to simulate and how each grasp attempt unfolds
 //! (approach with a random offset and tilt, close the fingers, lift, judge success).
 
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
 use schemars::JsonSchema;
 use serde::{Deserialize, Deserializer, Serialize};
 
@@ -92,6 +95,73 @@ impl Default for BalanceSection {
             attempt_limit: 2.0,
         }
     }
+}
+
+/// Replays of measured start poses (e.g. the authors' real-robot grasps): each kept row of
+/// `dataset` places the object where that grasp found it relative to the open hand
+/// (`obj_pos.x`, `obj_pos.y`, palm frame, m), runs this section's protocol with every finger
+/// closing at `closing_speed`, and compares the simulated outcome with the row's `success`
+/// (`replays.parquet`, the report's "Replaying the real start poses"). The rows need `shape`,
+/// `size`, `orientation` and `trial` columns. The object stands on the table: the measured
+/// height (`obj_pos.z`) is not used, since the real table's camera fix makes it the least
+/// reliable value (experiments/real-robot/README.md). Replays do not touch the design's
+/// attempts or their cache.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(default, deny_unknown_fields)]
+pub struct ReplaySection {
+    /// CSV or Parquet file of measured start poses (default: none, no replays). Relative to
+    /// the current directory.
+    #[serde(
+        default,
+        deserialize_with = "replay_dataset",
+        skip_serializing_if = "Option::is_none"
+    )]
+    #[schemars(with = "PathBuf")]
+    pub dataset: Option<PathBuf>,
+    /// The rows to replay, as `column = value` pairs a row must all match, e.g.
+    /// `{ source = "real_robot", moment = "pre_close" }` (default: every row).
+    #[serde(
+        deserialize_with = "checks::row_filter",
+        skip_serializing_if = "BTreeMap::is_empty"
+    )]
+    #[schemars(schema_with = "checks::row_filter_schema")]
+    pub filter: BTreeMap<String, String>,
+    /// Optional rows of the same file holding another simulator's replay of the same trials
+    /// (matched by `shape`, `size` and `trial`), e.g. `{ source = "ref_sim_replay" }`: their
+    /// `success` is reported beside ours (default: none).
+    #[serde(
+        deserialize_with = "checks::row_filter",
+        skip_serializing_if = "BTreeMap::is_empty"
+    )]
+    #[schemars(schema_with = "checks::row_filter_schema")]
+    pub reference_filter: BTreeMap<String, String>,
+    /// Closing speed of every finger (rad/s; default 0.3, the authors' own replay of these
+    /// start poses: `teleop.py` @ 1a1fb870, `action=np.array([0,0,0,0.3, 0.3, 0.3])`).
+    #[serde(deserialize_with = "replay_closing_speed")]
+    #[schemars(range(min = 0.0, max = 0.8))]
+    pub closing_speed: f64,
+}
+
+impl Default for ReplaySection {
+    fn default() -> Self {
+        Self {
+            dataset: None,
+            filter: BTreeMap::new(),
+            reference_filter: BTreeMap::new(),
+            closing_speed: 0.3,
+        }
+    }
+}
+
+fn replay_dataset<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<PathBuf>, D::Error> {
+    checks::path_with_extension(deserializer, &["csv", "parquet"]).map(Some)
+}
+
+fn replay_closing_speed<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
+    checks::number(
+        deserializer,
+        Interval::closed(0.0, FINGER_CTRL_LIMIT, "rad/s"),
+    )
 }
 
 /// Simulation design and grasp-attempt parameters (SI units). The defaults reproduce the paper,
@@ -244,6 +314,9 @@ pub struct SimulateSection {
     pub start_clearance: f64,
     /// The reference's class balance (off by default; on in `experiments/paper.toml`).
     pub balance: BalanceSection,
+    /// Replays of measured start poses (off by default; the real-robot grasps in
+    /// `experiments/paper.toml`).
+    pub replay: ReplaySection,
 }
 
 impl Default for SimulateSection {
@@ -275,6 +348,7 @@ impl Default for SimulateSection {
             near_contact_distance: 0.05,
             start_clearance: 0.03,
             balance: BalanceSection::default(),
+            replay: ReplaySection::default(),
         }
     }
 }

@@ -83,6 +83,17 @@ pub struct PalmPose {
     pub rotation: Mat3,
 }
 
+/// How far ahead of the palm (palm-frame y, m) the object's centre sits at an offset of zero:
+/// half the bounding box's depth along the approach, plus [`CLEARANCE`].
+pub fn nominal_depth(orientation: Orientation, dimensions: Vec3) -> f64 {
+    let approach = geometry::mat_vec(&nominal_rotation(orientation), [0.0, 1.0, 0.0]);
+    let half_depth = 0.5
+        * (approach[0].abs() * dimensions[0]
+            + approach[1].abs() * dimensions[1]
+            + approach[2].abs() * dimensions[2]);
+    half_depth + CLEARANCE
+}
+
 /// Places the palm for an object of bounding-box `dimensions` (m) standing on the table.
 /// `offset` moves the object relative to the nominal target, in the palm frame (m); `max_depth_offset`
 /// is the largest |offset.y| the experiment can draw, which the stand-off absorbs.
@@ -95,15 +106,9 @@ pub fn place_palm(
 ) -> PalmPose {
     let rotation = tilted_rotation(orientation, tilt);
     let centre = [0.0, 0.0, dimensions[2] / 2.0];
-    let approach = geometry::mat_vec(&nominal_rotation(orientation), [0.0, 1.0, 0.0]);
-    // Half-depth of the bounding box seen along the approach direction.
-    let half_depth = 0.5
-        * (approach[0].abs() * dimensions[0]
-            + approach[1].abs() * dimensions[1]
-            + approach[2].abs() * dimensions[2]);
     let target_in_palm = [
         offset[0],
-        half_depth + CLEARANCE + max_depth_offset + offset[1],
+        nominal_depth(orientation, dimensions) + max_depth_offset + offset[1],
         offset[2],
     ];
     let mut position = geometry::sub(centre, geometry::mat_vec(&rotation, target_in_palm));

@@ -11,6 +11,7 @@
 use rayon::prelude::*;
 use serde_json::json;
 
+use crate::dataset::measured::MeasuredFile;
 use crate::engine::parquet_io::{read_parquet, write_parquet_atomic};
 use crate::engine::{Chunking, Stage, StageContext, StageId, StageOutput};
 use crate::manifest::Manifest;
@@ -18,6 +19,7 @@ use crate::manifest::SimulateSection;
 use crate::simulate::attempt::Protocol;
 use crate::simulate::design::{Balance, Design, NQ, NV};
 use crate::simulate::plan::PlanRanges;
+use crate::simulate::replay::{self, REPLAYS_FILE};
 use crate::simulate::store::AttemptStore;
 use crate::simulate::table;
 
@@ -31,6 +33,8 @@ const CODE_VERSION: u32 = 3;
 pub struct SimulateStage {
     pub seed: u64,
     pub section: SimulateSection,
+    /// `[simulate.replay] dataset`, hashed when the stage is built.
+    pub replay_dataset: Option<MeasuredFile>,
 }
 
 impl SimulateStage {
@@ -38,6 +42,12 @@ impl SimulateStage {
         SimulateStage {
             seed: manifest.experiment.seed,
             section: manifest.simulate.clone(),
+            replay_dataset: manifest
+                .simulate
+                .replay
+                .dataset
+                .as_deref()
+                .map(MeasuredFile::hash),
         }
     }
 
@@ -95,6 +105,7 @@ impl SimulateStage {
                 "attempts_per_configuration",
                 "chunk_size",
                 "balance",
+                "replay",
             ] {
                 map.remove(design_only);
             }
@@ -134,7 +145,11 @@ impl Stage for SimulateStage {
             // How the work is cut changes no value.
             map.remove("chunk_size");
         }
-        json!({ "seed": self.seed, "simulate": section })
+        json!({
+            "seed": self.seed,
+            "simulate": section,
+            "replay_dataset_blake3": self.replay_dataset.as_ref().map(MeasuredFile::key),
+        })
     }
 
     fn chunking(&self) -> Option<Chunking> {
@@ -196,24 +211,71 @@ impl Stage for SimulateStage {
         let path = ctx.output_file(EPISODES_FILE);
         let rows = write_parquet_atomic(&path, &table::schema(NQ, NV), &batches)?;
         let summary = summarise(&path)?;
+        let mut output = StageOutput::new().with_file(EPISODES_FILE, rows);
+        let mut replay_summary = serde_json::Value::Null;
+        if let Some(dataset) = &self.replay_dataset {
+            let (file_rows, counts) = self.replay(ctx, dataset)?;
+            output = output.with_file(REPLAYS_FILE, file_rows);
+            replay_summary = counts;
+        }
         if summary.unstable > 0 {
             ctx.note(&format!(
                 "simulate: {} of {} attempts were unstable (flagged in the `unstable` column)",
                 summary.unstable, rows
             ));
         }
-        Ok(StageOutput::new()
-            .with_file(EPISODES_FILE, rows)
-            .with_extra(json!({
-                "attempts": rows,
-                "recorded": summary.recorded,
-                "successes": summary.successes,
-                "natural_success_rate": summary.successes as f64 / rows.max(1) as f64,
-                "recorded_successes": summary.recorded_successes,
-                "recorded_success_rate":
-                    summary.recorded_successes as f64 / summary.recorded.max(1) as f64,
-                "unstable": summary.unstable,
-            })))
+        Ok(output.with_extra(json!({
+            "attempts": rows,
+            "recorded": summary.recorded,
+            "successes": summary.successes,
+            "natural_success_rate": summary.successes as f64 / rows.max(1) as f64,
+            "recorded_successes": summary.recorded_successes,
+            "recorded_success_rate":
+                summary.recorded_successes as f64 / summary.recorded.max(1) as f64,
+            "unstable": summary.unstable,
+            "replays": replay_summary,
+        })))
+    }
+}
+
+impl SimulateStage {
+    /// Replays the measured start poses of `dataset` and writes `replays.parquet`; returns its
+    /// rows and the agreement counts for the stage's record.
+    fn replay(
+        &self,
+        ctx: &StageContext,
+        dataset: &MeasuredFile,
+    ) -> anyhow::Result<(u64, serde_json::Value)> {
+        dataset.ensure_unchanged()?;
+        let section = &self.section.replay;
+        let poses = replay::read_start_poses(&dataset.path, section)?;
+        let progress = ctx.progress("replays", poses.len() as u64);
+        let replays = replay::replay_all(&self.design(), &poses, section.closing_speed, &|| {
+            progress.inc(1)
+        })?;
+        progress.finish();
+        let rows = write_parquet_atomic(
+            &ctx.output_file(REPLAYS_FILE),
+            &replay::replays_schema(),
+            &[replay::replays_batch(&replays)?],
+        )?;
+        let agree = replays
+            .iter()
+            .filter(|r| r.episode.success == r.pose.real_success)
+            .count();
+        let compared: Vec<_> = replays
+            .iter()
+            .filter_map(|r| r.pose.reference_success.map(|s| (s, r.pose.real_success)))
+            .collect();
+        Ok((
+            rows,
+            json!({
+                "replayed": replays.len(),
+                "agree_with_real": agree,
+                "reference_compared": compared.len(),
+                "reference_agree_with_real": compared.iter().filter(|(s, real)| s == real).count(),
+            }),
+        ))
     }
 }
 

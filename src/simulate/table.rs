@@ -315,9 +315,11 @@ impl From<&Moment> for SavedMoment {
 /// Why a table could not be read as episodes.
 #[derive(Debug, thiserror::Error)]
 pub enum TableError {
-    #[error("episodes table has no column {0:?} (was it written by this graspx version?)")]
+    #[error(
+        "simulate table (episodes or replays) has no column {0:?} (was it written by this graspx version?)"
+    )]
     MissingColumn(String),
-    #[error("episodes column {column:?} has type {found}, expected {expected}")]
+    #[error("simulate table column {column:?} has type {found}, expected {expected}")]
     WrongType {
         column: String,
         found: String,
@@ -375,6 +377,10 @@ pub fn string_column<'a>(
 
 pub fn u64_column<'a>(batch: &'a RecordBatch, name: &str) -> Result<&'a UInt64Array, TableError> {
     column(batch, name, "UInt64")
+}
+
+pub fn f64_column<'a>(batch: &'a RecordBatch, name: &str) -> Result<&'a Float64Array, TableError> {
+    column(batch, name, "Float64")
 }
 
 pub fn bool_column<'a>(batch: &'a RecordBatch, name: &str) -> Result<&'a BooleanArray, TableError> {

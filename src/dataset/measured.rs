@@ -1,6 +1,7 @@
-//! The external dataset as Figure 7 scores it: the rows `[evaluate] external_filter` keeps, the
-//! outcome, and every registry column the dataset measured, optionally with `obj_size` filled
-//! from the simulated objects (`[evaluate] fill_object_size`).
+//! A measured dataset (e.g. the authors' real-robot grasps): the rows a manifest's row filter
+//! keeps (`[evaluate] external_filter` for Figure 7, `[simulate.replay] filter` for replays),
+//! the outcome, and every registry column the dataset measured, optionally with `obj_size`
+//! filled from the simulated objects (`[evaluate] fill_object_size`).
 //!
 //! A measured dataset rarely holds all 75 columns (a real hand has no finger-2 marker, no joint
 //! encoders in the simulator's convention, …), so a column counts as measured when it has a
@@ -29,10 +30,53 @@ pub const LABEL_COLUMN: &str = "success";
 pub const SHAPE_COLUMN: &str = "shape";
 pub const SIZE_COLUMN: &str = "size";
 
-/// How to read the dataset (from `[evaluate]`).
+/// A measured dataset's path and content hash (or why it could not be read), taken when a stage
+/// is built so that the stage's key reflects the file's content.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeasuredFile {
+    pub path: PathBuf,
+    pub blake3: Result<String, String>,
+}
+
+impl MeasuredFile {
+    pub fn hash(path: &Path) -> MeasuredFile {
+        MeasuredFile {
+            path: path.to_path_buf(),
+            blake3: std::fs::read(path)
+                .map(|bytes| blake3::hash(&bytes).to_hex().to_string())
+                .map_err(|error| format!("cannot read {}: {error}", path.display())),
+        }
+    }
+
+    /// The hash for a stage's key: the content's, or the reason it could not be read.
+    pub fn key(&self) -> String {
+        match &self.blake3 {
+            Ok(hash) => hash.clone(),
+            Err(problem) => format!("unreadable: {problem}"),
+        }
+    }
+
+    /// Fails unless the file still has the content the stage's key was computed from.
+    pub fn ensure_unchanged(&self) -> anyhow::Result<()> {
+        let then = self.blake3.clone().map_err(anyhow::Error::msg)?;
+        let now = MeasuredFile::hash(&self.path)
+            .blake3
+            .map_err(anyhow::Error::msg)?;
+        anyhow::ensure!(
+            now == then,
+            "{} changed while graspx was running; run again",
+            self.path.display()
+        );
+        Ok(())
+    }
+}
+
+/// How to read the dataset.
 #[derive(Debug, Clone, Copy)]
 pub struct MeasuredOptions<'a> {
-    /// `external_filter`: column → value every kept row has.
+    /// The manifest key of `filter`, for messages (e.g. "[evaluate] external_filter").
+    pub filter_key: &'static str,
+    /// Column → value every kept row has.
     pub filter: &'a BTreeMap<String, String>,
     /// `fill_object_size`.
     pub fill_object_size: bool,
@@ -71,34 +115,38 @@ pub enum MeasuredError {
     #[error(transparent)]
     Table(#[from] crate::classifier::ClassifierError),
     #[error(
-        "{path}: no column `{column}` for [evaluate] external_filter.{column}{hint}; filter on a column the file has"
+        "{path}: no column `{column}` for {key}.{column}{hint}; filter on a column the file has"
     )]
     FilterColumn {
         path: PathBuf,
+        key: &'static str,
         column: String,
         hint: String,
     },
     #[error(
-        "{path}: no row matches [evaluate] external_filter {filter} (values of the filtered columns: {seen}); correct the filter"
+        "{path}: no row matches {key} {filter} (values of the filtered columns: {seen}); correct the filter"
     )]
     NoRows {
         path: PathBuf,
+        key: &'static str,
         filter: String,
         seen: String,
     },
     #[error(
-        "{path}: the {rows} rows kept by [evaluate] external_filter are all {class}; scoring needs both outcomes (widen the filter)"
+        "{path}: the {rows} rows kept by {key} are all {class}; scoring needs both outcomes (widen the filter)"
     )]
     OneClass {
         path: PathBuf,
+        key: &'static str,
         rows: usize,
         class: &'static str,
     },
     #[error(
-        "{path}: column `{column}` is empty in {empty} of the {rows} scored rows (first: row {row}); a column must have a value in every scored row or in none (fill the cells, drop the column, or narrow [evaluate] external_filter)"
+        "{path}: column `{column}` is empty in {empty} of the {rows} scored rows (first: row {row}); a column must have a value in every scored row or in none (fill the cells, drop the column, or narrow {key})"
     )]
     PartlyEmpty {
         path: PathBuf,
+        key: &'static str,
         column: String,
         empty: usize,
         rows: usize,
@@ -124,22 +172,22 @@ pub enum MeasuredError {
         column: String,
         data_type: String,
     },
-    #[error(
-        "{path}: [evaluate] fill_object_size needs a `{column}` column naming each row's object{hint}"
-    )]
-    ObjectColumn {
+    #[error("{path}: {purpose} needs a `{column}` column{hint}")]
+    RequiredColumn {
         path: PathBuf,
         column: &'static str,
+        purpose: &'static str,
         hint: String,
     },
     #[error(
-        "{path}: column `{column}`, row {row}: {problem}; [evaluate] fill_object_size needs a simulated object for every scored row"
+        "{path}: column `{column}`, row {row}: {problem}; {purpose} needs a value in every kept row"
     )]
-    UnknownObject {
+    BadCell {
         path: PathBuf,
         column: &'static str,
         row: usize,
         problem: String,
+        purpose: &'static str,
     },
 }
 
@@ -149,7 +197,7 @@ pub fn read_measured(
     options: MeasuredOptions<'_>,
 ) -> Result<MeasuredTable, MeasuredError> {
     let batch = read_batch(path)?;
-    let kept = kept_rows(path, &batch, options.filter)?;
+    let kept = kept_rows(path, &batch, options.filter, options.filter_key)?;
     let label = batch.column_by_name(LABEL_COLUMN).ok_or_else(|| {
         crate::classifier::ClassifierError::MissingColumn {
             path: path.to_path_buf(),
@@ -163,6 +211,7 @@ pub fn read_measured(
     if successes == 0 || successes == labels.len() {
         return Err(MeasuredError::OneClass {
             path: path.to_path_buf(),
+            key: options.filter_key,
             rows: labels.len(),
             class: if successes == 0 {
                 "failures"
@@ -176,7 +225,7 @@ pub fn read_measured(
     let mut cells: Vec<Option<Vec<f64>>> = registry::all_columns()
         .iter()
         .map(|column| match batch.column_by_name(column.name) {
-            Some(array) => measured_cells(path, column.name, array, &kept),
+            Some(array) => measured_cells(path, options.filter_key, column.name, array, &kept),
             None => Ok(None),
         })
         .collect::<Result<_, _>>()?;
@@ -232,10 +281,11 @@ fn cell_texts(
 }
 
 /// The 0-based rows every filter pair matches, in file order.
-fn kept_rows(
+pub fn kept_rows(
     path: &Path,
     batch: &RecordBatch,
     filter: &BTreeMap<String, String>,
+    key: &'static str,
 ) -> Result<Vec<usize>, MeasuredError> {
     let mut keep = vec![true; batch.num_rows()];
     let mut seen = Vec::new();
@@ -244,6 +294,7 @@ fn kept_rows(
             .column_by_name(column)
             .ok_or_else(|| MeasuredError::FilterColumn {
                 path: path.to_path_buf(),
+                key,
                 column: column.clone(),
                 hint: column_hint(batch, column),
             })?;
@@ -260,6 +311,7 @@ fn kept_rows(
     if kept.is_empty() {
         return Err(MeasuredError::NoRows {
             path: path.to_path_buf(),
+            key,
             filter: filter
                 .iter()
                 .map(|(column, value)| format!("{column} = {value:?}"))
@@ -288,6 +340,7 @@ fn column_hint(batch: &RecordBatch, column: &str) -> String {
 /// has; an error when only some have, or a value is not a finite number.
 fn measured_cells(
     path: &Path,
+    key: &'static str,
     column: &str,
     array: &ArrayRef,
     kept: &[usize],
@@ -339,6 +392,7 @@ fn measured_cells(
     if let Some(&first) = empty.first() {
         return Err(MeasuredError::PartlyEmpty {
             path: path.to_path_buf(),
+            key,
             column: column.to_owned(),
             empty: empty.len(),
             rows: kept.len(),
@@ -364,42 +418,79 @@ fn object_dimensions(
     batch: &RecordBatch,
     kept: &[usize],
 ) -> Result<Vec<[f64; 3]>, MeasuredError> {
-    let column = |name: &'static str| -> Result<Vec<Option<String>>, MeasuredError> {
-        let array = batch
-            .column_by_name(name)
-            .ok_or_else(|| MeasuredError::ObjectColumn {
-                path: path.to_path_buf(),
-                column: name,
-                hint: format!(
-                    " ({}; or set fill_object_size = false)",
-                    column_hint(batch, name)
-                        .trim_start_matches(" (")
-                        .trim_end_matches(')')
-                ),
-            })?;
-        cell_texts(path, name, array)
-    };
-    let (shapes, sizes) = (column(SHAPE_COLUMN)?, column(SIZE_COLUMN)?);
+    let purpose = "[evaluate] fill_object_size (or set fill_object_size = false)";
+    Ok(row_objects(path, batch, kept, purpose)?
+        .into_iter()
+        .map(|(shape, size)| ObjectGeometry::new(shape, size).dimensions)
+        .collect())
+}
+
+/// The (shape, size) each kept row names in its `shape` and `size` columns; `purpose` says in
+/// messages what needs them.
+pub fn row_objects(
+    path: &Path,
+    batch: &RecordBatch,
+    kept: &[usize],
+    purpose: &'static str,
+) -> Result<Vec<(Shape, Size)>, MeasuredError> {
+    let shapes: Vec<Shape> = parsed_cells(path, batch, kept, SHAPE_COLUMN, purpose)?;
+    let sizes: Vec<Size> = parsed_cells(path, batch, kept, SIZE_COLUMN, purpose)?;
+    Ok(shapes.into_iter().zip(sizes).collect())
+}
+
+/// The text of `column` in each kept row, every cell required.
+pub fn required_cells(
+    path: &Path,
+    batch: &RecordBatch,
+    kept: &[usize],
+    column: &'static str,
+    purpose: &'static str,
+) -> Result<Vec<String>, MeasuredError> {
+    let array = batch
+        .column_by_name(column)
+        .ok_or_else(|| MeasuredError::RequiredColumn {
+            path: path.to_path_buf(),
+            column,
+            purpose,
+            hint: column_hint(batch, column),
+        })?;
+    let cells = cell_texts(path, column, array)?;
     kept.iter()
         .map(|&row| {
-            let unknown = |column: &'static str, problem: String| MeasuredError::UnknownObject {
+            cells[row].clone().ok_or_else(|| MeasuredError::BadCell {
                 path: path.to_path_buf(),
                 column,
                 row: row + 1,
-                problem,
-            };
-            let parse =
-                |column: &'static str, cell: &Option<String>| -> Result<String, MeasuredError> {
-                    cell.clone()
-                        .ok_or_else(|| unknown(column, "empty".to_owned()))
-                };
-            let shape: Shape = parse(SHAPE_COLUMN, &shapes[row])?.parse().map_err(
-                |e: crate::vocabulary::UnknownName| unknown(SHAPE_COLUMN, e.to_string()),
-            )?;
-            let size: Size = parse(SIZE_COLUMN, &sizes[row])?
-                .parse()
-                .map_err(|e: crate::vocabulary::UnknownName| unknown(SIZE_COLUMN, e.to_string()))?;
-            Ok(ObjectGeometry::new(shape, size).dimensions)
+                problem: "empty".to_owned(),
+                purpose,
+            })
+        })
+        .collect()
+}
+
+/// [`required_cells`] parsed as a vocabulary name (shape, size, orientation).
+pub fn parsed_cells<T>(
+    path: &Path,
+    batch: &RecordBatch,
+    kept: &[usize],
+    column: &'static str,
+    purpose: &'static str,
+) -> Result<Vec<T>, MeasuredError>
+where
+    T: std::str::FromStr<Err = crate::vocabulary::UnknownName>,
+{
+    let cells = required_cells(path, batch, kept, column, purpose)?;
+    kept.iter()
+        .zip(cells)
+        .map(|(&row, cell)| {
+            cell.parse()
+                .map_err(|e: crate::vocabulary::UnknownName| MeasuredError::BadCell {
+                    path: path.to_path_buf(),
+                    column,
+                    row: row + 1,
+                    problem: e.to_string(),
+                    purpose,
+                })
         })
         .collect()
 }
@@ -427,6 +518,7 @@ mod tests {
         let table = read_measured(
             &path,
             MeasuredOptions {
+                filter_key: "[evaluate] external_filter",
                 filter: &filter,
                 fill_object_size: false,
             },
@@ -441,6 +533,7 @@ mod tests {
         let filled = read_measured(
             &path,
             MeasuredOptions {
+                filter_key: "[evaluate] external_filter",
                 filter: &filter,
                 fill_object_size: true,
             },
@@ -473,6 +566,7 @@ mod tests {
         let error = read_measured(
             &path,
             MeasuredOptions {
+                filter_key: "[evaluate] external_filter",
                 filter: &none,
                 fill_object_size: false,
             },
@@ -489,6 +583,7 @@ mod tests {
         let error = read_measured(
             &path,
             MeasuredOptions {
+                filter_key: "[evaluate] external_filter",
                 filter: &wrong,
                 fill_object_size: false,
             },
@@ -500,6 +595,7 @@ mod tests {
         let error = read_measured(
             &path,
             MeasuredOptions {
+                filter_key: "[evaluate] external_filter",
                 filter: &typo,
                 fill_object_size: false,
             },

@@ -1,0 +1,341 @@
+//! Replays of measured start poses: does our simulation give the outcome the real grasp had?
+//!
+//! The paper tests its simulation-trained classifier on real grasps (Figure 7); this asks the
+//! simpler question underneath it, for the simulator itself. Each kept row of
+//! `[simulate.replay] dataset` is a real grasp's start: the open hand, and the object where the
+//! camera found it relative to the palm (`obj_pos.x` across, `obj_pos.y` ahead; palm frame, m).
+//! The replay puts our object there, standing on the table, with the hand in the row's
+//! orientation without tilt, and runs the design's protocol with every finger closing at
+//! `closing_speed` (the authors' own replay of these poses closes all three at 0.3 rad/s:
+//! `teleop.py` @ 1a1fb870). Where the measured pose would put the open hand inside the object,
+//! the hand backs off along the approach until it just clears it (the distance is reported as
+//! `back_off`): the real markers are a few millimetres off, the simulated bodies cannot overlap.
+//!
+//! The outcome is compared with the row's `success`, and, with `reference_filter`, with another
+//! simulator's replay of the same trial (rows matched by `shape`, `size` and `trial`). Nothing
+//! here is drawn at random, so a replay depends only on the row and the protocol.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use arrow::array::{
+    Array, ArrayRef, BooleanArray, Float64Array, RecordBatch, StringArray, UInt32Array,
+};
+use arrow::datatypes::{DataType, Field, Schema, SchemaRef};
+use rayon::prelude::*;
+
+use crate::classifier::read_batch;
+use crate::dataset::measured::{
+    self, LABEL_COLUMN, MeasuredError, MeasuredOptions, kept_rows, parsed_cells, required_cells,
+    row_objects,
+};
+use crate::geometry::{self, Vec3};
+use crate::manifest::ReplaySection;
+use crate::scene::pose;
+use crate::simulate::attempt::{self, Episode};
+use crate::simulate::design::Design;
+use crate::simulate::plan::{AttemptKey, AttemptPlan, FingerCommand, FingerMotion};
+use crate::simulate::table::{self, TableError};
+use crate::simulate::world::World;
+use crate::vocabulary::{Orientation, Shape, Size};
+
+/// File the simulate stage publishes when replays are configured.
+pub const REPLAYS_FILE: &str = "replays.parquet";
+
+const FILTER_KEY: &str = "[simulate.replay] filter";
+const REFERENCE_FILTER_KEY: &str = "[simulate.replay] reference_filter";
+const PURPOSE: &str = "[simulate.replay]";
+/// The measured columns a replay places the object by (palm frame, m).
+const POSITION_COLUMNS: [&str; 2] = ["obj_pos.x", "obj_pos.y"];
+const ORIENTATION_COLUMN: &str = "orientation";
+const TRIAL_COLUMN: &str = "trial";
+
+/// One measured start pose to replay.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StartPose {
+    /// The dataset's data row (from 1).
+    pub row: usize,
+    pub shape: Shape,
+    pub size: Size,
+    pub orientation: Orientation,
+    pub trial: String,
+    /// The real grasp's outcome.
+    pub real_success: bool,
+    /// The reference simulator's outcome for the same trial, when `reference_filter` is set
+    /// and has a row for it.
+    pub reference_success: Option<bool>,
+    /// Measured object position in the palm frame: across (x) and ahead (y), m.
+    pub measured: [f64; 2],
+}
+
+/// A replayed start pose and what our simulation made of it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Replay {
+    pub pose: StartPose,
+    /// Where the object's centre started in the palm frame (m), after any back-off.
+    pub placed: Vec3,
+    /// How far the hand backed off along the approach to clear the object (m).
+    pub back_off: f64,
+    pub episode: Episode,
+}
+
+/// Reads the start poses `section` selects (the file's rows in order).
+pub fn read_start_poses(
+    path: &Path,
+    section: &ReplaySection,
+) -> Result<Vec<StartPose>, MeasuredError> {
+    let table = measured::read_measured(
+        path,
+        MeasuredOptions {
+            filter_key: FILTER_KEY,
+            filter: &section.filter,
+            fill_object_size: false,
+        },
+    )?;
+    let batch = read_batch(path)?;
+    let kept: Vec<usize> = table.rows.iter().map(|row| row - 1).collect();
+    let positions = POSITION_COLUMNS
+        .iter()
+        .map(|&column| {
+            table
+                .position(column)
+                .map(|j| table.values.column(j).to_vec())
+                .ok_or_else(|| MeasuredError::RequiredColumn {
+                    path: path.to_path_buf(),
+                    column,
+                    purpose: PURPOSE,
+                    hint: " with a value in every replayed row (the object's position ahead of and across the open palm, palm frame, m)".to_owned(),
+                })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let objects = row_objects(path, &batch, &kept, PURPOSE)?;
+    let orientations: Vec<Orientation> =
+        parsed_cells(path, &batch, &kept, ORIENTATION_COLUMN, PURPOSE)?;
+    let trials = required_cells(path, &batch, &kept, TRIAL_COLUMN, PURPOSE)?;
+    let reference = reference_outcomes(path, &batch, section)?;
+    Ok((0..kept.len())
+        .map(|i| {
+            let (shape, size) = objects[i];
+            let trial = trials[i].clone();
+            StartPose {
+                row: table.rows[i],
+                shape,
+                size,
+                orientation: orientations[i],
+                reference_success: reference
+                    .iter()
+                    .find(|(s, z, t, _)| *s == shape && *z == size && *t == trial)
+                    .map(|(.., success)| *success),
+                trial,
+                real_success: table.labels[i],
+                measured: [positions[0][i], positions[1][i]],
+            }
+        })
+        .collect())
+}
+
+/// (shape, size, trial, success) of the reference simulator's rows, if `reference_filter` is set.
+fn reference_outcomes(
+    path: &Path,
+    batch: &RecordBatch,
+    section: &ReplaySection,
+) -> Result<Vec<(Shape, Size, String, bool)>, MeasuredError> {
+    if section.reference_filter.is_empty() {
+        return Ok(Vec::new());
+    }
+    let kept = kept_rows(path, batch, &section.reference_filter, REFERENCE_FILTER_KEY)?;
+    let objects = row_objects(path, batch, &kept, PURPOSE)?;
+    let trials = required_cells(path, batch, &kept, TRIAL_COLUMN, PURPOSE)?;
+    let label =
+        batch
+            .column_by_name(LABEL_COLUMN)
+            .ok_or_else(|| MeasuredError::RequiredColumn {
+                path: path.to_path_buf(),
+                column: LABEL_COLUMN,
+                purpose: PURPOSE,
+                hint: " (each grasp's outcome, true/false)".to_owned(),
+            })?;
+    let labels = crate::classifier::label_values(path, LABEL_COLUMN, label)?;
+    Ok(kept
+        .iter()
+        .zip(objects)
+        .zip(trials)
+        .map(|((&row, (shape, size)), trial)| (shape, size, trial, labels[row]))
+        .collect())
+}
+
+/// The attempt plan that starts the object at `pose`'s measured position, fingers open and
+/// closing at `closing_speed`. `index` only names the attempt.
+fn plan_of(design: &Design, pose: &StartPose, index: u64, closing_speed: f64) -> AttemptPlan {
+    let dimensions = crate::scene::objects::ObjectGeometry::new(pose.shape, pose.size).dimensions;
+    let depth = pose::nominal_depth(pose.orientation, dimensions);
+    let still = FingerCommand {
+        motion: FingerMotion::Closing,
+        speed: [0.0; 3],
+    };
+    AttemptPlan {
+        seed: design.seed,
+        key: AttemptKey {
+            shape: pose.shape,
+            size: pose.size,
+            orientation: pose.orientation,
+            attempt: index,
+        },
+        tilt: [0.0; 3],
+        offset: [pose.measured[0], pose.measured[1] - depth, 0.0],
+        start: still,
+        closing: FingerCommand {
+            motion: FingerMotion::Closing,
+            speed: [closing_speed; 3],
+        },
+    }
+}
+
+/// Replays every pose under `design`'s protocol (in parallel; the result is in `poses` order
+/// and does not depend on the thread count), calling `tick` after each.
+pub fn replay_all(
+    design: &Design,
+    poses: &[StartPose],
+    closing_speed: f64,
+    tick: &(dyn Fn() + Sync),
+) -> anyhow::Result<Vec<Replay>> {
+    poses
+        .par_iter()
+        .enumerate()
+        .map(|(index, pose)| {
+            let mut world = World::new(pose.shape, pose.size, design.timestep)?;
+            let plan = plan_of(design, pose, index as u64, closing_speed);
+            let mut protocol = design.protocol;
+            protocol.finger_start_duration = 0.0;
+            protocol.max_depth_offset = 0.0;
+            // Only an overlap moves the hand: the measured pose is the start.
+            protocol.start_clearance = 0.0;
+            let episode = attempt::run_attempt(&mut world, pose.orientation, &plan, &protocol);
+            let centre = [0.0, 0.0, world.object.dimensions[2] / 2.0];
+            let placed = geometry::mat_t_vec(
+                &episode.start_palm_mat,
+                geometry::sub(centre, episode.start_palm_pos),
+            );
+            let back_off = (placed[1] - pose.measured[1]).max(0.0);
+            tick();
+            Ok(Replay {
+                pose: pose.clone(),
+                placed,
+                back_off,
+                episode,
+            })
+        })
+        .collect()
+}
+
+/// The Arrow schema of `replays.parquet`.
+pub fn replays_schema() -> SchemaRef {
+    let f64_field = |name: &str| Field::new(name, DataType::Float64, false);
+    let text = |name: &str| Field::new(name, DataType::Utf8, false);
+    Arc::new(Schema::new(vec![
+        Field::new("row", DataType::UInt32, false),
+        text("shape"),
+        text("size"),
+        text("orientation"),
+        text("trial"),
+        Field::new("real_success", DataType::Boolean, false),
+        Field::new("reference_success", DataType::Boolean, true),
+        f64_field("measured_obj_pos.x"),
+        f64_field("measured_obj_pos.y"),
+        f64_field("placed_obj_pos.x"),
+        f64_field("placed_obj_pos.y"),
+        f64_field("placed_obj_pos.z"),
+        f64_field("back_off"),
+        Field::new("success", DataType::Boolean, false),
+        text("lift_end"),
+        f64_field("object_peak_height"),
+        Field::new("closed.finger_contacts", DataType::UInt32, false),
+        f64_field("closed.distal_gap"),
+        Field::new("unstable", DataType::Boolean, false),
+    ]))
+}
+
+/// `replays` as one batch of [`replays_schema`].
+pub fn replays_batch(replays: &[Replay]) -> Result<RecordBatch, arrow::error::ArrowError> {
+    let floats = |f: &dyn Fn(&Replay) -> f64| -> ArrayRef {
+        Arc::new(Float64Array::from_iter_values(replays.iter().map(f)))
+    };
+    let texts = |f: &dyn Fn(&Replay) -> String| -> ArrayRef {
+        Arc::new(StringArray::from_iter_values(replays.iter().map(f)))
+    };
+    let flags = |f: &dyn Fn(&Replay) -> bool| -> ArrayRef {
+        Arc::new(BooleanArray::from_iter(replays.iter().map(|r| Some(f(r)))))
+    };
+    let columns: Vec<ArrayRef> = vec![
+        Arc::new(UInt32Array::from_iter_values(
+            replays.iter().map(|r| r.pose.row as u32),
+        )),
+        texts(&|r| r.pose.shape.name().to_owned()),
+        texts(&|r| r.pose.size.name().to_owned()),
+        texts(&|r| r.pose.orientation.name().to_owned()),
+        texts(&|r| r.pose.trial.clone()),
+        flags(&|r| r.pose.real_success),
+        Arc::new(BooleanArray::from_iter(
+            replays.iter().map(|r| r.pose.reference_success),
+        )),
+        floats(&|r| r.pose.measured[0]),
+        floats(&|r| r.pose.measured[1]),
+        floats(&|r| r.placed[0]),
+        floats(&|r| r.placed[1]),
+        floats(&|r| r.placed[2]),
+        floats(&|r| r.back_off),
+        flags(&|r| r.episode.success),
+        texts(&|r| r.episode.end.name().to_owned()),
+        floats(&|r| r.episode.object_peak_height),
+        Arc::new(UInt32Array::from_iter_values(
+            replays.iter().map(|r| r.episode.closed.finger_contacts),
+        )),
+        floats(&|r| r.episode.closed.distal_gap),
+        flags(&|r| r.episode.unstable),
+    ];
+    RecordBatch::try_new(replays_schema(), columns)
+}
+
+/// What the report reads back from one row of `replays.parquet`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReplayOutcome {
+    pub shape: Shape,
+    pub size: Size,
+    pub real_success: bool,
+    pub reference_success: Option<bool>,
+    pub success: bool,
+    pub back_off: f64,
+}
+
+/// Reads the rows of a `replays.parquet` batch.
+pub fn read_outcomes(batch: &RecordBatch) -> Result<Vec<ReplayOutcome>, TableError> {
+    let shapes = table::string_column(batch, "shape")?;
+    let sizes = table::string_column(batch, "size")?;
+    let real = table::bool_column(batch, "real_success")?;
+    let reference = table::bool_column(batch, "reference_success")?;
+    let success = table::bool_column(batch, "success")?;
+    let back_off = table::f64_column(batch, "back_off")?;
+    let name = |column: &str, text: &str| TableError::WrongType {
+        column: column.to_owned(),
+        found: format!("`{text}`"),
+        expected: format!("a {column} name"),
+    };
+    (0..batch.num_rows())
+        .map(|row| {
+            Ok(ReplayOutcome {
+                shape: shapes
+                    .value(row)
+                    .parse()
+                    .map_err(|_| name("shape", shapes.value(row)))?,
+                size: sizes
+                    .value(row)
+                    .parse()
+                    .map_err(|_| name("size", sizes.value(row)))?,
+                real_success: real.value(row),
+                reference_success: (!reference.is_null(row)).then(|| reference.value(row)),
+                success: success.value(row),
+                back_off: back_off.value(row),
+            })
+        })
+        .collect()
+}
