@@ -41,11 +41,11 @@ pub fn artifact_schemas() -> Vec<(&'static str, SchemaRef)> {
             "episodes.arrow.json",
             simulate::table::schema(simulate::design::NQ, simulate::design::NV),
         ),
-        ("replays.arrow.json", simulate::replay::replays_schema()),
         (
             "metrics.arrow.json",
             extract::table::metrics_schema(&MetricGroup::ALL),
         ),
+        ("replays.arrow.json", simulate::replay::replays_schema()),
         (
             "selection.arrow.json",
             select::artifacts::selection_schema(),

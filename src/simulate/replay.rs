@@ -231,6 +231,14 @@ pub fn replay_all(
 /// The Arrow schema of `replays.parquet`.
 pub fn replays_schema() -> SchemaRef {
     let f64_field = |name: &str| Field::new(name, DataType::Float64, false);
+    let palm_m = |name: &str| {
+        f64_field(name).with_metadata(
+            [("unit", "m"), ("frame", "palm")]
+                .into_iter()
+                .map(|(k, v)| (k.to_owned(), v.to_owned()))
+                .collect::<std::collections::HashMap<String, String>>(),
+        )
+    };
     let text = |name: &str| Field::new(name, DataType::Utf8, false);
     Arc::new(Schema::new(vec![
         Field::new("row", DataType::UInt32, false),
@@ -240,11 +248,11 @@ pub fn replays_schema() -> SchemaRef {
         text("trial"),
         Field::new("real_success", DataType::Boolean, false),
         Field::new("reference_success", DataType::Boolean, true),
-        f64_field("measured_obj_pos.x"),
-        f64_field("measured_obj_pos.y"),
-        f64_field("placed_obj_pos.x"),
-        f64_field("placed_obj_pos.y"),
-        f64_field("placed_obj_pos.z"),
+        palm_m("measured_obj_pos.x"),
+        palm_m("measured_obj_pos.y"),
+        palm_m("placed_obj_pos.x"),
+        palm_m("placed_obj_pos.y"),
+        palm_m("placed_obj_pos.z"),
         f64_field("back_off"),
         Field::new("success", DataType::Boolean, false),
         text("lift_end"),
