@@ -1,8 +1,10 @@
 //! Benchmark, side by side in one run (alternating rounds, medians): the attempt loop's attempts
 //! per second per core against the same loop without this version's shortcuts (sensors only at
-//! captured moments, failed lifts ending once decided), and the simulate stage's physics steps
-//! per second against a bare `mj_step` loop on the same scenes (the framework's overhead:
-//! placement, checks, captures, Arrow and Parquet, caching; target ≤ 10 %).
+//! captured moments, failed lifts ending once decided), and the framework's overhead: the
+//! simulate stage and the attempt loop against bare physics on the same attempts (each attempt
+//! placed as the loop places it, then `mj_step` with the same finger and lift commands for the
+//! same number of steps the loop took, without its per-step checks, captures, tables, files or
+//! caching; target ≤ 10 %).
 //! Run with `cargo bench --bench simulate_overhead`.
 
 use std::time::Instant;
@@ -10,7 +12,7 @@ use std::time::Instant;
 use graspx::engine::{ProgressFactory, RunOptions, StageId};
 use graspx::manifest::Manifest;
 use graspx::pipeline;
-use graspx::simulate::attempt::run_attempt;
+use graspx::simulate::attempt::{run_attempt, start_state};
 use graspx::simulate::plan::AttemptKey;
 use graspx::simulate::stage::SimulateStage;
 use graspx::simulate::world::World;
@@ -80,11 +82,11 @@ fn keys(manifest: &Manifest) -> Vec<AttemptKey> {
 /// `shortcuts` = this version's loop (sensors read only when captured, failed lifts ending once
 /// decided); without, the loop as it was before them (sensors at every step, every failed lift
 /// run until the wrist limit or the time limit).
-fn loop_rate(manifest: &Manifest, shortcuts: bool) -> (f64, f64) {
+fn loop_rate(manifest: &Manifest, shortcuts: bool) -> (f64, f64, Vec<u64>) {
     let design = SimulateStage::new(manifest).design();
     let keys = keys(manifest);
     let started = Instant::now();
-    let mut steps = 0;
+    let mut per_attempt = Vec::with_capacity(keys.len());
     let mut world: Option<World> = None;
     for key in &keys {
         let fits = world
@@ -100,29 +102,54 @@ fn loop_rate(manifest: &Manifest, shortcuts: bool) -> (f64, f64) {
         let (plan, mut protocol) = design.setup(*key);
         protocol.end_when_decided = shortcuts;
         let w = world.as_mut().expect("set above");
-        steps += run_attempt(w, key.orientation, &plan, &protocol).steps;
+        per_attempt.push(run_attempt(w, key.orientation, &plan, &protocol).steps);
     }
     let seconds = started.elapsed().as_secs_f64();
-    (keys.len() as f64 / seconds, steps as f64 / seconds)
+    let steps: u64 = per_attempt.iter().sum();
+    (
+        keys.len() as f64 / seconds,
+        steps as f64 / seconds,
+        per_attempt,
+    )
 }
 
-/// Steps/s of a bare `mj_step` loop on the same scenes: no checks, no captures, no files.
-fn bare_rate(manifest: &Manifest) -> f64 {
+/// Steps/s of bare physics on the attempts of `loop_steps` (the loop's step count per attempt,
+/// in `keys` order): the loop's placement, then only `mj_step` under the protocol's commands.
+fn bare_rate(manifest: &Manifest, loop_steps: &[u64]) -> f64 {
     let design = SimulateStage::new(manifest).design();
     let keys = keys(manifest);
-    let steps_each = 2000;
     let started = Instant::now();
-    for key in &keys {
-        let world = World::new(key.shape, key.size, design.timestep).expect("scene");
-        let mut data = MjData::new(&world.model);
-        for &a in &world.ids.finger_actuators {
-            data.ctrl_mut()[a] = 0.2;
+    let mut world: Option<World> = None;
+    for (key, &steps) in keys.iter().zip(loop_steps) {
+        let fits = world
+            .as_ref()
+            .is_some_and(|w| w.object.shape == key.shape && w.object.size == key.size);
+        if !fits {
+            world = Some(World::new(key.shape, key.size, design.timestep).expect("scene"));
         }
-        for _ in 0..steps_each {
+        let w = world.as_mut().expect("set above");
+        let (plan, protocol) = design.setup(*key);
+        start_state(w, key.orientation, &plan, &protocol);
+        let ids = &w.ids;
+        let mut data = MjData::new(&w.model);
+        data.forward();
+        for (f, &v) in plan.closing.speed.iter().enumerate() {
+            data.ctrl_mut()[ids.finger_actuators[f]] = v;
+        }
+        let before_lift =
+            ((protocol.close_duration + protocol.grasp_duration) / design.timestep).round() as u64;
+        for _ in 0..before_lift.min(steps) {
+            data.step();
+        }
+        for &a in &ids.finger_actuators {
+            data.ctrl_mut()[a] = protocol.lift_finger_speed;
+        }
+        data.ctrl_mut()[ids.slide_actuators[2]] = protocol.lift_speed;
+        for _ in before_lift.min(steps)..steps {
             data.step();
         }
     }
-    (keys.len() * steps_each) as f64 / started.elapsed().as_secs_f64()
+    loop_steps.iter().sum::<u64>() as f64 / started.elapsed().as_secs_f64()
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -141,16 +168,16 @@ fn main() {
         let (rate, steps) = stage_rate(&manifest);
         assert!(steps > 0);
         stage.push(rate);
-        let (a, s) = loop_rate(&manifest, true);
+        let (a, s, per_attempt) = loop_rate(&manifest, true);
         new_attempts.push(a);
         new_steps.push(s);
-        let (a, s) = loop_rate(&manifest, false);
+        let (a, s, _) = loop_rate(&manifest, false);
         old_attempts.push(a);
         old_steps.push(s);
-        bare.push(bare_rate(&manifest));
+        bare.push(bare_rate(&manifest, &per_attempt));
         eprintln!(
             "round {}: loop {:.1} attempts/s, loop without shortcuts {:.1} attempts/s, stage {:.0} \
-             steps/s, bare mj_step {:.0} steps/s",
+             steps/s, bare physics {:.0} steps/s",
             round + 1,
             new_attempts[round],
             old_attempts[round],
@@ -168,10 +195,13 @@ fn main() {
         n / o
     );
     println!("simulate stage : {s:>9.0} physics steps/s per core");
-    println!("bare mj_step   : {b:>9.0} physics steps/s per core");
+    println!("attempt loop   : {ns:>9.0} physics steps/s per core");
     println!(
-        "ratio stage/bare = {:.3}; framework overhead = {:.1} % (target <= 10 %)",
-        s / b,
-        100.0 * (1.0 - s / b)
+        "bare physics   : {b:>9.0} physics steps/s per core (same attempts, placements and commands)"
+    );
+    println!(
+        "overhead: stage {:.1} %, loop {:.1} % of bare physics (target <= 10 %)",
+        100.0 * (1.0 - s / b),
+        100.0 * (1.0 - ns / b)
     );
 }
