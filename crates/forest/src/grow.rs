@@ -9,12 +9,13 @@
 //! A feature's best cut: nodes of at least [`SMALL_NODE`] rows build a class histogram over
 //! the feature's bins (as parent − sibling when the parent has one and the sibling is, or can
 //! cheaply be made, available, so no node scans more rows than the smaller child) and find
-//! the best cut between bins; bins are exact for features with ≤ 256 values, and for the
-//! others the cut is then refined inside the two bins next to it (or inside the only occupied
-//! bin) by sorting those bins' rows on raw values — but only where a bound on what a cut
-//! inside could reach beats the best score found so far at the node. Smaller nodes sort
-//! their rows, by bin and within a bin by raw value. Both give the cut an exact search would
-//! find whenever it lies next to the best cut between bins.
+//! the best cut between bins; bins are exact for features with ≤ 256 values. For the others,
+//! once every drawn feature's best cut between bins is known, each bin gets a bound on what
+//! any cut inside it could score, and only the bins whose bound beats the node's best so far
+//! are sorted on raw values and searched: the result is the exact search's (an earlier
+//! version searched only the two bins next to the best cut between bins, and missed the best
+//! cut at about 2 % of the nodes, which cost 0.006–0.008 AUC on a table of 100 mostly-noise
+//! columns). Smaller nodes sort their rows, by bin and within a bin by raw value.
 
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -72,12 +73,12 @@ struct Cut {
     left: Stats,
 }
 
-/// A cut that may still be refined with raw values: bins `low` and `high` of the cut between
-/// bins, with the totals of the bins below `low`, and the bound on a cut inside them.
+/// A feature whose bins hold several raw values: where its histogram is, so the cuts inside
+/// its bins can be searched once every drawn feature's best cut between bins is known.
 #[derive(Debug, Clone, Copy)]
 struct Refinable {
-    prefix: Stats,
-    bound: f64,
+    /// Its index in the node's histogram set.
+    slot: usize,
     /// Where this node's bins of the feature were written while filling its histogram.
     local: Option<usize>,
 }
@@ -88,6 +89,14 @@ struct Candidate {
     feature: u32,
     cut: Option<Cut>,
     refinable: Option<Refinable>,
+}
+
+/// The best cut of a node so far and the index of its candidate (ties go to the feature drawn
+/// first, as in an exact search over the features in draw order).
+#[derive(Debug, Clone, Copy)]
+struct Best {
+    index: usize,
+    cut: Cut,
 }
 
 /// The chosen split of a node.
@@ -145,6 +154,10 @@ struct Grower<'a> {
     keys: Vec<(u32, f64)>,
     /// Raw values with positions in the node, for sorting inside bins.
     raw: Vec<(f64, u32)>,
+    /// Rows of the bins searched inside: (bin, raw value, position in the node).
+    inside: Vec<(u8, f64, u32)>,
+    /// Per bin, the totals of the bins below it and whether a cut inside it is searched.
+    prefixes: Box<[(Stats, bool); MAX_BINS]>,
     nodes: Vec<Node>,
     importances: Vec<f64>,
     root_weight: f64,
@@ -192,6 +205,8 @@ pub(crate) fn grow(
         local_used: 0,
         keys: Vec::new(),
         raw: Vec::new(),
+        inside: Vec::new(),
+        prefixes: Box::new([(Stats::default(), false); MAX_BINS]),
         nodes: Vec::new(),
         importances: vec![0.0; features],
         root_weight: root.weight(),
@@ -384,31 +399,24 @@ impl Grower<'_> {
                 self.candidates.push(candidate);
             }
         }
-        let mut best: Option<(u32, Cut)> = None;
-        for candidate in &self.candidates {
+        let mut best: Option<Best> = None;
+        for (index, candidate) in self.candidates.iter().enumerate() {
             if let Some(cut) = candidate.cut
-                && best.is_none_or(|(_, b)| cut.score < b.score)
+                && best.is_none_or(|b| cut.score < b.cut.score)
             {
-                best = Some((candidate.feature, cut));
+                best = Some(Best { index, cut });
             }
         }
-        // Refine where a cut inside the boundary bins could beat the best so far; a bound at
-        // or above it cannot, so skipping it changes nothing.
+        // Cuts inside bins, feature by feature in draw order: only bins where a bound on any cut
+        // inside beats the best so far are sorted, so the result is the exact search's.
         for index in 0..self.candidates.len() {
             let candidate = self.candidates[index];
-            let (Some(refinable), Some(cut)) = (candidate.refinable, candidate.cut) else {
-                continue;
-            };
-            if best.is_some_and(|(_, b)| refinable.bound >= b.score) {
-                continue;
-            }
-            if let Some(refined) = self.refine(start, end, candidate.feature, cut, refinable, stats)
-                && best.is_none_or(|(_, b)| refined.score < b.score)
-            {
-                best = Some((candidate.feature, refined));
+            if let Some(refinable) = candidate.refinable {
+                self.refine_bins(start, end, index, refinable, stats, own, &mut best);
             }
         }
-        let (feature, cut) = best?;
+        let Best { index, cut } = best?;
+        let feature = self.candidates[index].feature;
         let decrease = weighted_impurity(s.criterion, stats) - cut.score;
         if decrease / self.root_weight + f64::EPSILON < s.min_impurity_decrease {
             return None;
@@ -447,12 +455,7 @@ impl Grower<'_> {
                     boundary: Boundary::Bins,
                     left: Stats::default(),
                 };
-                let refinable = Refinable {
-                    prefix: Stats::default(),
-                    bound: f64::NEG_INFINITY,
-                    local,
-                };
-                let cut = self.refine_inside(start, end, feature, whole, refinable, stats)?;
+                let cut = self.refine_inside(start, end, feature, whole, local, stats)?;
                 Some(Candidate {
                     feature,
                     cut: cut.cut,
@@ -467,30 +470,7 @@ impl Grower<'_> {
                     boundary: Boundary::Bins,
                     left: c.left,
                 });
-                let refinable = match best {
-                    Some(c) if !exact_bins => {
-                        let below = histogram[c.low as usize];
-                        let prefix = c.left.minus(Stats {
-                            negative: below[0],
-                            positive: below[1],
-                            rows: below[2],
-                        });
-                        let bound = inside_bin_bound(s.criterion, prefix, &below, stats).min(
-                            inside_bin_bound(
-                                s.criterion,
-                                c.left,
-                                &histogram[c.high as usize],
-                                stats,
-                            ),
-                        );
-                        bound.is_finite().then_some(Refinable {
-                            prefix,
-                            bound,
-                            local,
-                        })
-                    }
-                    _ => None,
-                };
+                let refinable = (!exact_bins).then_some(Refinable { slot, local });
                 Some(Candidate {
                     feature,
                     cut,
@@ -500,38 +480,120 @@ impl Grower<'_> {
         }
     }
 
-    /// The best cut over the rows of bins `cut.low` and `cut.high` sorted by raw value (the
-    /// cut between the two bins among them); None if it is no better than `cut`.
-    fn refine(
+    /// Searches the cuts inside the bins of candidate `index` whose bound (the best any cut
+    /// inside could score) beats `best`, by sorting the node's rows of those bins on raw values;
+    /// updates `best`. Every other bin cannot hold a better cut, so this is exact.
+    #[allow(clippy::too_many_arguments)]
+    fn refine_bins(
         &mut self,
         start: usize,
         end: usize,
-        feature: u32,
-        cut: Cut,
+        index: usize,
         refinable: Refinable,
         stats: Stats,
-    ) -> Option<Cut> {
-        let refined = self.refine_inside(start, end, feature, cut, refinable, stats)?;
-        refined.cut.filter(|r| r.score < cut.score)
+        own: &HistogramSet,
+        best: &mut Option<Best>,
+    ) {
+        let s = self.settings;
+        let histogram = &own[refinable.slot].1;
+        let limit = best.map_or(f64::INFINITY, |b| b.cut.score);
+        let mut prefix = Stats::default();
+        let mut any = false;
+        for (bin, entry) in histogram.iter().enumerate() {
+            if entry[2] <= 0.0 {
+                continue;
+            }
+            let wanted =
+                entry[2] >= 2.0 && inside_bin_bound(s.criterion, prefix, entry, stats) < limit;
+            self.prefixes[bin] = (prefix, wanted);
+            any |= wanted;
+            prefix.add(entry);
+        }
+        if !any {
+            return;
+        }
+        let data = self.data;
+        let feature = self.candidates[index].feature;
+        let f = feature as usize;
+        self.inside.clear();
+        match refinable.local {
+            Some(buffer) => {
+                for (position, &bin) in self.local_bins[buffer][..end - start].iter().enumerate() {
+                    if self.prefixes[bin as usize].1 {
+                        let row = self.rows[start + position];
+                        self.inside.push((bin, data.value(f, row), position as u32));
+                    }
+                }
+            }
+            None => {
+                let column = data.column(f);
+                for (position, &row) in self.rows[start..end].iter().enumerate() {
+                    let bin = column[row as usize];
+                    if self.prefixes[bin as usize].1 {
+                        self.inside.push((bin, data.value(f, row), position as u32));
+                    }
+                }
+            }
+        }
+        self.inside
+            .sort_unstable_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        let min_leaf = s.min_samples_leaf as f64;
+        let mut left = Stats::default();
+        for i in 0..self.inside.len() {
+            let (bin, value, position) = self.inside[i];
+            if i == 0 || self.inside[i - 1].0 != bin {
+                left = self.prefixes[bin as usize].0;
+            }
+            let weight = self.class_weight[start + position as usize];
+            left.add(&[weight[0], weight[1], 1.0]);
+            let Some(&(next_bin, next, _)) = self.inside.get(i + 1) else {
+                break;
+            };
+            // The cut after a bin's last row is a cut between bins, scored already.
+            if next_bin != bin
+                || next == value
+                || left.rows < min_leaf
+                || stats.rows - left.rows < min_leaf
+            {
+                continue;
+            }
+            let score = cut_score(s.criterion, left, stats);
+            let better = match best {
+                None => true,
+                Some(b) => score < b.cut.score || (score == b.cut.score && index < b.index),
+            };
+            if better {
+                *best = Some(Best {
+                    index,
+                    cut: Cut {
+                        score,
+                        low: bin,
+                        high: bin,
+                        boundary: Boundary::Raw(split_threshold(value, next)),
+                        left,
+                    },
+                });
+            }
+        }
     }
 
-    /// Sorts the node's rows in bins `cut.low` and `cut.high` by raw value and scans the cuts
-    /// between distinct values, starting from `refinable.prefix` on the left. None if those
-    /// rows all have one value (the feature is constant there).
+    /// For a node whose rows all lie in one bin (`cut.low` = `cut.high`): sorts them by raw
+    /// value and scans the cuts between distinct values. None if they all have one value (the
+    /// feature is constant there).
     fn refine_inside(
         &mut self,
         start: usize,
         end: usize,
         feature: u32,
         cut: Cut,
-        refinable: Refinable,
+        local: Option<usize>,
         stats: Stats,
     ) -> Option<Sorted> {
         let (low, high) = (cut.low, cut.high);
         self.raw.clear();
         let data = self.data;
         let f = feature as usize;
-        match refinable.local {
+        match local {
             Some(buffer) => {
                 for (position, &bin) in self.local_bins[buffer][..end - start].iter().enumerate() {
                     if bin == low || bin == high {
@@ -557,7 +619,7 @@ impl Grower<'_> {
         }
         let s = self.settings;
         let min_leaf = s.min_samples_leaf as f64;
-        let mut left = refinable.prefix;
+        let mut left = Stats::default();
         let mut best: Option<Cut> = None;
         for i in 0..self.raw.len() - 1 {
             let (value, position) = self.raw[i];

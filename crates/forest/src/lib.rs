@@ -5,8 +5,9 @@
 //! feature subset at every split, gini/entropy, depth and leaf limits, balanced class weights,
 //! probabilities = mean leaf class fraction, mean-impurity-decrease importances), made fast by
 //! quantising every feature once into ≤ 256 bins ([`bins`]) and searching splits on class
-//! histograms with the parent − sibling trick, refined with raw values inside the bins next
-//! to a cut, so that cuts fall between the node's values as scikit-learn's do ([`grow`]).
+//! histograms with the parent − sibling trick, then searching raw values inside every bin
+//! where a bound says a better cut could lie, so that the best cut is the exact search's
+//! and falls between the node's values as scikit-learn's does ([`grow`]).
 //! Every tree draws from its own
 //! ChaCha8 stream keyed by (seed, tree index), so a forest is identical whatever the thread
 //! count; trees train in the caller's current rayon pool. With [`RandomForestParams::oob`]
