@@ -152,6 +152,8 @@ struct Grower<'a> {
     local_used: usize,
     /// Small-node sort keys: (bin << 16 | position in the node, raw value or NaN).
     keys: Vec<(u32, f64)>,
+    /// The same keys alone, sorted before the raw values join them.
+    order_keys: Vec<u32>,
     /// Raw values with positions in the node, for sorting inside bins.
     raw: Vec<(f64, u32)>,
     /// Rows of the bins searched inside: (bin, raw value, position in the node).
@@ -204,6 +206,7 @@ pub(crate) fn grow(
         local_bins: Vec::new(),
         local_used: 0,
         keys: Vec::new(),
+        order_keys: Vec::new(),
         raw: Vec::new(),
         inside: Vec::new(),
         prefixes: Box::new([(Stats::default(), false); MAX_BINS]),
@@ -657,15 +660,19 @@ impl Grower<'_> {
         let column = data.column(f);
         let exact_bins = data.levels(f).is_some();
         // (bin << 16 | position in the node, raw value or NaN where the bin alone orders it).
+        // The keys are distinct, so sorting them alone gives the one order there is.
+        let order = &mut self.order_keys;
+        order.clear();
+        order.extend(
+            self.rows[start..end]
+                .iter()
+                .enumerate()
+                .map(|(position, &row)| u32::from(column[row as usize]) << 16 | position as u32),
+        );
+        order.sort_unstable();
         let keys = &mut self.keys;
         keys.clear();
-        for (position, &row) in self.rows[start..end].iter().enumerate() {
-            keys.push((
-                u32::from(column[row as usize]) << 16 | position as u32,
-                f64::NAN,
-            ));
-        }
-        keys.sort_unstable_by_key(|k| k.0);
+        keys.extend(order.iter().map(|&key| (key, f64::NAN)));
         let bin = |key: u32| (key >> 16) as u8;
         let row_at = |key: u32| self.rows[start + (key & 0xFFFF) as usize];
         let n = keys.len();
@@ -750,7 +757,8 @@ impl Grower<'_> {
             return (slot, None);
         }
         let from_parent = parent.and_then(|p| find_histogram(p, feature).map(|i| &p[i].1));
-        let mut histogram = self.fresh_histogram();
+        // Zeroed only if filled: a subtraction writes every entry.
+        let mut histogram = self.spare_histogram();
         let mut local = None;
         let subtracted = match (from_parent, sibling) {
             (Some(parent_histogram), Some(sibling)) => {
@@ -782,6 +790,7 @@ impl Grower<'_> {
             _ => false,
         };
         if !subtracted {
+            histogram.fill([0.0; 3]);
             let buffer = self.local_used;
             self.local_used += 1;
             if self.local_bins.len() < self.local_used {
@@ -831,13 +840,16 @@ impl Grower<'_> {
     }
 
     fn fresh_histogram(&mut self) -> Histogram {
-        match self.spare.pop() {
-            Some(mut histogram) => {
-                histogram.fill([0.0; 3]);
-                histogram
-            }
-            None => Box::new([[0.0; 3]; MAX_BINS]),
-        }
+        let mut histogram = self.spare_histogram();
+        histogram.fill([0.0; 3]);
+        histogram
+    }
+
+    /// A recycled histogram with whatever it held (or a new, zeroed one).
+    fn spare_histogram(&mut self) -> Histogram {
+        self.spare
+            .pop()
+            .unwrap_or_else(|| Box::new([[0.0; 3]; MAX_BINS]))
     }
 
     fn recycle(&mut self, set: HistogramSet) {
