@@ -3,10 +3,12 @@
 //! mostly noise, interactions, thresholds and few-level columns, periodic terms, correlated
 //! and duplicated columns, rare positives), five seeds each, one thread on both sides, plus
 //! the paper run's metrics when `results/paper/metrics.parquet` exists. Per family: the mean
-//! held-out AUC over the seeds on each side and the fit speed-up (total scikit-learn fit time
-//! over ours; the two sides take turns fit by fit, so both see the same spells of load).
+//! held-out AUC over the seeds on each side and the fit speed-up: total scikit-learn fit CPU
+//! time over ours (the process's CPU time during each fit, so other jobs on a shared machine
+//! do not count; the two sides take turns fit by fit), wall times beside.
 //!
 //! Rows per table: `GRASPX_SUITE_ROWS` (default 100 000; 80 % train, 20 % test, in order).
+//! The paper metrics: `GRASPX_SUITE_PAPER_METRICS` (default `results/paper/metrics.parquet`).
 //! Python from `GRASPX_PYTHON` (or `python3`) with scikit-learn. The table goes to stdout and
 //! `results/benchmarks/forest_suite.md`.
 //!
@@ -24,7 +26,7 @@ use std::time::Instant;
 use graspx_forest::metrics::roc_auc;
 use graspx_forest::{Fit, RandomForestParams};
 use ndarray::{Array1, Array2, s};
-use support::{DataSet, experiment_metrics, load_average, sklearn, write_set};
+use support::{DataSet, experiment_metrics, load_average, process_cpu_seconds, sklearn, write_set};
 
 const SEEDS: u64 = 5;
 /// The paper metrics' split seed (as in `forest_vs_sklearn`).
@@ -39,6 +41,8 @@ struct Line {
     theirs_auc: Vec<f64>,
     ours_fit_s: f64,
     theirs_fit_s: f64,
+    ours_cpu_s: f64,
+    theirs_cpu_s: f64,
 }
 
 fn main() {
@@ -64,6 +68,8 @@ fn main() {
             theirs_auc: Vec::new(),
             ours_fit_s: 0.0,
             theirs_fit_s: 0.0,
+            ours_cpu_s: 0.0,
+            theirs_cpu_s: 0.0,
         };
         for seed in 0..SEEDS {
             let (x, y) = (family.generate)(rows, seed);
@@ -81,7 +87,10 @@ fn main() {
         }
         lines.push(line);
     }
-    let paper = repo.join("results/paper/metrics.parquet");
+    // The paper run's output may live in another checkout (read only).
+    let paper = std::env::var_os("GRASPX_SUITE_PAPER_METRICS")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| repo.join("results/paper/metrics.parquet"));
     match experiment_metrics("paper", &paper, PAPER_SEED) {
         Some(set) => {
             let mut line = Line {
@@ -94,6 +103,8 @@ fn main() {
                 theirs_auc: Vec::new(),
                 ours_fit_s: 0.0,
                 theirs_fit_s: 0.0,
+                ours_cpu_s: 0.0,
+                theirs_cpu_s: 0.0,
             };
             for seed in 0..SEEDS {
                 if let Err(reason) = compare(&set, seed, &python, &scratch, &mut line) {
@@ -155,20 +166,24 @@ fn compare(
         .seed(seed)
         .threads(Some(1));
     let data = linfa::DatasetBase::new(set.train_x.view(), set.train_y.view());
-    let start = Instant::now();
+    let (cpu, start) = (process_cpu_seconds(), Instant::now());
     let forest = params.fit(&data).expect("fit");
     let fit_s = start.elapsed().as_secs_f64();
+    let fit_cpu_s = process_cpu_seconds() - cpu;
     let p = forest.predict_proba(set.test_x.view());
     let auc = roc_auc(p.as_slice().unwrap(), set.test_y.as_slice().unwrap()).expect("AUC");
     let theirs = sklearn(python, &prefix, seed, 1)?;
     println!(
-        "{:<26} seed {seed}: ours AUC {auc:.4} fit {fit_s:>6.2} s | scikit-learn AUC {:.4} fit {:>6.2} s",
-        set.name, theirs.auc, theirs.fit_s
+        "{:<26} seed {seed}: ours AUC {auc:.4} fit {fit_s:>6.2} s (CPU {fit_cpu_s:.2} s) | \
+         scikit-learn AUC {:.4} fit {:>6.2} s (CPU {:.2} s)",
+        set.name, theirs.auc, theirs.fit_s, theirs.fit_cpu_s
     );
     line.ours_auc.push(auc);
     line.theirs_auc.push(theirs.auc);
     line.ours_fit_s += fit_s;
     line.theirs_fit_s += theirs.fit_s;
+    line.ours_cpu_s += fit_cpu_s;
+    line.theirs_cpu_s += theirs.fit_cpu_s;
     Ok(theirs.version)
 }
 
@@ -187,7 +202,8 @@ fn write_report(repo: &Path, lines: &[Line], notes: &[String], rows: usize) {
          `cargo bench -p graspx-forest --bench forest_suite`; machine: {} logical CPUs, shared \
          with other jobs while measured (the two sides take turns fit by fit). AUC: mean over \
          the seeds of the held-out AUC; Δ = ours − scikit-learn (target ≥ −0.003); speed-up: \
-         scikit-learn's total fit time over ours.\n",
+         scikit-learn's total fit CPU time (the process's, during the fits) over ours; wall \
+         times beside.\n",
         std::thread::available_parallelism()
             .map(|n| n.get())
             .unwrap_or(0)
@@ -195,10 +211,10 @@ fn write_report(repo: &Path, lines: &[Line], notes: &[String], rows: usize) {
     .unwrap();
     writeln!(
         md,
-        "| family | table | AUC ours | AUC scikit-learn | Δ | per-seed Δ (min, max) | fit ours (s) | fit scikit-learn (s) | speed-up |"
+        "| family | table | AUC ours | AUC scikit-learn | Δ | per-seed Δ (min, max) | fit CPU ours (s) | fit CPU scikit-learn (s) | speed-up | fit wall ours / scikit-learn (s) |"
     )
     .unwrap();
-    writeln!(md, "|---|---|---:|---:|---:|---|---:|---:|---:|").unwrap();
+    writeln!(md, "|---|---|---:|---:|---:|---|---:|---:|---:|---:|").unwrap();
     for line in lines {
         let deltas: Vec<f64> = line
             .ours_auc
@@ -213,7 +229,7 @@ fn write_report(repo: &Path, lines: &[Line], notes: &[String], rows: usize) {
             });
         writeln!(
             md,
-            "| {} | {} | {:.4} | {:.4} | {:+.4} | {:+.4}, {:+.4} | {:.2} | {:.2} | {:.1}× |",
+            "| {} | {} | {:.4} | {:.4} | {:+.4} | {:+.4}, {:+.4} | {:.2} | {:.2} | {:.1}× | {:.1} / {:.1} |",
             line.name,
             line.shape,
             mean(&line.ours_auc),
@@ -221,9 +237,11 @@ fn write_report(repo: &Path, lines: &[Line], notes: &[String], rows: usize) {
             mean(&deltas),
             low,
             high,
+            line.ours_cpu_s,
+            line.theirs_cpu_s,
+            line.theirs_cpu_s / line.ours_cpu_s,
             line.ours_fit_s,
-            line.theirs_fit_s,
-            line.theirs_fit_s / line.ours_fit_s
+            line.theirs_fit_s
         )
         .unwrap();
     }
