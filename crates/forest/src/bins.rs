@@ -89,6 +89,11 @@ impl BinnedData {
         self.levels[feature].as_deref()
     }
 
+    /// The raw training values of `feature`, indexed by row.
+    pub(crate) fn raw_column(&self, feature: usize) -> &[f64] {
+        &self.raw[feature]
+    }
+
     /// The raw training value of `feature` at `row`.
     #[inline]
     pub(crate) fn value(&self, feature: usize, row: u32) -> f64 {

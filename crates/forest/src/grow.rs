@@ -518,13 +518,14 @@ impl Grower<'_> {
         let data = self.data;
         let feature = self.candidates[index].feature;
         let f = feature as usize;
+        let raw = data.raw_column(f);
         self.inside.clear();
         match refinable.local {
             Some(buffer) => {
                 for (position, &bin) in self.local_bins[buffer][..end - start].iter().enumerate() {
                     if self.prefixes[bin as usize].1 {
                         let row = self.rows[start + position];
-                        self.inside.push((bin, data.value(f, row), position as u32));
+                        self.inside.push((bin, raw[row as usize], position as u32));
                     }
                 }
             }
@@ -533,7 +534,7 @@ impl Grower<'_> {
                 for (position, &row) in self.rows[start..end].iter().enumerate() {
                     let bin = column[row as usize];
                     if self.prefixes[bin as usize].1 {
-                        self.inside.push((bin, data.value(f, row), position as u32));
+                        self.inside.push((bin, raw[row as usize], position as u32));
                     }
                 }
             }
@@ -596,12 +597,13 @@ impl Grower<'_> {
         self.raw.clear();
         let data = self.data;
         let f = feature as usize;
+        let raw = data.raw_column(f);
         match local {
             Some(buffer) => {
                 for (position, &bin) in self.local_bins[buffer][..end - start].iter().enumerate() {
                     if bin == low || bin == high {
                         let row = self.rows[start + position];
-                        self.raw.push((data.value(f, row), position as u32));
+                        self.raw.push((raw[row as usize], position as u32));
                     }
                 }
             }
@@ -610,7 +612,7 @@ impl Grower<'_> {
                 for (position, &row) in self.rows[start..end].iter().enumerate() {
                     let bin = column[row as usize];
                     if bin == low || bin == high {
-                        self.raw.push((data.value(f, row), position as u32));
+                        self.raw.push((raw[row as usize], position as u32));
                     }
                 }
             }
@@ -819,9 +821,10 @@ impl Grower<'_> {
             Some(buffer) => {
                 let out = &mut self.local_bins[buffer];
                 out.clear();
-                for (&row, weight) in rows.iter().zip(weights) {
+                out.resize(rows.len(), 0);
+                for ((&row, weight), slot) in rows.iter().zip(weights).zip(out.iter_mut()) {
                     let bin = column[row as usize];
-                    out.push(bin);
+                    *slot = bin;
                     let entry = &mut histogram[bin as usize];
                     entry[0] += weight[0];
                     entry[1] += weight[1];
