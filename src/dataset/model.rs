@@ -13,11 +13,15 @@ use crate::forest::{RandomForest, RandomForestParams};
 use crate::manifest::ClassifierSection;
 
 /// The `[classifier]` section as it enters a stage's cache key: everything but `threads`,
-/// which never changes a result.
+/// which never changes a result, plus the forest's algorithm version, which does.
 pub fn classifier_parameters(section: &ClassifierSection) -> serde_json::Value {
     let mut value = serde_json::to_value(section).unwrap_or_default();
     if let Some(map) = value.as_object_mut() {
         map.remove("threads");
+        map.insert(
+            "forest_algorithm".to_owned(),
+            serde_json::Value::from(crate::forest::ALGORITHM_VERSION),
+        );
     }
     value
 }

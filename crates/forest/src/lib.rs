@@ -36,6 +36,14 @@ mod params;
 mod split;
 mod tree;
 
+/// The version of the fitting algorithm: bumped by every change that alters a fitted forest for
+/// the same data, parameters and seed (a speed-up that keeps every forest identical leaves it).
+/// Stages that train forests put it into their cache keys, so results of an older algorithm are
+/// recomputed; `tests/algorithm_version.rs` fails when a forest changes without a bump.
+/// 1: histogram splits; 2: cuts refined between a node's raw values next to the best bin edge;
+/// 3: every bin whose bound could beat the best cut searched on raw values (exact search).
+pub const ALGORITHM_VERSION: u32 = 3;
+
 pub use error::ForestError;
 pub use forest::{FORMAT_VERSION, OutOfBag, RandomForest};
 pub use importance::sum_by_group;
