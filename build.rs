@@ -1,4 +1,5 @@
-//! Makes MuJoCo 3.17.0 available to every binary this package links.
+//! Makes MuJoCo 3.17.0 available to every binary this package links, and compiles the ONNX
+//! protobuf schema (`proto/onnx.proto`) into Rust message types for `graspx export`.
 //!
 //! Either the user points `MUJOCO_DYNAMIC_LINK_DIR` at their own MuJoCo, or we fetch the pinned
 //! library from the PyPI wheel (`.mujoco/fetch.py`, hash-checked) into `.mujoco/lib`, where the
@@ -8,6 +9,7 @@ use std::path::PathBuf;
 use std::process::Command;
 
 fn main() {
+    compile_onnx_proto();
     println!("cargo::rerun-if-env-changed=MUJOCO_DYNAMIC_LINK_DIR");
     println!("cargo::rerun-if-changed=.mujoco/fetch.py");
     if std::env::var_os("DOCS_RS").is_some() {
@@ -44,4 +46,14 @@ fn fetch_pinned_library() -> PathBuf {
         );
     }
     lib_dir
+}
+
+/// `proto/onnx.proto` → `$OUT_DIR/onnx.rs`, with protox parsing it so no `protoc` is needed.
+fn compile_onnx_proto() {
+    println!("cargo::rerun-if-changed=proto/onnx.proto");
+    let descriptors = protox::compile(["onnx.proto"], ["proto"])
+        .unwrap_or_else(|e| panic!("proto/onnx.proto does not compile: {e}"));
+    prost_build::Config::new()
+        .compile_fds(descriptors)
+        .unwrap_or_else(|e| panic!("generating the ONNX message types failed: {e}"));
 }

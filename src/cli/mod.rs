@@ -4,7 +4,9 @@
 
 mod cluster;
 mod experiment;
+mod export;
 mod predict;
+mod render;
 mod scene;
 mod train;
 
@@ -42,6 +44,10 @@ pub enum Command {
     Train(train::TrainArgs),
     /// Score a CSV/Parquet table with a saved model: one probability per row.
     Predict(predict::PredictArgs),
+    /// Write a model JSON as ONNX (for ONNX Runtime on a robot).
+    Export(export::ExportArgs),
+    /// Draw one attempt offscreen with MuJoCo's renderer (PNG).
+    Render(render::RenderArgs),
 }
 
 #[derive(Debug, clap::Args)]
@@ -101,5 +107,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Scene(args) => Ok(scene::run(&args)?),
         Command::Train(args) => train::run(&args),
         Command::Predict(args) => predict::run(&args),
+        Command::Export(args) => export::run(&args),
+        Command::Render(args) => render::run(&args),
     }
 }

@@ -11,6 +11,8 @@ use super::assemble::Evaluation;
 use super::plot::Figure;
 use super::table::Table;
 use crate::manifest::PlotFormat;
+use crate::render::CameraView;
+use crate::render::gallery::Gallery;
 
 /// Opens the block of wall times.
 pub const TIMINGS_BEGIN: &str = "<!-- timings:begin (differs between runs) -->";
@@ -29,6 +31,8 @@ pub struct ReportContext<'a> {
     pub plot_formats: &'a [PlotFormat],
     /// The `[evaluate] discussion` file's Markdown, shown after the headline numbers.
     pub discussion: Option<&'a str>,
+    /// Pictures of attempts (None: not asked for).
+    pub gallery: Option<&'a Gallery>,
 }
 
 /// Captions under the figures, by stem.
@@ -75,6 +79,71 @@ fn table_section(out: &mut String, table: Option<&Table>) {
             table.stem
         );
     }
+}
+
+/// Per shape, a table with one column per attempt and one row per camera, captions below.
+fn gallery_section(out: &mut String, gallery: &Gallery) {
+    let _ = writeln!(out, "## Gallery\n");
+    let entries = match gallery {
+        Gallery::Omitted(reason) => {
+            let _ = writeln!(
+                out,
+                "> Note: no pictures: {reason}. Then `graspx run --force evaluate` draws them.\n"
+            );
+            return;
+        }
+        Gallery::Drawn(entries) => entries,
+    };
+    let _ = writeln!(
+        out,
+        "For each shape, its first successful and first failed attempt, drawn by MuJoCo's renderer at the saved moment (after closing, before the lift), facing the palm (front) and across the approach (side). Any attempt: `graspx render`.\n"
+    );
+    let mut shapes: Vec<_> = entries.iter().map(|e| e.shape).collect();
+    shapes.dedup();
+    for shape in shapes {
+        let of_shape: Vec<_> = entries.iter().filter(|e| e.shape == shape).collect();
+        let _ = writeln!(out, "### {}\n", shape.name());
+        let header: Vec<&str> = of_shape
+            .iter()
+            .map(|e| if e.success { "success" } else { "failure" })
+            .collect();
+        let _ = writeln!(out, "| camera | {} |", header.join(" | "));
+        let _ = writeln!(out, "|---|{}", "---|".repeat(of_shape.len()));
+        for camera in CameraView::ALL {
+            let cells: Vec<String> = of_shape
+                .iter()
+                .map(|e| {
+                    format!(
+                        "![{} {}]({})",
+                        header_word(e.success),
+                        camera.name(),
+                        e.file(camera)
+                    )
+                })
+                .collect();
+            let _ = writeln!(out, "| {} | {} |", camera.name(), cells.join(" | "));
+        }
+        let _ = writeln!(out);
+        for entry in &of_shape {
+            let _ = writeln!(out, "- {}", entry.caption);
+        }
+        if of_shape.len() < 2 {
+            let _ = writeln!(
+                out,
+                "- No {} attempt of this shape.",
+                if of_shape.iter().any(|e| e.success) {
+                    "failed"
+                } else {
+                    "successful"
+                }
+            );
+        }
+        let _ = writeln!(out);
+    }
+}
+
+fn header_word(success: bool) -> &'static str {
+    if success { "success" } else { "failure" }
 }
 
 /// The report's Markdown.
@@ -137,6 +206,9 @@ pub fn report_markdown(evaluation: &Evaluation, context: &ReportContext<'_>) -> 
             );
         }
     }
+    if let Some(gallery) = context.gallery {
+        gallery_section(&mut out, gallery);
+    }
     let _ = writeln!(out, "## Wall time per stage\n");
     let _ = writeln!(out, "{TIMINGS_BEGIN}");
     let _ = writeln!(out, "{}", context.timings.to_markdown());
@@ -168,6 +240,7 @@ mod tests {
             timings,
             plot_formats: &[PlotFormat::Png],
             discussion: None,
+            gallery: None,
         };
         let evaluation = crate::evaluate::assemble::assemble(
             "smoke",
@@ -224,5 +297,19 @@ mod tests {
             .find("## Where and why ours differ from the paper\n\nOur hand is not the paper's.\n\n## Configuration")
             .expect("the discussion sits between the headline numbers and the configuration");
         assert!(heading > discussed.find("## Headline numbers").unwrap());
+
+        let omitted = Gallery::Omitted("offscreen rendering is not available here".into());
+        let without_pictures = report_markdown(
+            &empty,
+            &ReportContext {
+                gallery: Some(&omitted),
+                ..context.clone()
+            },
+        );
+        assert!(without_pictures.contains(
+            "## Gallery\n\n> Note: no pictures: offscreen rendering is not available here. Then \
+             `graspx run --force evaluate` draws them."
+        ));
+        assert!(!markdown.contains("## Gallery"));
     }
 }

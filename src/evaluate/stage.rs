@@ -30,7 +30,9 @@ use crate::manifest::{
     SimulateSection,
 };
 use crate::noise::artifacts::NOISE_FILE;
+use crate::render::gallery::{self, Gallery};
 use crate::select::artifacts::{FEATURE_SETS_FILE, IMPORTANCES_FILE, REPEATS_FILE, SELECTION_FILE};
+use crate::simulate::stage::SimulateStage;
 
 /// Files at the top of the stage's output.
 pub const REPORT_FILE: &str = "report.md";
@@ -330,11 +332,34 @@ impl EvaluateStage {
         }))
     }
 
-    /// Writes the tables, figures, summary and report; returns (file, rows) for each.
+    /// The gallery: each shape's first success and first failure, drawn (or why not).
+    fn gallery(&self, ctx: &StageContext, table: &MetricsTable) -> Gallery {
+        let design = SimulateStage {
+            seed: self.seed,
+            section: self.simulate.clone(),
+        }
+        .design();
+        let attempts = table
+            .episodes
+            .iter()
+            .copied()
+            .zip(table.labels.iter().copied());
+        let picked = gallery::pick(&design, &self.simulate.shapes, attempts);
+        let progress = ctx.progress("pictures", picked.len() as u64);
+        let drawn = gallery::render(&design, &picked, &|| progress.inc(1));
+        progress.finish();
+        match drawn {
+            Ok(entries) => Gallery::Drawn(entries),
+            Err(error) => Gallery::Omitted(error.to_string()),
+        }
+    }
+
+    /// Writes the tables, figures, pictures, summary and report; returns (file, rows) for each.
     fn write(
         &self,
         ctx: &StageContext,
         evaluation: &Evaluation,
+        gallery: &Gallery,
         report: &str,
     ) -> anyhow::Result<Vec<(String, u64)>> {
         let mut written = Vec::new();
@@ -374,6 +399,13 @@ impl EvaluateStage {
                 )?;
             }
         }
+        if let Gallery::Drawn(entries) = gallery {
+            for entry in entries {
+                for (camera, png) in &entry.pictures {
+                    put(entry.file(*camera), png, 1)?;
+                }
+            }
+        }
         put(
             SUMMARY_FILE.to_owned(),
             evaluation.summary.to_json()?.as_bytes(),
@@ -391,8 +423,9 @@ impl Stage for EvaluateStage {
 
     /// 2: legend columns fitted to the labels; Figure 7 titled by the file name.
     /// 3: the `[evaluate] discussion` section; noise levels without float residue.
+    /// 4: the gallery of rendered attempts.
     fn code_version(&self) -> u32 {
-        3
+        4
     }
 
     fn parameters(&self) -> serde_json::Value {
@@ -437,6 +470,7 @@ impl Stage for EvaluateStage {
             &self.evaluate.reference_feature_set,
             external.as_ref(),
         )?;
+        let gallery = self.gallery(ctx, &table);
         let context = ReportContext {
             experiment: &self.name,
             description: &self.description,
@@ -444,9 +478,10 @@ impl Stage for EvaluateStage {
             timings: Self::timings(ctx, started)?,
             plot_formats: &self.evaluate.plot_formats,
             discussion,
+            gallery: Some(&gallery),
         };
         let report = report_markdown(&evaluation, &context);
-        let written = self.write(ctx, &evaluation, &report)?;
+        let written = self.write(ctx, &evaluation, &gallery, &report)?;
         let output = written
             .iter()
             .fold(StageOutput::new(), |output, (file, rows)| {

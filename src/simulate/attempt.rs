@@ -74,6 +74,8 @@ pub struct Episode {
     pub unstable: bool,
     pub warnings: u32,
     pub steps: u64,
+    /// qpos at the end of the lift (for pictures; not stored in `episodes.parquet`).
+    pub lifted_qpos: Vec<f64>,
 }
 
 fn steps_for(duration: f64, timestep: f64) -> u64 {
@@ -231,5 +233,6 @@ pub fn run_attempt(
         unstable: !finite || warnings > 0,
         warnings,
         steps,
+        lifted_qpos: data.qpos().to_vec(),
     }
 }

@@ -1,8 +1,9 @@
 //! Helpers shared by integration tests.
 
 /// The Python interpreter to check interoperability with: `GRASPX_PYTHON` (CI provisions a venv
-/// with mujoco, pyarrow, pandas, polars and duckdb) or `python3`, if it can import `modules`
-/// (comma-separated). Otherwise prints why the caller skips and returns `None`.
+/// with mujoco, pyarrow, pandas, polars, duckdb, onnx and onnxruntime) or `python3`, if it can
+/// import `modules` (comma-separated). Otherwise prints why the caller skips and returns `None`;
+/// in CI (`CI=true`), where the tools are provisioned, a missing one fails the test instead.
 #[allow(dead_code)]
 pub fn python_with(modules: &str) -> Option<String> {
     let python = std::env::var("GRASPX_PYTHON").unwrap_or_else(|_| "python3".to_owned());
@@ -13,7 +14,12 @@ pub fn python_with(modules: &str) -> Option<String> {
     if ok {
         Some(python)
     } else {
-        println!("SKIPPED: {python} cannot import {modules} (CI provisions them; see .ci/run)");
+        let why = format!("{python} cannot import {modules} (CI provisions them; see .ci/run)");
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "{why}: in CI this test must not skip"
+        );
+        println!("SKIPPED: {why}");
         None
     }
 }

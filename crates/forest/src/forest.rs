@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use crate::bins::BinnedData;
 use crate::error::ForestError;
 use crate::params::{ClassWeight, MaxFeatures, RandomForestParams};
-use crate::tree::{GrowSettings, Tree, TreeSample, grow};
+use crate::tree::{GrowSettings, NodeView, Tree, TreeSample, grow};
 
 /// Version of the JSON model layout; bumped whenever it changes, checked on load.
 pub const FORMAT_VERSION: u32 = 1;
@@ -198,6 +198,11 @@ impl RandomForest {
 
     pub fn tree_count(&self) -> usize {
         self.body.trees.len()
+    }
+
+    /// Each tree's nodes, for exporters (the JSON model's layout stays private).
+    pub fn tree_nodes(&self) -> impl ExactSizeIterator<Item = Vec<NodeView>> + '_ {
+        self.body.trees.iter().map(|tree| tree.views().collect())
     }
 
     /// Total nodes over all trees.

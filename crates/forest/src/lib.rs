@@ -34,3 +34,4 @@ pub use forest::{FORMAT_VERSION, RandomForest};
 pub use importance::sum_by_group;
 pub use linfa::traits::{Fit, Predict, PredictInplace};
 pub use params::{ClassWeight, Criterion, MaxFeatures, RandomForestParams};
+pub use tree::NodeView;

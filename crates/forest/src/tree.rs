@@ -26,6 +26,20 @@ const SMALL_NODE: usize = 48;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub(crate) struct Node(u32, u32, f64);
 
+/// One node of a trained tree as exporters see it. Nodes are in pre-order: a split at index
+/// `i` sends rows with `x[feature] <= threshold` to node `i + 1` and the rest (NaN included) to
+/// node `right`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum NodeView {
+    Split {
+        feature: usize,
+        threshold: f64,
+        right: usize,
+    },
+    /// P(positive) of the rows that reach the leaf.
+    Leaf { probability: f64 },
+}
+
 /// A trained tree.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(transparent)]
@@ -53,6 +67,21 @@ impl Tree {
 
     pub(crate) fn node_count(&self) -> usize {
         self.nodes.len()
+    }
+
+    /// The nodes in stored (pre-order) order, for exporters.
+    pub(crate) fn views(&self) -> impl ExactSizeIterator<Item = NodeView> + '_ {
+        self.nodes.iter().map(|&Node(feature, right, value)| {
+            if feature == LEAF {
+                NodeView::Leaf { probability: value }
+            } else {
+                NodeView::Split {
+                    feature: feature as usize,
+                    threshold: value,
+                    right: right as usize,
+                }
+            }
+        })
     }
 
     /// Checks a loaded tree can be walked without going out of bounds or looping: children

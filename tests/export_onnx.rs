@@ -1,0 +1,247 @@
+//! `graspx export --format onnx` checked by runtimes no one here wrote: the smoke experiment's
+//! select-stage models and a forest trained on all its metric columns are exported, then loaded
+//! by tract (a Rust ONNX runtime) and by Python's `onnx` checker and ONNX Runtime, which score
+//! every row of `metrics.parquet` (float32 inputs) and must give `graspx predict`'s
+//! probabilities to 1e-6 and its labels.
+
+mod support;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use graspx::classifier::{FeatureTable, TrainedClassifier};
+use graspx::engine::{ProgressFactory, RunOptions, StageId};
+use graspx::export::onnx::{IR_VERSION, ML_OPSET, OPSET};
+use graspx::manifest::Manifest;
+use graspx::pipeline;
+use tract_onnx::prelude::*;
+
+const TOLERANCE: f64 = 1e-6;
+
+fn graspx(args: &[&str]) -> Output {
+    let output = Command::new(env!("CARGO_BIN_EXE_graspx"))
+        .args(args)
+        .output()
+        .expect("graspx runs");
+    assert!(
+        output.status.success(),
+        "graspx {args:?}: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    output
+}
+
+fn path_str(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
+
+/// The smoke experiment through the select stage; returns its output directory.
+fn smoke_until_select(base: &Path) -> PathBuf {
+    let manifest =
+        Manifest::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/smoke.toml"))
+            .unwrap();
+    pipeline::pipeline(&manifest, base, ProgressFactory::silent())
+        .unwrap()
+        .run(&RunOptions {
+            until: Some(StageId::Select),
+            force: vec![],
+            jobs: 2,
+        })
+        .unwrap();
+    base.join(manifest.output_dir())
+}
+
+/// One model to check: its JSON, its ONNX export and `graspx predict`'s probabilities.
+struct Case {
+    name: String,
+    model: TrainedClassifier,
+    onnx: PathBuf,
+    expected: Vec<f64>,
+}
+
+fn case(dir: &Path, json: &Path, metrics: &Path) -> Case {
+    let name = json.file_stem().unwrap().to_string_lossy().into_owned();
+    let onnx = dir.join(format!("{name}.onnx"));
+    graspx(&[
+        "export",
+        "--model",
+        path_str(json),
+        "--format",
+        "onnx",
+        "--output",
+        path_str(&onnx),
+    ]);
+    let printed = graspx(&[
+        "predict",
+        "--model",
+        path_str(json),
+        "--input",
+        path_str(metrics),
+    ]);
+    let expected: Vec<f64> = String::from_utf8(printed.stdout)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|line| line.parse().unwrap())
+        .collect();
+    Case {
+        name,
+        model: TrainedClassifier::load(json).unwrap(),
+        onnx,
+        expected,
+    }
+}
+
+/// Probabilities and labels against `graspx predict`, row by row.
+fn compare(case: &Case, runtime: &str, probabilities: &[[f64; 2]], labels: &[i64]) {
+    assert_eq!(probabilities.len(), case.expected.len(), "{}", case.name);
+    assert_eq!(labels.len(), case.expected.len(), "{}", case.name);
+    let mut worst = 0.0f64;
+    for (row, ((&p, [q0, q1]), &label)) in case
+        .expected
+        .iter()
+        .zip(probabilities)
+        .zip(labels)
+        .enumerate()
+    {
+        let error = (q1 - p).abs().max((q0 - (1.0 - p)).abs());
+        worst = worst.max(error);
+        assert!(
+            error <= TOLERANCE,
+            "{runtime}, {}: row {row}: graspx predict {p}, ONNX [{q0}, {q1}]",
+            case.name
+        );
+        if (p - 0.5).abs() > TOLERANCE {
+            assert_eq!(
+                label,
+                i64::from(p > 0.5),
+                "{runtime}, {}: row {row} (p = {p})",
+                case.name
+            );
+        }
+    }
+    println!(
+        "{runtime}, {}: {} rows, largest difference {worst:.2e}",
+        case.name,
+        case.expected.len()
+    );
+}
+
+/// Scores the rows with tract: one [N, 1] float32 tensor per model column.
+fn check_with_tract(case: &Case, metrics: &Path) {
+    let table = FeatureTable::read(metrics, Some(&case.model.columns), None).unwrap();
+    let rows = table.records.nrows();
+    let inputs: TVec<TValue> = (0..table.records.ncols())
+        .map(|j| {
+            let column: Vec<f32> = table.records.column(j).iter().map(|&x| x as f32).collect();
+            Tensor::from_shape(&[rows, 1], &column).unwrap().into()
+        })
+        .collect();
+    let model = tract_onnx::onnx()
+        .model_for_path(&case.onnx)
+        .unwrap()
+        .into_optimized()
+        .unwrap()
+        .into_runnable()
+        .unwrap();
+    let outputs = model.run(inputs).unwrap();
+    let scores = outputs[1].to_array_view::<f32>().unwrap();
+    assert_eq!(scores.shape(), [rows, 2]);
+    let probabilities: Vec<[f64; 2]> = scores
+        .outer_iter()
+        .map(|row| [f64::from(row[0]), f64::from(row[1])])
+        .collect();
+    // tract's label output for the binary layout is the arg-max of the raw per-class sums
+    // (class 0 holds them all), not of the probabilities, so labels come from the latter here.
+    let labels: Vec<i64> = probabilities
+        .iter()
+        .map(|[_, q1]| i64::from(*q1 > 0.5))
+        .collect();
+    compare(case, "tract", &probabilities, &labels);
+}
+
+#[derive(serde::Deserialize)]
+struct PythonRun {
+    ir_version: i64,
+    opsets: std::collections::BTreeMap<String, i64>,
+    inputs: Vec<String>,
+    outputs: Vec<String>,
+    metadata: std::collections::BTreeMap<String, String>,
+    label: Vec<i64>,
+    probabilities: Vec<[f64; 2]>,
+}
+
+/// `onnx.checker.check_model` and ONNX Runtime, through tests/python/onnx_predict.py.
+fn check_with_onnxruntime(python: &str, case: &Case, metrics: &Path) {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/onnx_predict.py");
+    let output = Command::new(python)
+        .arg(&script)
+        .arg(&case.onnx)
+        .arg(metrics)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}: {}",
+        case.name,
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let run: PythonRun = serde_json::from_slice(&output.stdout).unwrap();
+    assert_eq!(run.ir_version, IR_VERSION);
+    assert_eq!(run.opsets["ai.onnx"], OPSET);
+    assert_eq!(run.opsets["ai.onnx.ml"], ML_OPSET);
+    assert_eq!(
+        run.inputs, case.model.columns,
+        "inputs named by the columns"
+    );
+    assert_eq!(run.outputs, ["label", "probabilities"]);
+    assert_eq!(run.metadata["graspx.label"], case.model.label);
+    assert_eq!(run.metadata["graspx.columns"], case.model.columns.join(","));
+    compare(case, "onnxruntime", &run.probabilities, &run.label);
+}
+
+#[test]
+fn exported_forests_predict_the_smoke_metrics_like_graspx_predict() {
+    let dir = tempfile::tempdir().unwrap();
+    let output = smoke_until_select(dir.path());
+    let metrics = output.join("metrics.parquet");
+    // A forest on every metric column: many more thresholds than the selected models.
+    let full = dir.path().join("all_columns.json");
+    graspx(&[
+        "train",
+        "--input",
+        path_str(&metrics),
+        "--label",
+        "success",
+        "--seed",
+        "3",
+        "--output",
+        path_str(&full),
+    ]);
+    let mut jsons = vec![full];
+    let mut saved: Vec<PathBuf> = std::fs::read_dir(&output)
+        .unwrap()
+        .map(|entry| entry.unwrap().path())
+        .filter(|path| {
+            let name = path.file_name().unwrap().to_string_lossy();
+            name.starts_with("model_") && name.ends_with(".json")
+        })
+        .collect();
+    saved.sort();
+    assert!(!saved.is_empty(), "the select stage saves its models");
+    jsons.extend(saved);
+    let cases: Vec<Case> = jsons
+        .iter()
+        .map(|json| case(dir.path(), json, &metrics))
+        .collect();
+    assert!(cases[0].model.columns.len() > 70, "trained on every column");
+    for case in &cases {
+        check_with_tract(case, &metrics);
+    }
+    let Some(python) = support::python_with("onnx, onnxruntime, numpy, pyarrow.parquet") else {
+        return;
+    };
+    for case in &cases {
+        check_with_onnxruntime(&python, case, &metrics);
+    }
+}
