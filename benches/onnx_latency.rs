@@ -110,7 +110,8 @@ fn main() {
                 let inputs: TVec<TValue> =
                     row.iter().map(|&x| tensor2(&[[x as f32]]).into()).collect();
                 let outputs = runnable.run(inputs).expect("tract runs");
-                sum += f64::from(outputs[1].as_slice::<f32>().expect("scores")[1]);
+                let scores = outputs[1].to_plain_array_view::<f32>().expect("scores");
+                sum += f64::from(scores[[0, 1]]);
             }
         }
         sum

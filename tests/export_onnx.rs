@@ -145,11 +145,16 @@ fn check_with_tract(case: &Case, metrics: &Path) {
         .into_runnable()
         .unwrap();
     let outputs = model.run(inputs).unwrap();
-    let scores = outputs[1].to_array_view::<f32>().unwrap();
-    assert_eq!(scores.shape(), [rows, 2]);
+    assert_eq!(outputs[1].shape(), [rows, 2]);
+    let scores: Vec<f32> = outputs[1]
+        .to_plain_array_view::<f32>()
+        .unwrap()
+        .iter()
+        .copied()
+        .collect();
     let probabilities: Vec<[f64; 2]> = scores
-        .outer_iter()
-        .map(|row| [f64::from(row[0]), f64::from(row[1])])
+        .chunks(2)
+        .map(|pair| [f64::from(pair[0]), f64::from(pair[1])])
         .collect();
     // tract's label output for the binary layout is the arg-max of the raw per-class sums
     // (class 0 holds them all), not of the probabilities, so labels come from the latter here.

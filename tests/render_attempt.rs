@@ -77,7 +77,7 @@ fn pictures_show_hand_and_object_where_the_camera_projects_them() {
     let ids = &state.world.ids;
     let (palm, object) = state.palm_and_object();
     let diagonal = graspx::geometry::norm(state.world.object.dimensions);
-    let fovy = model.vis().global.fovy;
+    let fovy = f64::from(model.vis().global.fovy);
     // The same state with the object, or the whole hand, carried 10 m aside.
     let mut no_object = state.qpos.clone();
     no_object[ids.object_qpos] += 10.0;

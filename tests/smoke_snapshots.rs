@@ -150,6 +150,24 @@ fn smoke_experiment_results_are_pinned_and_independent_of_jobs() {
         assert!(first.contains_key(expected), "{expected} not published");
     }
 
+    // The gallery: two pictures per drawn attempt, at least one attempt per shape (a note
+    // instead where this machine cannot render; CI installs what rendering needs).
+    let text = without_timings(&report.0);
+    assert!(text.contains("## Gallery"));
+    let pictures = first
+        .keys()
+        .filter(|name| name.starts_with("figures/gallery/") && name.ends_with(".png"))
+        .count();
+    if text.contains("> Note: no pictures") {
+        assert!(std::env::var("CI").as_deref() != Ok("true"), "{text}");
+        println!("SKIPPED gallery: this machine cannot render");
+    } else {
+        let captions =
+            text.matches("\n- Success: ").count() + text.matches("\n- Failure: ").count();
+        assert!(captions >= manifest.simulate.shapes.len(), "{text}");
+        assert_eq!(pictures, 2 * captions);
+    }
+
     // The report's tables, as Markdown (already rounded for people, coarser than `precision`).
     let tables: String = first
         .iter()

@@ -81,10 +81,10 @@ pub fn render(
         let state = attempt_state(design, episode, RenderMoment::Saved).map_err(|error| {
             RenderError::Render(format!("re-simulating attempt {episode}: {error}"))
         })?;
-        let offscreen = match &mut renderer {
-            Some(offscreen) => offscreen,
-            None => renderer.insert(Offscreen::new(&state.world.model, WIDTH, HEIGHT)?),
-        };
+        if renderer.is_none() {
+            renderer = Some(Offscreen::new(&state.world.model, WIDTH, HEIGHT)?);
+        }
+        let offscreen = renderer.as_mut().expect("created above");
         let (palm, object) = state.palm_and_object();
         let diagonal = geometry::norm(state.world.object.dimensions);
         let mut pictures = Vec::new();
