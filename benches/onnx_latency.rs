@@ -17,7 +17,7 @@ use std::time::Instant;
 
 use graspx::classifier::{FeatureTable, TrainedClassifier};
 use graspx::engine::{ProgressFactory, RunOptions, StageId};
-use graspx::export::OnnxExport;
+use graspx::export::{OnnxExport, Precision};
 use graspx::forest::RandomForestParams;
 use graspx::manifest::Manifest;
 use graspx::pipeline;
@@ -69,7 +69,13 @@ fn main() {
         forest,
     };
     let onnx = dir.path().join("model.onnx");
-    std::fs::write(&onnx, OnnxExport::new(&model).expect("export").bytes).expect("write");
+    std::fs::write(
+        &onnx,
+        OnnxExport::new(&model, Precision::Float)
+            .expect("export")
+            .bytes,
+    )
+    .expect("write");
     let rows: Vec<Vec<f64>> = table
         .records
         .rows()

@@ -1,8 +1,9 @@
 //! `graspx export --format onnx` checked by runtimes no one here wrote: the smoke experiment's
 //! select-stage models and a forest trained on all its metric columns are exported, then loaded
 //! by tract (a Rust ONNX runtime) and by Python's `onnx` checker and ONNX Runtime, which score
-//! every row of `metrics.parquet` (float32 inputs) and must give `graspx predict`'s
-//! probabilities to 1e-6 and its labels.
+//! every row of `metrics.parquet` and must give `graspx predict`'s probabilities to 1e-6 and its
+//! labels: the `--precision double` export on the metrics as they are, the default float32
+//! export (the one tract runs) on the metrics rounded to float32, the inputs it is exact for.
 
 mod support;
 
@@ -10,6 +11,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use graspx::classifier::{FeatureTable, TrainedClassifier};
+use graspx::engine::parquet_io::{read_parquet, write_parquet_atomic};
 use graspx::engine::{ProgressFactory, RunOptions, StageId};
 use graspx::export::onnx::{IR_VERSION, ML_OPSET, OPSET};
 use graspx::manifest::Manifest;
@@ -51,23 +53,33 @@ fn smoke_until_select(base: &Path) -> PathBuf {
     base.join(manifest.output_dir())
 }
 
-/// One model to check: its JSON, its ONNX export and `graspx predict`'s probabilities.
+/// One model to check: its JSON, one ONNX export, the table it scores and `graspx predict`'s
+/// probabilities on that table.
 struct Case {
     name: String,
     model: TrainedClassifier,
     onnx: PathBuf,
+    table: PathBuf,
     expected: Vec<f64>,
 }
 
-fn case(dir: &Path, json: &Path, metrics: &Path) -> Case {
-    let name = json.file_stem().unwrap().to_string_lossy().into_owned();
-    let onnx = dir.join(format!("{name}.onnx"));
+fn case(dir: &Path, json: &Path, precision: &str, table: &Path) -> Case {
+    let name = format!(
+        "{} ({precision})",
+        json.file_stem().unwrap().to_string_lossy()
+    );
+    let onnx = dir.join(format!(
+        "{}_{precision}.onnx",
+        json.file_stem().unwrap().to_string_lossy()
+    ));
     graspx(&[
         "export",
         "--model",
         path_str(json),
         "--format",
         "onnx",
+        "--precision",
+        precision,
         "--output",
         path_str(&onnx),
     ]);
@@ -76,7 +88,7 @@ fn case(dir: &Path, json: &Path, metrics: &Path) -> Case {
         "--model",
         path_str(json),
         "--input",
-        path_str(metrics),
+        path_str(table),
     ]);
     let expected: Vec<f64> = String::from_utf8(printed.stdout)
         .unwrap()
@@ -88,6 +100,7 @@ fn case(dir: &Path, json: &Path, metrics: &Path) -> Case {
         name,
         model: TrainedClassifier::load(json).unwrap(),
         onnx,
+        table: table.to_path_buf(),
         expected,
     }
 }
@@ -128,8 +141,8 @@ fn compare(case: &Case, runtime: &str, probabilities: &[[f64; 2]], labels: &[i64
 }
 
 /// Scores the rows with tract: one [N, 1] float32 tensor per model column.
-fn check_with_tract(case: &Case, metrics: &Path) {
-    let table = FeatureTable::read(metrics, Some(&case.model.columns), None).unwrap();
+fn check_with_tract(case: &Case) {
+    let table = FeatureTable::read(&case.table, Some(&case.model.columns), None).unwrap();
     let rows = table.records.nrows();
     let inputs: TVec<TValue> = (0..table.records.ncols())
         .map(|j| {
@@ -177,12 +190,12 @@ struct PythonRun {
 }
 
 /// `onnx.checker.check_model` and ONNX Runtime, through tests/python/onnx_predict.py.
-fn check_with_onnxruntime(python: &str, case: &Case, metrics: &Path) {
+fn check_with_onnxruntime(python: &str, case: &Case) {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/onnx_predict.py");
     let output = Command::new(python)
         .arg(&script)
         .arg(&case.onnx)
-        .arg(metrics)
+        .arg(&case.table)
         .output()
         .unwrap();
     assert!(
@@ -235,18 +248,55 @@ fn exported_forests_predict_the_smoke_metrics_like_graspx_predict() {
     saved.sort();
     assert!(!saved.is_empty(), "the select stage saves its models");
     jsons.extend(saved);
-    let cases: Vec<Case> = jsons
+    // The metrics as a float32 sensor would deliver them: every Float64 column rounded.
+    let rounded = dir.path().join("metrics_f32.parquet");
+    round_to_f32(&metrics, &rounded);
+    let floats: Vec<Case> = jsons
         .iter()
-        .map(|json| case(dir.path(), json, &metrics))
+        .map(|json| case(dir.path(), json, "float", &rounded))
         .collect();
-    assert!(cases[0].model.columns.len() > 70, "trained on every column");
-    for case in &cases {
-        check_with_tract(case, &metrics);
+    let doubles: Vec<Case> = jsons
+        .iter()
+        .map(|json| case(dir.path(), json, "double", &metrics))
+        .collect();
+    assert!(
+        floats[0].model.columns.len() > 70,
+        "trained on every column"
+    );
+    for case in &floats {
+        check_with_tract(case);
     }
     let Some(python) = support::python_with("onnx, onnxruntime, numpy, pyarrow.parquet") else {
         return;
     };
-    for case in &cases {
-        check_with_onnxruntime(&python, case, &metrics);
+    for case in floats.iter().chain(&doubles) {
+        check_with_onnxruntime(&python, case);
     }
+}
+
+/// Writes `input` with every Float64 column rounded to float32 (and stored as Float64 again).
+fn round_to_f32(input: &Path, output: &Path) {
+    use arrow::array::{Array, ArrayRef, Float64Array, RecordBatch};
+    use arrow::datatypes::DataType;
+    use std::sync::Arc;
+    let batch = read_parquet(input).unwrap();
+    let columns: Vec<ArrayRef> = batch
+        .columns()
+        .iter()
+        .map(|column| match column.data_type() {
+            DataType::Float64 => {
+                let values = column.as_any().downcast_ref::<Float64Array>().unwrap();
+                assert_eq!(values.null_count(), 0);
+                let rounded: Vec<f64> = values
+                    .values()
+                    .iter()
+                    .map(|&x| f64::from(x as f32))
+                    .collect();
+                Arc::new(Float64Array::from(rounded)) as ArrayRef
+            }
+            _ => Arc::clone(column),
+        })
+        .collect();
+    let rounded = RecordBatch::try_new(batch.schema(), columns).unwrap();
+    write_parquet_atomic(output, &batch.schema(), &[rounded]).unwrap();
 }

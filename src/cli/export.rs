@@ -8,7 +8,7 @@ use anyhow::Context;
 use super::Failure;
 use crate::classifier::TrainedClassifier;
 use crate::engine::atomic::write_file_atomic;
-use crate::export::OnnxExport;
+use crate::export::{OnnxExport, Precision};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum ExportFormat {
@@ -24,6 +24,10 @@ pub struct ExportArgs {
     /// The format to write.
     #[arg(long, value_enum, default_value = "onnx")]
     pub format: ExportFormat,
+    /// Inputs and thresholds: float (float32, every runtime; exact for float32 inputs) or
+    /// double (float64, ONNX Runtime; exact for every input).
+    #[arg(long, value_enum, default_value = "float")]
+    pub precision: Precision,
     /// Where to write the exported model (e.g. model.onnx).
     #[arg(long, value_name = "FILE")]
     pub output: PathBuf,
@@ -33,18 +37,19 @@ pub fn run(args: &ExportArgs) -> Result<(), Failure> {
     let model = TrainedClassifier::load(&args.model).map_err(Failure::input)?;
     match args.format {
         ExportFormat::Onnx => {
-            let export = OnnxExport::new(&model)
+            let export = OnnxExport::new(&model, args.precision)
                 .with_context(|| format!("{}", args.model.display()))
                 .map_err(Failure::input)?;
             write_file_atomic(&args.output, &export.bytes)
                 .with_context(|| format!("writing {}", args.output.display()))?;
             eprintln!(
-                "wrote {}: {} trees, {} nodes; inputs {} (float32 [N, 1] each), outputs label, \
+                "wrote {}: {} trees, {} nodes; inputs {} ({} [N, 1] each), outputs label, \
                  probabilities",
                 args.output.display(),
                 export.trees,
                 export.nodes,
-                model.columns.join(", ")
+                model.columns.join(", "),
+                args.precision.element_name()
             );
         }
     }

@@ -4,4 +4,4 @@
 
 pub mod onnx;
 
-pub use onnx::{ExportError, OnnxExport, f32_threshold};
+pub use onnx::{ExportError, OnnxExport, Precision, f32_threshold};

@@ -3,7 +3,7 @@
 //! feature column, named by the model's columns in order, so a robot runs the classifier with
 //! ONNX Runtime (or tract, or any ONNX-ML runtime) and no graspx.
 //!
-//! The graph: inputs `<column>` (float32, shape [N, 1] each) → `Concat(axis = 1)` →
+//! The graph: inputs `<column>` (float32, or float64, shape [N, 1] each) → `Concat(axis = 1)` →
 //! `TreeEnsembleClassifier` → outputs `label` (int64 [N], 1 = the model's label holds) and
 //! `probabilities` (float32 [N, 2]: P(not label), P(label)). The model's `metadata_props`
 //! name the columns, the label and the classes. IR version 8 with opsets 17 (default domain)
@@ -18,11 +18,14 @@
 //! inputs the exported trees take the same branches as `graspx predict`, and the probabilities
 //! differ only by float32 rounding of the leaf weights and their sum (< 1e-6).
 //!
-//! An f64 value `x` handed to the model is rounded to float32 by the caller first. It still
-//! takes our branch unless it lies in the same float32 gap as a threshold (within one float32
-//! step, ~6e-8 relative, of it) on the wrong side of `t`: then rounding may carry it across. Our
-//! thresholds are midpoints between distinct training values, so that needs a value within
-//! ~1e-7 of a split's midpoint; the test checks the smoke metrics have none.
+//! An f64 value `x` handed to the float32 model is rounded to float32 by the caller first. It
+//! still takes our branch unless it lies in the same float32 gap as a threshold (within one
+//! float32 step, ~6e-8 relative, of it): then rounding may carry it across. Fully grown trees do
+//! split between training values closer than that (metrics that differ only by rounding noise
+//! from attempt to attempt), so on the smoke metrics as f64 the float32 model disagrees with
+//! `graspx predict` on many rows. [`Precision::Double`] avoids that: float64 inputs, thresholds
+//! as a double tensor (`nodes_values_as_tensor`, ai.onnx.ml 3), the same branches as ours for
+//! every value; ONNX Runtime runs it, tract (float32 only) does not.
 //!
 //! Leaves: ONNX Runtime's (and scikit-learn-onnx's) binary layout. The leaf with
 //! P(positive) = p carries one weight, p/T (T trees), under class id 0; with two class labels
@@ -64,6 +67,17 @@ const FEATURES_TENSOR: &str = "graspx_features";
 /// The symbolic batch dimension.
 const BATCH: &str = "N";
 
+/// The element type of the inputs and thresholds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Precision {
+    /// float32 inputs and thresholds: every ONNX-ML runtime (ONNX Runtime, tract, …); the same
+    /// branches as ours for float32 inputs.
+    Float,
+    /// float64 inputs and thresholds (`nodes_values_as_tensor`): the same branches as ours for
+    /// every input; ONNX Runtime, not tract.
+    Double,
+}
+
 #[derive(Debug, Error)]
 pub enum ExportError {
     #[error(
@@ -84,8 +98,8 @@ pub struct OnnxExport {
 }
 
 impl OnnxExport {
-    /// Encodes `model` as an ONNX model.
-    pub fn new(model: &TrainedClassifier) -> Result<OnnxExport, ExportError> {
+    /// Encodes `model` as an ONNX model with inputs and thresholds of `precision`.
+    pub fn new(model: &TrainedClassifier, precision: Precision) -> Result<OnnxExport, ExportError> {
         for (index, column) in model.columns.iter().enumerate() {
             if model.columns[..index].contains(column) {
                 return Err(ExportError::Duplicate {
@@ -98,7 +112,7 @@ impl OnnxExport {
                 });
             }
         }
-        let proto = model_proto(model);
+        let proto = model_proto(model, precision);
         Ok(OnnxExport {
             bytes: proto.encode_to_vec(),
             trees: model.forest.tree_count(),
@@ -118,7 +132,7 @@ pub fn f32_threshold(t: f64) -> f32 {
     }
 }
 
-fn model_proto(model: &TrainedClassifier) -> pb::ModelProto {
+fn model_proto(model: &TrainedClassifier, precision: Precision) -> pb::ModelProto {
     let label = &model.label;
     let metadata = [
         ("graspx.columns", model.columns.join(",")),
@@ -140,12 +154,13 @@ fn model_proto(model: &TrainedClassifier) -> pb::ModelProto {
         producer_name: Some("graspx".into()),
         producer_version: Some(env!("CARGO_PKG_VERSION").into()),
         doc_string: Some(format!(
-            "graspx random forest predicting `{label}` from {} feature columns (one float32 \
-             [N, 1] input each, in the model's column order); outputs `{LABEL_OUTPUT}` (1 = \
-             {label}) and `{PROBABILITIES_OUTPUT}` [P(not {label}), P({label})].",
-            model.columns.len()
+            "graspx random forest predicting `{label}` from {} feature columns (one {} [N, 1] \
+             input each, in the model's column order); outputs `{LABEL_OUTPUT}` (1 = {label}) \
+             and `{PROBABILITIES_OUTPUT}` [P(not {label}), P({label})].",
+            model.columns.len(),
+            precision.element_name()
         )),
-        graph: Some(graph(model)),
+        graph: Some(graph(model, precision)),
         metadata_props: metadata
             .into_iter()
             .map(|(key, value)| pb::StringStringEntryProto {
@@ -157,7 +172,24 @@ fn model_proto(model: &TrainedClassifier) -> pb::ModelProto {
     }
 }
 
-fn graph(model: &TrainedClassifier) -> pb::GraphProto {
+impl Precision {
+    fn element(self) -> DataType {
+        match self {
+            Precision::Float => DataType::Float,
+            Precision::Double => DataType::Double,
+        }
+    }
+
+    /// The inputs' element type as ONNX names it.
+    pub fn element_name(self) -> &'static str {
+        match self {
+            Precision::Float => "float32",
+            Precision::Double => "float64",
+        }
+    }
+}
+
+fn graph(model: &TrainedClassifier, precision: Precision) -> pb::GraphProto {
     let concat = pb::NodeProto {
         input: model.columns.clone(),
         output: vec![FEATURES_TENSOR.into()],
@@ -172,7 +204,7 @@ fn graph(model: &TrainedClassifier) -> pb::GraphProto {
         name: Some("forest".into()),
         op_type: Some("TreeEnsembleClassifier".into()),
         domain: Some(ML_DOMAIN.into()),
-        attribute: ensemble_attributes(model),
+        attribute: ensemble_attributes(model, precision),
         ..Default::default()
     };
     let batch = || Dimension {
@@ -189,7 +221,7 @@ fn graph(model: &TrainedClassifier) -> pb::GraphProto {
         input: model
             .columns
             .iter()
-            .map(|column| tensor_value(column, DataType::Float, vec![batch(), fixed(1)]))
+            .map(|column| tensor_value(column, precision.element(), vec![batch(), fixed(1)]))
             .collect(),
         output: vec![
             tensor_value(LABEL_OUTPUT, DataType::Int64, vec![batch()]),
@@ -205,7 +237,7 @@ fn graph(model: &TrainedClassifier) -> pb::GraphProto {
 
 /// The `TreeEnsembleClassifier` attributes: one entry per node in `nodes_*` (node ids are our
 /// pre-order indices, so the true branch of node `i` is `i + 1`), one per leaf in `class_*`.
-fn ensemble_attributes(model: &TrainedClassifier) -> Vec<pb::AttributeProto> {
+fn ensemble_attributes(model: &TrainedClassifier, precision: Precision) -> Vec<pb::AttributeProto> {
     let forest = &model.forest;
     let scale = 1.0 / forest.tree_count() as f64;
     let mut nodes = NodeColumns::default();
@@ -224,7 +256,7 @@ fn ensemble_attributes(model: &TrainedClassifier) -> Vec<pb::AttributeProto> {
                 } => {
                     nodes.feature.push(feature as i64);
                     nodes.mode.push(b"BRANCH_LEQ".to_vec());
-                    nodes.value.push(f32_threshold(threshold));
+                    nodes.value.push(threshold);
                     nodes.true_id.push(id + 1);
                     nodes.false_id.push(right as i64);
                 }
@@ -248,7 +280,21 @@ fn ensemble_attributes(model: &TrainedClassifier) -> Vec<pb::AttributeProto> {
         ints_attribute("nodes_nodeids", nodes.id),
         ints_attribute("nodes_featureids", nodes.feature),
         strings_attribute("nodes_modes", nodes.mode),
-        floats_attribute("nodes_values", nodes.value),
+        match precision {
+            Precision::Float => floats_attribute(
+                "nodes_values",
+                nodes.value.into_iter().map(f32_threshold).collect(),
+            ),
+            Precision::Double => pb::AttributeProto {
+                t: Some(pb::TensorProto {
+                    dims: vec![nodes.value.len() as i64],
+                    data_type: Some(DataType::Double as i32),
+                    double_data: nodes.value,
+                    ..Default::default()
+                }),
+                ..attribute("nodes_values_as_tensor", AttributeType::Tensor)
+            },
+        },
         ints_attribute("nodes_truenodeids", nodes.true_id),
         ints_attribute("nodes_falsenodeids", nodes.false_id),
         ints_attribute("class_treeids", leaves.tree),
@@ -265,7 +311,7 @@ struct NodeColumns {
     id: Vec<i64>,
     feature: Vec<i64>,
     mode: Vec<Vec<u8>>,
-    value: Vec<f32>,
+    value: Vec<f64>,
     true_id: Vec<i64>,
     false_id: Vec<i64>,
 }
@@ -382,7 +428,7 @@ mod tests {
             label: "ok".into(),
             forest,
         };
-        let error = OnnxExport::new(&model).unwrap_err();
+        let error = OnnxExport::new(&model, Precision::Float).unwrap_err();
         assert!(error.to_string().contains("`label`"), "{error}");
     }
 }

@@ -1,6 +1,6 @@
 """Checks an ONNX model written by `graspx export` with the ONNX project's own checker and scores
 a Parquet table with ONNX Runtime, the way a user would: each model input is the table column of
-that name, as float32 [N, 1]. Prints JSON (opsets, input and output names, label,
+that name, as an [N, 1] array of the input's element type (float32, or float64). Prints JSON (opsets, input and output names, label,
 probabilities) for tests/export_onnx.rs to compare with `graspx predict`.
 
 Usage: python onnx_predict.py MODEL.onnx TABLE.parquet
@@ -21,8 +21,11 @@ def main(model_path, table_path):
     session = onnxruntime.InferenceSession(model_path, providers=["CPUExecutionProvider"])
     table = pq.read_table(table_path)
     inputs = [i.name for i in session.get_inputs()]
+    # Each input in the element type the model declares (float32, or float64).
+    dtypes = {i.name: np.float64 if i.type == "tensor(double)" else np.float32
+              for i in session.get_inputs()}
     feeds = {
-        name: np.asarray(table.column(name), dtype=np.float64).astype(np.float32)[:, None]
+        name: np.asarray(table.column(name), dtype=np.float64).astype(dtypes[name])[:, None]
         for name in inputs
     }
     label, probabilities = session.run(["label", "probabilities"], feeds)
