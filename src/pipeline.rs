@@ -19,7 +19,7 @@ use crate::manifest::Manifest;
 use crate::noise::NoiseStage;
 use crate::select::SelectStage;
 use crate::simulate::stage::SimulateStage;
-use crate::{extract, noise, select, simulate};
+use crate::{evaluate, extract, noise, select, simulate};
 
 /// The stages of `manifest`, in pipeline order.
 pub fn stages(manifest: &Manifest) -> Vec<Box<dyn Stage>> {
@@ -58,7 +58,13 @@ pub fn artifact_schemas() -> Vec<(&'static str, SchemaRef)> {
             "importances.arrow.json",
             select::artifacts::importances_schema(),
         ),
+        ("survival.arrow.json", select::artifacts::survival_schema()),
+        ("margins.arrow.json", select::artifacts::margins_schema()),
         ("noise.arrow.json", noise::artifacts::noise_schema()),
+        (
+            "external_predictions.arrow.json",
+            evaluate::predictions::predictions_schema(),
+        ),
     ]
 }
 

@@ -2,6 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
+use graspx::extract::features::FeatureItem;
 use graspx::extract::registry::{MetricGroup, RANGEFINDER_GROUPS};
 use graspx::manifest::{
     ClassWeight, Criterion, Manifest, MaxFeatures, Moment, NoiseMode, PlotFormat, SelectRun,
@@ -35,18 +36,31 @@ fn a_name_alone_gets_the_papers_values() {
     assert_eq!(simulate.orientations, Orientation::ALL);
     assert_eq!(simulate.attempts_per_configuration, 1875);
     assert_eq!(simulate.chunk_size, 250);
-    assert_eq!(simulate.timestep, 0.002);
+    assert_eq!(simulate.timestep, 0.004);
+    assert_eq!(simulate.finger_start_duration, 0.0);
+    assert_eq!(simulate.settle_duration, 0.0);
     assert_eq!(simulate.close_duration, 1.0);
+    assert_eq!(simulate.grasp_duration, 6.04);
     assert_eq!(simulate.random_motion_fraction, 0.2);
-    assert_eq!(simulate.closing_speed, [0.5, 1.5]);
-    assert_eq!(simulate.random_motion_speed, 1.5);
-    assert_eq!(simulate.lift_speed, 0.2);
-    assert_eq!(simulate.lift_duration, 1.5);
+    assert_eq!(simulate.closing_speed, [0.0, 0.4]);
+    assert_eq!(simulate.random_motion_speed, 0.4);
+    assert_eq!(simulate.lift_speed, 0.15);
+    assert_eq!(simulate.lift_finger_speed, 0.05);
+    assert_eq!(simulate.lift_duration, 3.0);
     assert_eq!(simulate.success_height, 0.195);
-    assert!((simulate.tilt_noise_sigma - 0.0873).abs() < 1e-4);
-    assert!((simulate.tilt_noise_clip - 0.1745).abs() < 1e-4);
-    assert_eq!(simulate.object_offset, [0.03, 0.03, 0.0]);
+    assert_eq!(simulate.lift_end_height, 0.4);
+    assert!(simulate.end_when_decided);
+    assert!((simulate.tilt_noise_sigma - 0.087).abs() < 1e-12);
+    assert!((simulate.tilt_noise_clip - 0.0873).abs() < 1e-4);
+    assert_eq!(simulate.object_offset.across, 0.08);
+    assert_eq!(simulate.object_offset.depth, 0.03);
+    assert_eq!(simulate.object_offset.depth_taper, 0.07);
+    assert_eq!(simulate.object_offset.top_down_radius, 0.5);
     assert_eq!(simulate.near_contact_distance, 0.05);
+    assert_eq!(simulate.start_clearance, 0.03);
+    assert!(!simulate.balance.enabled);
+    assert_eq!(simulate.balance.failure_fraction, 0.75);
+    assert_eq!(simulate.balance.attempt_limit, 2.0);
 
     assert_eq!(manifest.extract.groups, MetricGroup::ALL);
     assert_eq!(manifest.extract.moment, Moment::AfterClosing);
@@ -85,7 +99,9 @@ fn a_name_alone_gets_the_papers_values() {
         manifest.evaluate.plot_formats,
         [PlotFormat::Svg, PlotFormat::Png]
     );
-    assert_eq!(manifest.evaluate.snapshot_precision, 4);
+    assert!(manifest.evaluate.external_filter.is_empty());
+    assert!(!manifest.evaluate.fill_object_size);
+    assert!(manifest.evaluate.external_include_selected);
 }
 
 #[test]
@@ -162,13 +178,34 @@ fn every_key_of_the_full_fixture_is_read() {
     assert_eq!(manifest.experiment.seed, 42);
     assert_eq!(manifest.simulate.shapes, [Shape::Box, Shape::Vase]);
     assert_eq!(manifest.simulate.sizes, [Size::Large, Size::Small]);
-    assert_eq!(manifest.simulate.object_offset, [0.02, 0.01, 0.005]);
+    assert_eq!(manifest.simulate.object_offset.across, 0.07);
+    assert_eq!(manifest.simulate.object_offset.top_down_radius, 0.25);
+    assert!(manifest.simulate.balance.enabled);
     assert_eq!(manifest.total_attempts(), 2 * 2 * 40);
     assert_eq!(manifest.extract.moment, Moment::NearContact);
     assert_eq!(manifest.select.runs, [SelectRun::WithoutRangefinders]);
     assert_eq!(
         manifest.noise.feature_sets["pose"],
-        [MetricGroup::WristPos, MetricGroup::ObjPos]
+        [
+            FeatureItem::Group(MetricGroup::WristPos),
+            FeatureItem::Group(MetricGroup::ObjPos)
+        ]
+    );
+    // Groups first, then single columns, each in registry order.
+    let names: Vec<&str> = manifest.noise.feature_sets["sensing"]
+        .iter()
+        .map(|item| item.name())
+        .collect();
+    assert_eq!(
+        names,
+        ["range_palm", "gravity", "obj_pos.z", "range_palm.x_pos"]
+    );
+    assert_eq!(
+        manifest.evaluate.external_filter,
+        std::collections::BTreeMap::from([
+            ("moment".to_owned(), "after_closing".to_owned()),
+            ("trial".to_owned(), "3".to_owned()),
+        ])
     );
     assert_eq!(manifest.classifier.max_features, MaxFeatures::Fraction(0.5));
     assert_eq!(manifest.classifier.max_depth, Some(12));

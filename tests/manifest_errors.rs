@@ -90,6 +90,84 @@ fn unknown_group_suggests_the_closest_group() {
         "noise.feature_sets.mine[0]",
     );
     assert_eq!(in_feature_set.suggestion.as_deref(), Some("wrist_pos"));
+    assert_eq!(
+        in_feature_set.message,
+        "unknown metric group or column \"wrist\""
+    );
+}
+
+#[test]
+fn a_feature_set_may_list_columns_and_a_misspelt_column_is_located() {
+    let manifest = Manifest::from_str(
+        &format!("{HEADER}[noise.feature_sets]\nreal = [\"obj_pos\", \"finger_obj_dist_distal.f1_mid\"]\n"),
+        "experiments/x.toml",
+    )
+    .expect("a group and a column");
+    assert_eq!(manifest.noise.feature_sets["real"].len(), 2);
+
+    let typo = error_after_header(
+        "[noise.feature_sets]\nreal = [\"obj_pos\", \"finger_obj_dist_distal.f1_mdi\"]\n",
+    );
+    assert_at(
+        &typo,
+        ErrorKind::UnknownName,
+        4,
+        20,
+        "noise.feature_sets.real[1]",
+    );
+    assert_eq!(
+        typo.suggestion.as_deref(),
+        Some("finger_obj_dist_distal.f1_mid")
+    );
+    assert!(
+        typo.allowed
+            .as_deref()
+            .expect("allowed")
+            .contains("obj_pos, hand_slides"),
+        "groups and columns are both listed: {typo}"
+    );
+
+    // A column of a group the extract stage does not compute.
+    let unextracted = error_after_header(
+        "[extract]\ngroups = [\"obj_pos\"]\n[noise.feature_sets]\nmine = [\"obj_pos.x\", \"range_palm.centre\"]\n",
+    );
+    assert_at(
+        &unextracted,
+        ErrorKind::InvalidValue,
+        6,
+        8,
+        "noise.feature_sets.mine",
+    );
+    assert_eq!(
+        unextracted.message,
+        "feature set \"mine\" uses column \"range_palm.centre\" of group \"range_palm\", which is not extracted"
+    );
+}
+
+#[test]
+fn a_row_filter_takes_text_integers_and_booleans_and_rejects_tables() {
+    let manifest = Manifest::from_str(
+        &format!("{HEADER}[evaluate]\nexternal_filter = {{ source = \"real_robot\", trial = 3, success = true }}\n"),
+        "experiments/x.toml",
+    )
+    .expect("a valid filter");
+    let filter = &manifest.evaluate.external_filter;
+    assert_eq!(filter["source"], "real_robot");
+    assert_eq!(filter["trial"], "3");
+    assert_eq!(filter["success"], "true");
+
+    let nested = error_after_header("[evaluate]\nexternal_filter = { source = { a = 1 } }\n");
+    assert_eq!(nested.kind, ErrorKind::InvalidValue, "{nested}");
+    assert_eq!(nested.key, "evaluate.external_filter");
+    assert_eq!(nested.line, 4);
+    assert!(
+        nested
+            .allowed
+            .as_deref()
+            .expect("allowed")
+            .starts_with("`column = value` pairs"),
+        "{nested}"
+    );
 }
 
 #[test]
@@ -112,7 +190,9 @@ fn unknown_key_suggests_a_key_of_the_same_section() {
     assert_eq!(error.found.as_deref(), Some("stratfy"));
     assert_eq!(
         error.allowed.as_deref(),
-        Some("test_fraction, stratify, rangefinder_groups, forward_min_gain, repeats, runs")
+        Some(
+            "test_fraction, stratify, rangefinder_groups, forward_min_gain, repeats, runs, candidate_scoring, search_seeds"
+        )
     );
     assert_eq!(error.suggestion.as_deref(), Some("stratify"));
 }
@@ -259,11 +339,11 @@ fn a_range_pair_must_be_ordered_and_have_two_ends() {
     assert_eq!(reversed.found.as_deref(), Some("[0.9, 0.3]"));
     assert_eq!(
         reversed.allowed.as_deref(),
-        Some("[min, max] with 0 < min ≤ max ≤ 1.5, in rad/s")
+        Some("[min, max] with 0 ≤ min ≤ max ≤ 0.8, in rad/s")
     );
 
     // Faster than the finger actuators can go would saturate silently.
-    let too_fast = error_after_header("[simulate]\nclosing_speed = [0.5, 2.0]\n");
+    let too_fast = error_after_header("[simulate]\nclosing_speed = [0.5, 0.9]\n");
     assert_at(
         &too_fast,
         ErrorKind::InvalidValue,
@@ -276,25 +356,22 @@ fn a_range_pair_must_be_ordered_and_have_two_ends() {
     assert_eq!(too_fast.message, "out of range", "{too_fast}");
     assert_eq!(
         too_fast.allowed.as_deref(),
-        Some("a number in [0, 1.5] rad/s"),
+        Some("a number in [0, 0.8] rad/s"),
         "{too_fast}"
     );
 
     let three = error_after_header("[simulate]\nclosing_speed = [0.3, 0.5, 0.8]\n");
     assert_eq!(three.message, "3 numbers where 2 belong");
 
-    let negative = error_after_header("[simulate]\nobject_offset = [0.01, -0.01, 0.0]\n");
+    let negative = error_after_header("[simulate.object_offset]\ndepth = -0.01\n");
     assert_at(
         &negative,
         ErrorKind::InvalidValue,
         4,
-        17,
-        "simulate.object_offset",
+        9,
+        "simulate.object_offset.depth",
     );
-    assert_eq!(
-        negative.allowed.as_deref(),
-        Some("three numbers, each a number in [0, 0.2] m")
-    );
+    assert_eq!(negative.allowed.as_deref(), Some("a number in [0, 0.3] m"));
 }
 
 #[test]
@@ -432,6 +509,122 @@ fn rules_across_keys_are_checked_and_located() {
 }
 
 #[test]
+fn a_lift_that_cannot_reach_the_success_height_is_located_at_the_key_written() {
+    // 0.15 m/s for 0.5 s lifts 0.075 m, short of the default 0.195 m: the error is at the key
+    // the file writes.
+    let short = error_after_header("[simulate]\nlift_duration = 0.5\n");
+    assert_at(
+        &short,
+        ErrorKind::InvalidValue,
+        4,
+        17,
+        "simulate.lift_duration",
+    );
+    assert!(
+        short.message.contains("at most 0.075 m")
+            && short.message.contains("success_height 0.195 m"),
+        "{short}"
+    );
+    assert!(
+        short
+            .allowed
+            .as_deref()
+            .is_some_and(|a| a.starts_with("success_height ≤ 0.075 m")),
+        "{short}"
+    );
+
+    // Faster than the slide actuator's limit does not help: 0.5 m/s × 0.3 s = 0.15 m.
+    let capped = error_after_header("[simulate]\nlift_speed = 2.0\nlift_duration = 0.3\n");
+    assert_eq!(capped.key, "simulate.lift_duration", "{capped}");
+    assert!(
+        capped
+            .message
+            .contains("capped at the slide actuator's limit of 0.5 m/s")
+            && capped.message.contains("at most 0.150 m"),
+        "{capped}"
+    );
+
+    // The slide travels 0.5 m at most, whatever the speed and duration.
+    let beyond = error_after_header("[simulate]\nlift_speed = 0.5\nsuccess_height = 0.55\n");
+    assert_at(
+        &beyond,
+        ErrorKind::InvalidValue,
+        5,
+        18,
+        "simulate.success_height",
+    );
+    assert!(beyond.message.contains("at most 0.500 m"), "{beyond}");
+
+    // Reachable is fine: 0.15 m/s × 3 s = 0.45 m ≥ 0.195 m (the defaults), and 0.4 m.
+    Manifest::from_str(
+        &format!("{HEADER}[simulate]\nsuccess_height = 0.4\n"),
+        "x.toml",
+    )
+    .unwrap();
+}
+
+#[test]
+fn evaluate_feature_set_names_must_be_sets_of_this_experiment() {
+    let typo = error_after_header("[evaluate]\nreference_feature_set = \"all_groups.fowrard\"\n");
+    assert_at(
+        &typo,
+        ErrorKind::InvalidValue,
+        4,
+        25,
+        "evaluate.reference_feature_set",
+    );
+    assert_eq!(
+        typo.message,
+        "feature set \"all_groups.fowrard\" is not made by this experiment"
+    );
+    assert_eq!(typo.suggestion.as_deref(), Some("all_groups.forward"));
+    assert!(
+        typo.allowed
+            .as_deref()
+            .is_some_and(|a| a.contains("without_rangefinders.reduced")),
+        "{typo}"
+    );
+
+    // A run that is not selected makes no sets.
+    let unselected = error_after_header(
+        "[select]\nruns = [\"all_groups\"]\n[evaluate]\nreference_feature_set = \"without_rangefinders.reduced\"\n",
+    );
+    assert_eq!(unselected.key, "evaluate.reference_feature_set");
+    assert_eq!(unselected.line, 6);
+
+    // The external set may also be a [noise.feature_sets] name, but only a defined one.
+    let external = error_after_header("[evaluate]\nexternal_feature_set = \"mine\"\n");
+    assert_at(
+        &external,
+        ErrorKind::InvalidValue,
+        4,
+        24,
+        "evaluate.external_feature_set",
+    );
+    assert!(
+        external
+            .allowed
+            .as_deref()
+            .is_some_and(|a| a.contains("[noise.feature_sets] (none are)")),
+        "{external}"
+    );
+    let with_set = format!(
+        "{HEADER}[noise.feature_sets]\nmine = [\"obj_pos\"]\n[evaluate]\nexternal_feature_set = \"mine\"\n"
+    );
+    Manifest::from_str(&with_set, "x.toml").unwrap();
+    // ... which the reference set may not be.
+    let reference = error_in(&with_set.replace("external_feature_set", "reference_feature_set"));
+    assert_eq!(reference.key, "evaluate.reference_feature_set");
+
+    // The default names a run that may not be selected: evaluate falls back, so it is accepted.
+    Manifest::from_str(
+        &format!("{HEADER}[select]\nruns = [\"all_groups\"]\n"),
+        "x.toml",
+    )
+    .unwrap();
+}
+
+#[test]
 fn an_unreadable_file_names_the_path() {
     let directory = tempfile::tempdir().expect("temporary directory");
     let path = directory.path().join("missing.toml");
@@ -451,4 +644,26 @@ fn a_manifest_on_disk_loads() {
     let path = directory.path().join("mine.toml");
     std::fs::write(&path, "[experiment]\nname = \"mine\"\nseed = 7\n").expect("write");
     assert_eq!(Manifest::load(&path).expect("valid").experiment.seed, 7);
+}
+
+#[test]
+fn candidate_scoring_and_search_seeds_are_checked_where_they_are_written() {
+    let scoring = error_after_header("[select]\ncandidate_scoring = \"out_of_bags\"\n");
+    assert_at(
+        &scoring,
+        ErrorKind::UnknownName,
+        4,
+        21,
+        "select.candidate_scoring",
+    );
+    assert_eq!(scoring.suggestion.as_deref(), Some("out_of_bag"));
+    assert!(scoring.to_string().contains("inner_split"), "{scoring}");
+    let seeds = error_after_header("[select]\nsearch_seeds = 0\n");
+    assert_at(
+        &seeds,
+        ErrorKind::InvalidValue,
+        4,
+        16,
+        "select.search_seeds",
+    );
 }

@@ -7,6 +7,8 @@
 //! Where no EGL is available the picture tests print SKIPPED, except in CI (CI=true), where
 //! `.ci/run` installs it and they fail instead.
 
+mod support;
+
 use std::path::Path;
 use std::process::Command;
 
@@ -15,7 +17,9 @@ use graspx::render::{
     CameraView, INSTALL_HINT, Image, Offscreen, RenderError, RenderMoment, attempt_state,
 };
 use graspx::simulate::design::Design;
+use graspx::simulate::plan::AttemptKey;
 use graspx::simulate::stage::SimulateStage;
+use graspx::vocabulary::{Orientation, Shape, Size};
 
 const WIDTH: u32 = 320;
 const HEIGHT: u32 = 240;
@@ -31,11 +35,7 @@ fn offscreen(model: &mujoco_rs::prelude::MjModel) -> Option<Offscreen> {
     match Offscreen::new(model, WIDTH, HEIGHT) {
         Ok(offscreen) => Some(offscreen),
         Err(error @ RenderError::Unavailable { .. }) => {
-            assert!(
-                std::env::var("CI").as_deref() != Ok("true"),
-                "{error}: .ci/run installs EGL, so in CI this test must not skip"
-            );
-            println!("SKIPPED: {error}");
+            support::skip(&error.to_string());
             None
         }
         Err(error) => panic!("{error}"),
@@ -68,8 +68,13 @@ fn inside(point: [f64; 2]) -> bool {
 #[test]
 fn pictures_show_hand_and_object_where_the_camera_projects_them() {
     let (design, _) = smoke();
-    // Attempt 0: box, large, normal approach.
-    let state = attempt_state(&design, 0, RenderMoment::Saved).unwrap();
+    let key = AttemptKey {
+        shape: Shape::Box,
+        size: Size::Large,
+        orientation: Orientation::Normal,
+        attempt: 0,
+    };
+    let state = attempt_state(&design, key, RenderMoment::Saved).unwrap();
     let model = &state.world.model;
     let Some(mut offscreen) = offscreen(model) else {
         return;
@@ -177,8 +182,7 @@ fn graspx_render_writes_a_png_and_refuses_bad_arguments() {
     );
     let text = String::from_utf8_lossy(&out.stderr);
     if text.contains(INSTALL_HINT) {
-        assert!(std::env::var("CI").as_deref() != Ok("true"), "{text}");
-        println!("SKIPPED: {text}");
+        support::skip(&text);
         return;
     }
     assert!(out.status.success(), "{text}");

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use crate::cli::Failure;
-use crate::engine::{Outcome, ProgressFactory, RunOptions, Shard, ShardOutcome, StageId};
+use crate::engine::{Outcome, Pipeline, ProgressFactory, RunOptions, Shard, ShardOutcome, StageId};
 use crate::manifest::Manifest;
 use crate::pipeline;
 
@@ -27,9 +27,9 @@ pub struct RunArgs {
     /// Worker threads (default: one per core).
     #[arg(long, short = 'j', default_value_t = 0)]
     pub jobs: usize,
-    /// Compute only shard I of N of the simulate stage (`I/N`, 0-based), or `auto` to take
-    /// it from a Slurm job array or a Kubernetes Indexed Job; then stop. `graspx merge`
-    /// assembles the shards.
+    /// Compute only shard I of N of the simulate stage (`I/N`, 0-based: the chunks whose index
+    /// is I mod N), then stop; `graspx merge` assembles the shards. `auto` takes I from
+    /// SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX and N from GRASPX_SHARD_COUNT.
     #[arg(long, value_name = "I/N|auto")]
     pub shard: Option<String>,
 }
@@ -64,14 +64,27 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
 
 /// Runs the pipeline (what is stale) and prints what each stage did.
 pub fn run_all(manifest: &Manifest, options: &RunOptions) -> Result<(), Failure> {
-    let started = Instant::now();
     let progress = ProgressFactory::from_env();
     let pipeline = pipeline::pipeline(manifest, &current_dir()?, progress)?;
-    let report = pipeline.run(options)?;
+    run_pipeline(manifest, &pipeline, options)
+}
+
+/// Runs `pipeline` (what is stale) and prints what each stage did.
+pub fn run_pipeline(
+    manifest: &Manifest,
+    pipeline: &Pipeline,
+    options: &RunOptions,
+) -> Result<(), Failure> {
+    let started = Instant::now();
+    let report = pipeline.run(options).map_err(Failure::engine)?;
     for stage in &report.stages {
-        let outcome = match stage.outcome {
-            Outcome::Ran => format!("ran in {:.1} s", stage.wall_time_s),
-            Outcome::Cached => "cached".to_owned(),
+        let outcome = match (stage.outcome, &stage.repaired) {
+            (Outcome::Ran, None) => format!("ran in {:.1} s", stage.wall_time_s),
+            (Outcome::Ran, Some(_)) => format!(
+                "ran in {:.1} s (its stored run was damaged)",
+                stage.wall_time_s
+            ),
+            (Outcome::Cached, _) => "cached".to_owned(),
         };
         let rows: Vec<String> = stage
             .rows
@@ -102,7 +115,7 @@ fn run_shard(manifest: &Manifest, spec: &str, jobs: usize) -> Result<(), Failure
         spec.parse::<Shard>().map_err(Failure::input)?
     };
     let pipeline = pipeline::pipeline(manifest, &current_dir()?, ProgressFactory::from_env())?;
-    match pipeline.run_shard(shard, jobs)? {
+    match pipeline.run_shard(shard, jobs).map_err(Failure::engine)? {
         ShardOutcome::Computed(marker) => eprintln!(
             "{}: shard {shard} done: {} chunks computed of its {} in {:.1} s on {}",
             manifest.experiment.name,

@@ -9,7 +9,10 @@ use super::Failure;
 use super::experiment::load;
 use crate::engine::atomic::write_file_atomic;
 use crate::geometry;
+use crate::render::gallery::closing_speeds;
 use crate::render::{CameraView, Offscreen, RenderError, RenderMoment, attempt_state};
+use crate::simulate::design::Design;
+use crate::simulate::plan::AttemptKey;
 use crate::simulate::stage::SimulateStage;
 use crate::vocabulary::{Orientation, Shape, Size};
 
@@ -26,7 +29,7 @@ pub struct RenderArgs {
     /// Hand orientation of the attempt's configuration.
     #[arg(long)]
     pub orientation: Orientation,
-    /// The attempt within its configuration (0-based, below attempts_per_configuration).
+    /// The attempt within its configuration (0-based; attempt_in_config in episodes.parquet).
     #[arg(long)]
     pub attempt: u64,
     /// When: the start, the saved state (after closing, before the lift), or after the lift.
@@ -49,33 +52,8 @@ pub struct RenderArgs {
 pub fn run(args: &RenderArgs) -> Result<(), Failure> {
     let manifest = load(&args.manifest)?;
     let design = SimulateStage::new(&manifest).design();
-    let wanted = (args.shape, args.size, args.orientation);
-    let Some(config_index) = design.configurations.iter().position(|c| *c == wanted) else {
-        let declared: Vec<String> = design
-            .configurations
-            .iter()
-            .map(|(s, z, o)| format!("{} {} {}", s.name(), z.name(), o.name()))
-            .collect();
-        return Err(Failure::input(anyhow::anyhow!(
-            "{}: no configuration {} {} {} in [simulate]; it declares: {}",
-            args.manifest.display(),
-            args.shape.name(),
-            args.size.name(),
-            args.orientation.name(),
-            declared.join(", ")
-        )));
-    };
-    if args.attempt >= design.attempts_per_configuration {
-        return Err(Failure::input(anyhow::anyhow!(
-            "--attempt {}: {} has {} attempts per configuration (simulate.attempts_per_configuration); give 0 to {}",
-            args.attempt,
-            args.manifest.display(),
-            design.attempts_per_configuration,
-            design.attempts_per_configuration - 1
-        )));
-    }
-    let global = config_index as u64 * design.attempts_per_configuration + args.attempt;
-    let state = attempt_state(&design, global, args.moment)?;
+    let key = attempt_key(args, &design)?;
+    let state = attempt_state(&design, key, args.moment)?;
     let size_error = |error: RenderError| match error {
         RenderError::Size { .. } => Failure::input(error),
         other => Failure::from(other),
@@ -90,21 +68,14 @@ pub fn run(args: &RenderArgs) -> Result<(), Failure> {
     let image = offscreen.render(&state.world.model, &state.qpos, &view)?;
     write_file_atomic(&args.output, &image.to_png())
         .with_context(|| format!("writing {}", args.output.display()))?;
-    let speeds: Vec<String> = state
-        .setup
-        .plan
-        .finger_speed
-        .iter()
-        .map(|s| format!("{s:+.2}"))
-        .collect();
     eprintln!(
-        "wrote {}: episode {global} ({} {} {}, attempt {}), {} moment, {} camera; {} (object \
-         rose {:.3} m), finger speeds {} rad/s",
+        "wrote {}: {} {} {} attempt {}, {} moment, {} camera; {} ({}, object peak {:.3} m above \
+         the table); {}",
         args.output.display(),
-        args.shape.name(),
-        args.size.name(),
-        args.orientation.name(),
-        args.attempt,
+        key.shape.name(),
+        key.size.name(),
+        key.orientation.name(),
+        key.attempt,
         args.moment.name(),
         args.camera.name(),
         if state.episode.success {
@@ -112,8 +83,66 @@ pub fn run(args: &RenderArgs) -> Result<(), Failure> {
         } else {
             "failure"
         },
-        state.episode.object_rise,
-        speeds.join(", ")
+        state.episode.end.name(),
+        state.episode.object_peak_height,
+        closing_speeds(&state.plan)
     );
     Ok(())
+}
+
+/// The attempt asked for, if the manifest's design has it.
+fn attempt_key(args: &RenderArgs, design: &Design) -> Result<AttemptKey, Failure> {
+    let declared = |name: &str, list: Vec<&str>| {
+        Failure::input(anyhow::anyhow!(
+            "{}: [simulate] has no {name} {}; it declares: {} (give one of those, or add it to \
+             [simulate] {name}s)",
+            args.manifest.display(),
+            match name {
+                "shape" => args.shape.name(),
+                "size" => args.size.name(),
+                _ => args.orientation.name(),
+            },
+            list.join(", ")
+        ))
+    };
+    if !design.shapes.contains(&args.shape) {
+        return Err(declared("shape", design.shapes.iter().map(|s| s.name()).collect()));
+    }
+    if !design.sizes.contains(&args.size) {
+        return Err(declared("size", design.sizes.iter().map(|s| s.name()).collect()));
+    }
+    if !design.orientations.contains(&args.orientation) {
+        return Err(declared(
+            "orientation",
+            design.orientations.iter().map(|o| o.name()).collect(),
+        ));
+    }
+    // With the class balance a stream may walk past attempts_per_configuration, up to its share
+    // of the file's attempt limit.
+    let attempts = match design.balance {
+        None => design.attempts_per_configuration,
+        Some(balance) => balance
+            .limit(design.file_target())
+            .div_ceil(design.orientations.len() as u64),
+    };
+    if args.attempt >= attempts {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--attempt {}: {} simulates at most {attempts} attempts per configuration \
+             ([simulate] attempts_per_configuration{}); give 0 to {}",
+            args.attempt,
+            args.manifest.display(),
+            if design.balance.is_some() {
+                " and the balance's attempt_limit"
+            } else {
+                ""
+            },
+            attempts.saturating_sub(1)
+        )));
+    }
+    Ok(AttemptKey {
+        shape: args.shape,
+        size: args.size,
+        orientation: args.orientation,
+        attempt: args.attempt,
+    })
 }

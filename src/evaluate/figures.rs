@@ -3,6 +3,7 @@
 //! per noise mode) and Figure 7 (accuracy on an external dataset of classifiers trained at
 //! each noise level).
 
+use super::external::ExternalResult;
 use super::plot::{Figure, Panel, RefLine, Series};
 use super::stats::MeanSd;
 use super::tables::{NoisePoint, RepeatedSet, mode_label, run_label};
@@ -14,9 +15,20 @@ const ACCURACY_AXIS: &str = "Accuracy (%)";
 const NOISE_AXIS: &str = "Noise level p (% of each metric's training range)";
 const BASELINE_LABEL: &str = "always predict failure";
 
-/// Figure 5: AUC (left) and accuracy (right) of the kept set at each backward iteration, one
-/// curve per selection run, error bars = sd over repeats.
-pub fn figure_5(sets: &[RepeatedSet]) -> Figure {
+/// The search's AUC of its kept set at each group count, per run, mean ± sd over the search
+/// seeds (see `stability::search_spread`), and how many seeds and how they scored.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SearchSpread {
+    pub runs: Vec<(String, Vec<(f64, MeanSd)>)>,
+    pub seeds: u32,
+    /// E.g. "out-of-bag AUC".
+    pub scoring: String,
+}
+
+/// Figure 5: AUC (left) and accuracy (middle) of the kept set at each backward iteration, one
+/// curve per selection run, error bars = sd over repeats; with two or more search seeds, a
+/// right panel of the search's own score of its kept sets, error bars = sd over the seeds.
+pub fn figure_5(sets: &[RepeatedSet], spread: &SearchSpread) -> Figure {
     let backward: Vec<&RepeatedSet> = sets.iter().filter(|s| s.direction == "backward").collect();
     let mut runs: Vec<&str> = Vec::new();
     for set in &backward {
@@ -49,17 +61,32 @@ pub fn figure_5(sets: &[RepeatedSet]) -> Figure {
             value: MARKED_GROUP_COUNT,
         }],
     };
+    let mut panels = vec![
+        panel("AUC", "AUC (area under the ROC curve)", series(|s| s.auc)),
+        panel(
+            "Accuracy",
+            ACCURACY_AXIS,
+            series(|s| s.accuracy.scaled(100.0)),
+        ),
+    ];
+    if spread.seeds >= 2 {
+        panels.push(panel(
+            &format!("Spread over {} search seeds", spread.seeds),
+            &format!("Search score of the kept set ({})", spread.scoring),
+            spread
+                .runs
+                .iter()
+                .map(|(run, points)| Series {
+                    label: run_label(run),
+                    points: points.clone(),
+                })
+                .collect(),
+        ));
+    }
     Figure {
         stem: "figure_5".to_owned(),
         title: "Figure 5: backward elimination of feature groups".to_owned(),
-        panels: vec![
-            panel("AUC", "AUC (area under the ROC curve)", series(|s| s.auc)),
-            panel(
-                "Accuracy",
-                ACCURACY_AXIS,
-                series(|s| s.accuracy.scaled(100.0)),
-            ),
-        ],
+        panels,
     }
 }
 
@@ -114,49 +141,81 @@ pub fn figure_6(points: &[NoisePoint], modes: &[&str]) -> Figure {
     }
 }
 
-/// Accuracy on the external dataset of the classifiers trained at one noise level.
+/// Accuracy and AUC on the external dataset of the classifiers trained at one noise level.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExternalPoint {
     pub level: f64,
     pub accuracy: MeanSd,
+    pub auc: MeanSd,
 }
 
-/// Figure 7: accuracy on the external dataset against the training noise level, with the
-/// dataset's always-failure accuracy.
-pub fn figure_7(
-    feature_set: &str,
-    metric_count: u32,
-    points: &[ExternalPoint],
-    baseline: f64,
-    dataset: &str,
-) -> Figure {
+/// Figure 7: accuracy (left) and AUC (right) on the external dataset against the training
+/// noise level, one curve per feature set (labelled with the columns it used), with the
+/// accuracy of always predicting success and always predicting failure, and chance AUC.
+pub fn figure_7(result: &ExternalResult, dataset: &str) -> Figure {
+    let series = |value: fn(&ExternalPoint) -> MeanSd| -> Vec<Series> {
+        result
+            .sets
+            .iter()
+            .map(|set| Series {
+                label: set_label(&set.name, set.used.len() as u32),
+                points: set
+                    .points
+                    .iter()
+                    .map(|p| (p.level * 100.0, value(p)))
+                    .collect(),
+            })
+            .collect()
+    };
+    let panel = |title: &str, y_label: &str, series, horizontal| Panel {
+        title: title.to_owned(),
+        x_label: "Training noise level p (% of each metric's training range)".to_owned(),
+        y_label: y_label.to_owned(),
+        x_reversed: false,
+        x_integer: false,
+        series,
+        horizontal,
+        vertical: Vec::new(),
+    };
     Figure {
         stem: "figure_7".to_owned(),
         title: format!(
-            "Figure 7: accuracy on {}",
+            "Figure 7: classifiers trained with noise, scored on {} ({} rows)",
             std::path::Path::new(dataset)
                 .file_name()
-                .map_or(dataset.into(), |name| name.to_string_lossy())
+                .map_or(dataset.into(), |name| name.to_string_lossy()),
+            result.rows
         ),
-        panels: vec![Panel {
-            title: "Classifiers trained with noise on their training data".to_owned(),
-            x_label: "Training noise level p (% of each metric's training range)".to_owned(),
-            y_label: "Accuracy on the external dataset (%)".to_owned(),
-            x_reversed: false,
-            x_integer: false,
-            series: vec![Series {
-                label: set_label(feature_set, metric_count),
-                points: points
-                    .iter()
-                    .map(|p| (p.level * 100.0, p.accuracy.scaled(100.0)))
-                    .collect(),
-            }],
-            horizontal: vec![RefLine {
-                label: BASELINE_LABEL.to_owned(),
-                value: baseline * 100.0,
-            }],
-            vertical: Vec::new(),
-        }],
+        panels: vec![
+            panel(
+                "Accuracy",
+                "Accuracy on the external dataset (%)",
+                series(|p| p.accuracy.scaled(100.0)),
+                vec![
+                    // The value in the label tells the two dashed lines apart.
+                    RefLine {
+                        label: format!(
+                            "always predict success ({:.1} %)",
+                            result.always_success * 100.0
+                        ),
+                        value: result.always_success * 100.0,
+                    },
+                    RefLine {
+                        label: format!("{BASELINE_LABEL} ({:.1} %)", result.always_failure * 100.0),
+                        value: result.always_failure * 100.0,
+                    },
+                ],
+            ),
+            panel(
+                "AUC",
+                "AUC on the external dataset",
+                series(|p| p.auc),
+                vec![RefLine {
+                    label: "chance (AUC 0.5)".to_owned(),
+                    value: 0.5,
+                }],
+            ),
+        ],
     }
 }
 
@@ -179,6 +238,7 @@ mod tests {
             metric_count: group_count * 3,
             auc: summary(accuracy + 0.02),
             accuracy: summary(accuracy),
+            accuracy_at_paper_mix: None,
         }
     }
 
@@ -190,7 +250,12 @@ mod tests {
             set("all_groups", "forward", 3, 0.95),
             set("without_rangefinders", "backward", 3, 0.85),
         ];
-        let figure = figure_5(&sets);
+        let one_seed = SearchSpread {
+            runs: vec![],
+            seeds: 1,
+            scoring: "out-of-bag AUC".into(),
+        };
+        let figure = figure_5(&sets, &one_seed);
         assert_eq!(figure.panels.len(), 2);
         let accuracy = &figure.panels[1];
         assert_eq!(accuracy.series.len(), 2);
@@ -198,6 +263,30 @@ mod tests {
         assert!((accuracy.series[0].points[1].1.mean - 80.0).abs() < 1e-9);
         assert_eq!(accuracy.vertical[0].value, 3.0);
         assert!(accuracy.x_reversed);
+
+        // Two search seeds add a panel of the search's score, error bars over the seeds.
+        let spread = SearchSpread {
+            runs: vec![(
+                "all_groups".into(),
+                vec![(
+                    3.0,
+                    MeanSd {
+                        mean: 0.98,
+                        sd: 0.002,
+                        n: 2,
+                    },
+                )],
+            )],
+            seeds: 2,
+            scoring: "out-of-bag AUC".into(),
+        };
+        let figure = figure_5(&sets, &spread);
+        assert_eq!(figure.panels.len(), 3);
+        let seeds = &figure.panels[2];
+        assert_eq!(seeds.title, "Spread over 2 search seeds");
+        assert_eq!(seeds.series[0].label, "With rangefinders");
+        assert_eq!(seeds.series[0].points[0].1.sd, 0.002);
+        assert!(seeds.y_label.contains("out-of-bag AUC"));
     }
 
     #[test]

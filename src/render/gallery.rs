@@ -8,8 +8,11 @@ use super::camera::CameraView;
 use super::offscreen::{Offscreen, RenderError};
 use super::state::{RenderMoment, attempt_state};
 use crate::geometry;
+use arrow::record_batch::RecordBatch;
+
 use crate::simulate::design::Design;
-use crate::simulate::plan::FingerMotion;
+use crate::simulate::plan::{AttemptKey, AttemptPlan, FingerMotion};
+use crate::simulate::table;
 use crate::vocabulary::Shape;
 
 /// Image size of the gallery's pictures (px).
@@ -44,24 +47,57 @@ impl GalleryEntry {
     }
 }
 
-/// The gallery's attempts: for each shape of `shapes`, the first stable success and the first
-/// stable failure among `(episode, success)` in index order (None where a shape has none).
-pub fn pick(
-    design: &Design,
-    shapes: &[Shape],
-    attempts: impl Iterator<Item = (u64, bool)> + Clone,
-) -> Vec<(Shape, bool, Option<u64>)> {
+/// An attempt the gallery may show: a recorded, stable row of `episodes.parquet`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Candidate {
+    pub episode: u64,
+    pub key: AttemptKey,
+    pub success: bool,
+}
+
+/// The recorded, stable attempts of an `episodes.parquet` batch, in episode order: the rows the
+/// metrics table and the classifiers are made of.
+pub fn candidates(batch: &RecordBatch) -> anyhow::Result<Vec<Candidate>> {
+    let episode = table::u64_column(batch, "episode")?;
+    let (shape, size) = (
+        table::string_column(batch, "shape")?,
+        table::string_column(batch, "size")?,
+    );
+    let orientation = table::string_column(batch, "orientation")?;
+    let attempt = table::u32_column(batch, "attempt_in_config")?;
+    let success = table::bool_column(batch, "success")?;
+    let unstable = table::bool_column(batch, "unstable")?;
+    let recorded = table::bool_column(batch, "recorded")?;
+    let mut out = Vec::new();
+    for row in 0..batch.num_rows() {
+        if !recorded.value(row) || unstable.value(row) {
+            continue;
+        }
+        out.push(Candidate {
+            episode: episode.value(row),
+            key: AttemptKey {
+                shape: shape.value(row).parse()?,
+                size: size.value(row).parse()?,
+                orientation: orientation.value(row).parse()?,
+                attempt: u64::from(attempt.value(row)),
+            },
+            success: success.value(row),
+        });
+    }
+    out.sort_by_key(|c| c.episode);
+    Ok(out)
+}
+
+/// The gallery's attempts: for each shape of `shapes`, its first success and its first failure
+/// among `candidates` (None where a shape has none).
+pub fn pick(shapes: &[Shape], candidates: &[Candidate]) -> Vec<(Shape, bool, Option<Candidate>)> {
     let mut picked = Vec::new();
     for &shape in shapes {
         for success in [true, false] {
-            let first = attempts
-                .clone()
-                .filter(|&(episode, s)| {
-                    let (configuration, _) = design.locate(episode);
-                    s == success && design.configurations[configuration].0 == shape
-                })
-                .map(|(episode, _)| episode)
-                .min();
+            let first = candidates
+                .iter()
+                .find(|c| c.key.shape == shape && c.success == success)
+                .copied();
             picked.push((shape, success, first));
         }
     }
@@ -71,14 +107,16 @@ pub fn pick(
 /// Re-simulates and draws the picked attempts, calling `tick` after each.
 pub fn render(
     design: &Design,
-    picked: &[(Shape, bool, Option<u64>)],
+    picked: &[(Shape, bool, Option<Candidate>)],
     tick: &dyn Fn(),
 ) -> Result<Vec<GalleryEntry>, RenderError> {
     let mut renderer: Option<Offscreen> = None;
     let mut entries = Vec::new();
     for &(shape, success, episode) in picked {
-        let Some(episode) = episode else { continue };
-        let state = attempt_state(design, episode, RenderMoment::Saved).map_err(|error| {
+        let Some(Candidate { episode, key, .. }) = episode else {
+            continue;
+        };
+        let state = attempt_state(design, key, RenderMoment::Saved).map_err(|error| {
             RenderError::Render(format!("re-simulating attempt {episode}: {error}"))
         })?;
         if renderer.is_none() {
@@ -93,35 +131,22 @@ pub fn render(
             let image = offscreen.render(&state.world.model, &state.qpos, &view)?;
             pictures.push((camera, image.to_png()));
         }
-        let setup = &state.setup;
         let mut caption = format!(
-            "{}: attempt {} of {} {} {} (episode {episode}); object rose {:.3} m.",
+            "{} ({}): attempt {} of {} {} {} (episode {episode}); object peak {:.3} m above the \
+             table.",
             if state.episode.success {
                 "Success"
             } else {
                 "Failure"
             },
-            setup.attempt_in_config,
+            state.episode.end.name(),
+            key.attempt,
             shape.name(),
-            setup.size.name(),
-            setup.orientation.name(),
-            state.episode.object_rise
+            key.size.name(),
+            key.orientation.name(),
+            state.episode.object_peak_height
         );
-        let speeds: Vec<String> = setup
-            .plan
-            .finger_speed
-            .iter()
-            .map(|s| format!("{s:+.2}"))
-            .collect();
-        let _ = write!(
-            caption,
-            " Finger speeds f1–f3 {} rad/s ({}).",
-            speeds.join(", "),
-            match setup.plan.motion {
-                FingerMotion::Closing => "closing",
-                FingerMotion::Random => "random motion",
-            }
-        );
+        let _ = write!(caption, " {}.", closing_speeds(&state.plan));
         if state.episode.success != success {
             let _ = write!(
                 caption,
@@ -138,4 +163,22 @@ pub fn render(
         tick();
     }
     Ok(entries)
+}
+
+/// The closing speeds of `plan` as captions and `graspx render` print them.
+pub fn closing_speeds(plan: &AttemptPlan) -> String {
+    let speeds: Vec<String> = plan
+        .closing
+        .speed
+        .iter()
+        .map(|s| format!("{s:+.2}"))
+        .collect();
+    format!(
+        "Closing speeds f1–f3 {} rad/s ({})",
+        speeds.join(", "),
+        match plan.closing.motion {
+            FingerMotion::Closing => "closing",
+            FingerMotion::Random => "random motion",
+        }
+    )
 }

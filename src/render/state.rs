@@ -6,7 +6,8 @@ use mujoco_rs::prelude::*;
 
 use crate::geometry::Vec3;
 use crate::simulate::attempt::{self, Episode};
-use crate::simulate::design::{AttemptSetup, Design};
+use crate::simulate::design::Design;
+use crate::simulate::plan::{AttemptKey, AttemptPlan};
 use crate::simulate::world::{World, WorldError};
 
 /// When in the attempt the picture is taken.
@@ -33,7 +34,8 @@ impl RenderMoment {
 /// An attempt re-simulated: its scene (the model holds the attempt's hand pose), what happened,
 /// and the qpos at the requested moment.
 pub struct AttemptState {
-    pub setup: AttemptSetup,
+    pub key: AttemptKey,
+    pub plan: AttemptPlan,
     pub world: World,
     pub episode: Episode,
     pub qpos: Vec<f64>,
@@ -53,24 +55,25 @@ impl AttemptState {
     }
 }
 
-/// Runs attempt `global` of `design` and returns its state at `moment`.
+/// Runs attempt `key` of `design` and returns its state at `moment`.
 pub fn attempt_state(
     design: &Design,
-    global: u64,
+    key: AttemptKey,
     moment: RenderMoment,
 ) -> Result<AttemptState, WorldError> {
-    let setup = design.setup(global);
-    let mut world = World::new(setup.shape, setup.size, design.timestep)?;
-    let episode = attempt::run_attempt(&mut world, setup.orientation, &setup.plan, &setup.protocol);
+    let (plan, protocol) = design.setup(key);
+    let mut world = World::new(key.shape, key.size, design.timestep)?;
+    let episode = attempt::run_attempt(&mut world, key.orientation, &plan, &protocol);
     let qpos = match moment {
         RenderMoment::Start => {
-            attempt::start_state(&mut world, setup.orientation, &setup.plan, &setup.protocol).qpos
+            attempt::start_state(&mut world, key.orientation, &plan, &protocol).qpos
         }
         RenderMoment::Saved => episode.closed.qpos.clone(),
         RenderMoment::Lifted => episode.lifted_qpos.clone(),
     };
     Ok(AttemptState {
-        setup,
+        key,
+        plan,
         world,
         episode,
         qpos,

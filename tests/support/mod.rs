@@ -1,9 +1,26 @@
 //! Helpers shared by integration tests.
 
+/// Whether this is a CI run (`CI=true`, as CI services and `.ci/run` set it): there a test whose
+/// tool is missing fails instead of skipping.
+#[allow(dead_code)]
+pub fn in_ci() -> bool {
+    std::env::var("CI").is_ok_and(|v| v == "true" || v == "1")
+}
+
+/// Says why a test cannot run here and returns, so the caller can skip; in CI ([`in_ci`]) that
+/// is a failure instead.
+#[allow(dead_code)]
+pub fn skip(why: &str) {
+    assert!(
+        !in_ci(),
+        "{why}; CI=true, so a missing tool fails the run (.ci/run provisions them)"
+    );
+    println!("SKIPPED: {why}");
+}
+
 /// The Python interpreter to check interoperability with: `GRASPX_PYTHON` (CI provisions a venv
 /// with mujoco, pyarrow, pandas, polars, duckdb, onnx and onnxruntime) or `python3`, if it can
-/// import `modules` (comma-separated). Otherwise prints why the caller skips and returns `None`;
-/// in CI (`CI=true`), where the tools are provisioned, a missing one fails the test instead.
+/// import `modules` (comma-separated). Otherwise [`skip`]s: `None` outside CI, a failure in CI.
 #[allow(dead_code)]
 pub fn python_with(modules: &str) -> Option<String> {
     let python = std::env::var("GRASPX_PYTHON").unwrap_or_else(|_| "python3".to_owned());
@@ -14,12 +31,7 @@ pub fn python_with(modules: &str) -> Option<String> {
     if ok {
         Some(python)
     } else {
-        let why = format!("{python} cannot import {modules} (CI provisions them; see .ci/run)");
-        assert!(
-            std::env::var("CI").as_deref() != Ok("true"),
-            "{why}: in CI this test must not skip"
-        );
-        println!("SKIPPED: {why}");
+        skip(&format!("{python} cannot import {modules}"));
         None
     }
 }
@@ -52,4 +64,13 @@ pub fn group_width(
         .iter()
         .filter(|field| field.name().starts_with(&prefix))
         .count()
+}
+
+/// The design of the default (paper) manifest, for tests that place or run single attempts.
+#[allow(dead_code)]
+pub fn default_design() -> graspx::simulate::design::Design {
+    let manifest =
+        graspx::manifest::Manifest::from_str("[experiment]\nname = \"test\"\n", "test.toml")
+            .expect("the defaults are valid");
+    graspx::simulate::stage::SimulateStage::new(&manifest).design()
 }
