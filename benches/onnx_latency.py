@@ -1,5 +1,6 @@
 """ONNX Runtime's side of benches/onnx_latency.rs: scores every row of a Parquet table one row
-at a time (one float32 [1, 1] array per model input, named by the table's columns) and prints
+at a time (one [1, 1] array per model input, named by the table's columns, of the input's
+declared element type: float64 or float32) and prints
 the fastest pass's microseconds per row.
 
 Usage: python onnx_latency.py MODEL.onnx TABLE.parquet PASSES
@@ -20,8 +21,11 @@ def main(model_path, table_path, passes):
         model_path, options, providers=["CPUExecutionProvider"]
     )
     names = [i.name for i in session.get_inputs()]
+    dtypes = [np.float64 if i.type == "tensor(double)" else np.float32 for i in session.get_inputs()]
     table = pq.read_table(table_path)
-    columns = [np.asarray(table.column(n), dtype=np.float64).astype(np.float32) for n in names]
+    columns = [
+        np.asarray(table.column(n), dtype=np.float64).astype(t) for n, t in zip(names, dtypes)
+    ]
     rows = [
         {n: c[r : r + 1, None] for n, c in zip(names, columns)} for r in range(len(columns[0]))
     ]

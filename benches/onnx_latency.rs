@@ -1,11 +1,12 @@
-//! Benchmark: single-row latency of one forest three ways, measured side by side in one run —
-//! graspx's own `predict_proba_row` (what `graspx predict` runs per row), the ONNX export run by
-//! tract (Rust), and the ONNX export run by ONNX Runtime from Python (`onnx_latency.py`,
-//! interpreter from `GRASPX_PYTHON` or `python3`; SKIPPED without onnxruntime).
+//! Benchmark: single-row latency of one forest, measured side by side in one run — graspx's own
+//! `predict_proba_row` (what `graspx predict` runs per row), the float32 ONNX export run by tract
+//! (Rust), and both exports (the default double, and float32) run by ONNX Runtime from Python
+//! (`onnx_latency.py`, interpreter from `GRASPX_PYTHON` or `python3`; SKIPPED without
+//! onnxruntime).
 //!
 //! The forest: 20 trees (the paper's forest) trained on every metric column of the smoke
 //! experiment, simulated here into a temporary directory. Each side scores the same rows one at
-//! a time, the ONNX sides as one float32 [1, 1] tensor per column; every side keeps its fastest
+//! a time, the ONNX sides as one [1, 1] tensor per column; every side keeps its fastest
 //! of 3 passes. Writes `results/benchmarks/onnx_latency.md`.
 //!
 //! Run: `cargo bench --bench onnx_latency`.
@@ -68,14 +69,13 @@ fn main() {
         label: "success".into(),
         forest,
     };
-    let onnx = dir.path().join("model.onnx");
-    std::fs::write(
-        &onnx,
-        OnnxExport::new(&model, Precision::Float)
-            .expect("export")
-            .bytes,
-    )
-    .expect("write");
+    let export = |precision: Precision| {
+        let path = dir.path().join(format!("model_{}.onnx", precision.element_name()));
+        let bytes = OnnxExport::new(&model, precision).expect("export").bytes;
+        std::fs::write(&path, bytes).expect("write");
+        path
+    };
+    let (onnx_double, onnx_float) = (export(Precision::Double), export(Precision::Float));
     let rows: Vec<Vec<f64>> = table
         .records
         .rows()
@@ -97,7 +97,7 @@ fn main() {
     });
 
     let mut runnable = tract_onnx::onnx()
-        .model_for_path(&onnx)
+        .model_for_path(&onnx_float)
         .expect("tract loads");
     for input in 0..model.columns.len() {
         runnable = runnable
@@ -125,20 +125,23 @@ fn main() {
 
     let python = std::env::var("GRASPX_PYTHON").unwrap_or_else(|_| "python3".into());
     let script = repo.join("benches/onnx_latency.py");
-    let onnxruntime = Command::new(&python)
-        .arg(&script)
-        .arg(&onnx)
-        .arg(&metrics)
-        .arg(PASSES.to_string())
-        .output()
-        .ok()
-        .filter(|o| o.status.success())
-        .and_then(|o| {
-            String::from_utf8_lossy(&o.stdout)
-                .trim()
-                .parse::<f64>()
-                .ok()
-        });
+    let onnxruntime = |onnx: &Path| {
+        Command::new(&python)
+            .arg(&script)
+            .arg(onnx)
+            .arg(&metrics)
+            .arg(PASSES.to_string())
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .and_then(|o| {
+                String::from_utf8_lossy(&o.stdout)
+                    .trim()
+                    .parse::<f64>()
+                    .ok()
+            })
+    };
+    let (ort_double, ort_float) = (onnxruntime(&onnx_double), onnxruntime(&onnx_float));
 
     let mut md = String::from("# Single-row latency: graspx against its ONNX export\n\n");
     writeln!(
@@ -170,10 +173,15 @@ fn main() {
     );
     line(
         "ONNX Runtime (Python)",
-        "`InferenceSession.run`, one [1, 1] float32 array per column",
-        onnxruntime,
+        "`InferenceSession.run`, default export: one [1, 1] float64 array per column",
+        ort_double,
     );
-    if onnxruntime.is_none() {
+    line(
+        "ONNX Runtime (Python)",
+        "`InferenceSession.run`, `--precision float`: one [1, 1] float32 array per column",
+        ort_float,
+    );
+    if ort_double.is_none() || ort_float.is_none() {
         writeln!(
             md,
             "\nONNX Runtime: SKIPPED ({python} could not run {}; install onnxruntime, numpy and \

@@ -2,8 +2,9 @@
 //! select-stage models and a forest trained on all its metric columns are exported, then loaded
 //! by tract (a Rust ONNX runtime) and by Python's `onnx` checker and ONNX Runtime, which score
 //! every row of `metrics.parquet` and must give `graspx predict`'s probabilities to 1e-6 and its
-//! labels: the `--precision double` export on the metrics as they are, the default float32
-//! export (the one tract runs) on the metrics rounded to float32, the inputs it is exact for.
+//! labels: the default (`--precision double`) export on the metrics as they are (ONNX Runtime;
+//! tract refuses double thresholds, checked too), the `--precision float` export (the one tract
+//! runs) on the metrics rounded to float32, the inputs it is exact for, by both runtimes.
 
 mod support;
 
@@ -63,26 +64,25 @@ struct Case {
     expected: Vec<f64>,
 }
 
-fn case(dir: &Path, json: &Path, precision: &str, table: &Path) -> Case {
-    let name = format!(
-        "{} ({precision})",
-        json.file_stem().unwrap().to_string_lossy()
-    );
-    let onnx = dir.join(format!(
-        "{}_{precision}.onnx",
-        json.file_stem().unwrap().to_string_lossy()
-    ));
-    graspx(&[
+/// `precision` None: the default (double).
+fn case(dir: &Path, json: &Path, precision: Option<&str>, table: &Path) -> Case {
+    let stem = json.file_stem().unwrap().to_string_lossy();
+    let shown = precision.unwrap_or("double");
+    let name = format!("{stem} ({shown})");
+    let onnx = dir.join(format!("{stem}_{shown}.onnx"));
+    let mut args = vec![
         "export",
         "--model",
         path_str(json),
         "--format",
         "onnx",
-        "--precision",
-        precision,
         "--output",
         path_str(&onnx),
-    ]);
+    ];
+    if let Some(precision) = precision {
+        args.extend(["--precision", precision]);
+    }
+    graspx(&args);
     let printed = graspx(&[
         "predict",
         "--model",
@@ -178,11 +178,24 @@ fn check_with_tract(case: &Case) {
     compare(case, "tract", &probabilities, &labels);
 }
 
+/// tract 0.23 reads `TreeEnsembleClassifier` thresholds only from the float32 `nodes_values`
+/// attribute (and casts inputs to float32), so it refuses the double export at load, naming the
+/// attribute: the float export is the one for tract. Should tract learn
+/// `nodes_values_as_tensor`, this fails and the double export joins the tract checks.
+fn tract_refuses_double(case: &Case) {
+    let error = match tract_onnx::onnx().model_for_path(&case.onnx) {
+        Ok(_) => panic!("{}: tract now loads the double export", case.name),
+        Err(error) => format!("{error:?}"),
+    };
+    assert!(error.contains("nodes_values"), "{}: {error}", case.name);
+}
+
 #[derive(serde::Deserialize)]
 struct PythonRun {
     ir_version: i64,
     opsets: std::collections::BTreeMap<String, i64>,
     inputs: Vec<String>,
+    input_types: Vec<String>,
     outputs: Vec<String>,
     metadata: std::collections::BTreeMap<String, String>,
     label: Vec<i64>,
@@ -211,6 +224,17 @@ fn check_with_onnxruntime(python: &str, case: &Case) {
     assert_eq!(
         run.inputs, case.model.columns,
         "inputs named by the columns"
+    );
+    let element = if case.name.contains("(float)") {
+        "tensor(float)"
+    } else {
+        "tensor(double)"
+    };
+    assert!(
+        run.input_types.iter().all(|t| t == element),
+        "{}: inputs {:?}",
+        case.name,
+        run.input_types
     );
     assert_eq!(run.outputs, ["label", "probabilities"]);
     assert_eq!(run.metadata["graspx.label"], case.model.label);
@@ -253,11 +277,11 @@ fn exported_forests_predict_the_smoke_metrics_like_graspx_predict() {
     round_to_f32(&metrics, &rounded);
     let floats: Vec<Case> = jsons
         .iter()
-        .map(|json| case(dir.path(), json, "float", &rounded))
+        .map(|json| case(dir.path(), json, Some("float"), &rounded))
         .collect();
     let doubles: Vec<Case> = jsons
         .iter()
-        .map(|json| case(dir.path(), json, "double", &metrics))
+        .map(|json| case(dir.path(), json, None, &metrics))
         .collect();
     assert!(
         floats[0].model.columns.len() > 70,
@@ -266,6 +290,7 @@ fn exported_forests_predict_the_smoke_metrics_like_graspx_predict() {
     for case in &floats {
         check_with_tract(case);
     }
+    tract_refuses_double(&doubles[0]);
     let Some(python) = support::python_with("onnx, onnxruntime, numpy, pyarrow.parquet") else {
         return;
     };

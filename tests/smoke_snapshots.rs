@@ -166,8 +166,7 @@ fn smoke_experiment_results_are_pinned_and_independent_of_jobs() {
         .filter(|name| name.starts_with("figures/gallery/") && name.ends_with(".png"))
         .count();
     if text.contains("> Note: no pictures") {
-        assert!(std::env::var("CI").as_deref() != Ok("true"), "{text}");
-        println!("SKIPPED gallery: this machine cannot render");
+        support::skip("gallery: this machine cannot render");
     } else {
         let captions =
             text.matches("\n- Success: ").count() + text.matches("\n- Failure: ").count();

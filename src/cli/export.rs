@@ -24,9 +24,10 @@ pub struct ExportArgs {
     /// The format to write.
     #[arg(long, value_enum, default_value = "onnx")]
     pub format: ExportFormat,
-    /// Inputs and thresholds: float (float32, every runtime; exact for float32 inputs) or
-    /// double (float64, ONNX Runtime; exact for every input).
-    #[arg(long, value_enum, default_value = "float")]
+    /// Inputs and thresholds: double (float64: the same branches as `graspx predict` for every
+    /// input; ONNX Runtime) or float (float32: every ONNX-ML runtime, tract included; the same
+    /// branches for float32 inputs only).
+    #[arg(long, value_enum, default_value = "double")]
     pub precision: Precision,
     /// Where to write the exported model (e.g. model.onnx).
     #[arg(long, value_name = "FILE")]

@@ -23,9 +23,11 @@
 //! float32 step, ~6e-8 relative, of it): then rounding may carry it across. Fully grown trees do
 //! split between training values closer than that (metrics that differ only by rounding noise
 //! from attempt to attempt), so on the smoke metrics as f64 the float32 model disagrees with
-//! `graspx predict` on many rows. [`Precision::Double`] avoids that: float64 inputs, thresholds
-//! as a double tensor (`nodes_values_as_tensor`, ai.onnx.ml 3), the same branches as ours for
-//! every value; ONNX Runtime runs it, tract (float32 only) does not.
+//! `graspx predict` on many rows. [`Precision::Double`] (`graspx export`'s default) avoids that:
+//! float64 inputs, thresholds as a double tensor (`nodes_values_as_tensor`, ai.onnx.ml 3), the
+//! same branches as ours for every value. ONNX Runtime runs it; tract 0.23 does not (it reads
+//! thresholds only from the float `nodes_values` and casts inputs to float32), so tract takes
+//! the float32 export.
 //!
 //! Leaves: ONNX Runtime's (and scikit-learn-onnx's) binary layout. The leaf with
 //! P(positive) = p carries one weight, p/T (T trees), under class id 0; with two class labels

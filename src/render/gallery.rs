@@ -132,18 +132,18 @@ pub fn render(
             pictures.push((camera, image.to_png()));
         }
         let mut caption = format!(
-            "{} ({}): attempt {} of {} {} {} (episode {episode}); object peak {:.3} m above the \
-             table.",
+            "{}: {} {} {}, attempt {} (episode {episode}); the lift ended `{}` with the object's \
+             peak {:.3} m above the table.",
             if state.episode.success {
                 "Success"
             } else {
                 "Failure"
             },
-            state.episode.end.name(),
-            key.attempt,
             shape.name(),
             key.size.name(),
             key.orientation.name(),
+            key.attempt,
+            state.episode.end.name(),
             state.episode.object_peak_height
         );
         let _ = write!(caption, " {}.", closing_speeds(&state.plan));

@@ -1,7 +1,8 @@
 """Checks an ONNX model written by `graspx export` with the ONNX project's own checker and scores
 a Parquet table with ONNX Runtime, the way a user would: each model input is the table column of
-that name, as an [N, 1] array of the input's element type (float32, or float64). Prints JSON (opsets, input and output names, label,
-probabilities) for tests/export_onnx.rs to compare with `graspx predict`.
+that name, as an [N, 1] array of the input's element type (float32, or float64). Prints JSON
+(opsets, input names and types, output names, label, probabilities) for tests/export_onnx.rs to
+compare with `graspx predict`.
 
 Usage: python onnx_predict.py MODEL.onnx TABLE.parquet
 """
@@ -34,6 +35,7 @@ def main(model_path, table_path):
             "ir_version": model.ir_version,
             "opsets": {o.domain or "ai.onnx": o.version for o in model.opset_import},
             "inputs": inputs,
+            "input_types": [i.type for i in session.get_inputs()],
             "outputs": [o.name for o in session.get_outputs()],
             "metadata": {p.key: p.value for p in model.metadata_props},
             "label": label.tolist(),
