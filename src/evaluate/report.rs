@@ -213,6 +213,7 @@ pub fn report_markdown(evaluation: &Evaluation, context: &ReportContext<'_>) -> 
             );
         }
     }
+    table_section(&mut out, table("replays"));
     if let Some(gallery) = context.gallery {
         gallery_section(&mut out, gallery);
     }
@@ -282,6 +283,7 @@ mod tests {
                 accuracy_at_10_percent_noise: None,
                 selection: Default::default(),
                 external: None,
+                replays: None,
                 paper: Default::default(),
             },
             notes: vec![],
