@@ -69,8 +69,8 @@ pub fn run(args: &RenderArgs) -> Result<(), Failure> {
     write_file_atomic(&args.output, &image.to_png())
         .with_context(|| format!("writing {}", args.output.display()))?;
     eprintln!(
-        "wrote {}: {} {} {} attempt {}, {} moment, {} camera; {} ({}, object peak {:.3} m above \
-         the table); {}",
+        "wrote {}: {} {} {} attempt {}, {} moment, {} camera; {}: {} (`{}`), the object's centre \
+         at most {:.3} m above the table; {}",
         args.output.display(),
         key.shape.name(),
         key.size.name(),
@@ -83,6 +83,7 @@ pub fn run(args: &RenderArgs) -> Result<(), Failure> {
         } else {
             "failure"
         },
+        state.episode.end.description(),
         state.episode.end.name(),
         state.episode.object_peak_height,
         closing_speeds(&state.plan)

@@ -132,8 +132,8 @@ pub fn render(
             pictures.push((camera, image.to_png()));
         }
         let mut caption = format!(
-            "{}: {} {} {}, attempt {} (episode {episode}); the lift ended `{}` with the object's \
-             peak {:.3} m above the table.",
+            "{}: {} {} {}, attempt {} (episode {episode}); the lift ended as {} (`{}`), the \
+             object's centre at most {:.3} m above the table.",
             if state.episode.success {
                 "Success"
             } else {
@@ -143,6 +143,7 @@ pub fn render(
             key.size.name(),
             key.orientation.name(),
             key.attempt,
+            state.episode.end.description(),
             state.episode.end.name(),
             state.episode.object_peak_height
         );

@@ -126,6 +126,16 @@ impl LiftEnd {
             LiftEnd::TimeLimit => "time_limit",
         }
     }
+
+    /// The end in words, for captions.
+    pub fn description(self) -> &'static str {
+        match self {
+            LiftEnd::Success => "the object reached the success height",
+            LiftEnd::HandRose => "the wrist rose past the lift's end without the object",
+            LiftEnd::Decided => "the hand had left the object behind",
+            LiftEnd::TimeLimit => "the lift's time ran out",
+        }
+    }
 }
 
 /// Everything one attempt produced.
