@@ -70,7 +70,9 @@ fn main() {
         forest,
     };
     let export = |precision: Precision| {
-        let path = dir.path().join(format!("model_{}.onnx", precision.element_name()));
+        let path = dir
+            .path()
+            .join(format!("model_{}.onnx", precision.element_name()));
         let bytes = OnnxExport::new(&model, precision).expect("export").bytes;
         std::fs::write(&path, bytes).expect("write");
         path

@@ -107,10 +107,16 @@ fn attempt_key(args: &RenderArgs, design: &Design) -> Result<AttemptKey, Failure
         ))
     };
     if !design.shapes.contains(&args.shape) {
-        return Err(declared("shape", design.shapes.iter().map(|s| s.name()).collect()));
+        return Err(declared(
+            "shape",
+            design.shapes.iter().map(|s| s.name()).collect(),
+        ));
     }
     if !design.sizes.contains(&args.size) {
-        return Err(declared("size", design.sizes.iter().map(|s| s.name()).collect()));
+        return Err(declared(
+            "size",
+            design.sizes.iter().map(|s| s.name()).collect(),
+        ));
     }
     if !design.orientations.contains(&args.orientation) {
         return Err(declared(

@@ -39,8 +39,8 @@ use crate::render::gallery::{self, Gallery};
 use crate::select::artifacts::{
     FEATURE_SETS_FILE, IMPORTANCES_FILE, MARGINS_FILE, REPEATS_FILE, SELECTION_FILE, SURVIVAL_FILE,
 };
-use crate::simulate::stage::{EPISODES_FILE, SimulateStage};
 use crate::simulate::replay::{self, REPLAYS_FILE};
+use crate::simulate::stage::{EPISODES_FILE, SimulateStage};
 
 /// Files at the top of the stage's output.
 pub const REPORT_FILE: &str = "report.md";
