@@ -35,10 +35,12 @@ use crate::manifest::{
     SimulateSection,
 };
 use crate::noise::artifacts::NOISE_FILE;
+use crate::render::gallery::{self, Gallery};
 use crate::select::artifacts::{
     FEATURE_SETS_FILE, IMPORTANCES_FILE, MARGINS_FILE, REPEATS_FILE, SELECTION_FILE, SURVIVAL_FILE,
 };
 use crate::simulate::replay::{self, REPLAYS_FILE};
+use crate::simulate::stage::{EPISODES_FILE, SimulateStage};
 
 /// Files at the top of the stage's output.
 pub const REPORT_FILE: &str = "report.md";
@@ -347,6 +349,29 @@ impl EvaluateStage {
         )))
     }
 
+    /// The gallery: each shape's first success and first failure, drawn (or why not).
+    fn gallery(&self, ctx: &StageContext) -> anyhow::Result<Gallery> {
+        // The design depends on the seed and the section only, not on the replays' dataset.
+        let design = SimulateStage {
+            seed: self.seed,
+            section: self.simulate.clone(),
+            replay_dataset: None,
+        }
+        .design();
+        let episodes = ctx.input_file(StageId::Simulate, EPISODES_FILE)?;
+        let candidates = gallery::candidates(&read_parquet(&episodes)?)
+            .with_context(|| format!("{}", episodes.display()))?;
+        let picked = gallery::pick(&self.simulate.shapes, &candidates);
+        let drawable = picked.iter().filter(|(_, _, pick)| pick.is_some()).count();
+        let progress = ctx.progress("pictures", drawable as u64);
+        let drawn = gallery::render(&design, &picked, &|| progress.inc(1));
+        progress.finish();
+        Ok(match drawn {
+            Ok(entries) => Gallery::Drawn(entries),
+            Err(error) => Gallery::Omitted(error.to_string()),
+        })
+    }
+
     /// `[evaluate] external_feature_set`: a `[noise.feature_sets]` entry or a set of the
     /// selection (named as the set actually used, should the default fall back).
     fn external_headline(
@@ -365,11 +390,13 @@ impl EvaluateStage {
         let set = resolve_feature_set(&rows.feature_sets, "external_feature_set", name, notes)?;
         selected_spec(set)
     }
-    /// Writes the tables, figures, summary and report; returns (file, rows) for each.
+
+    /// Writes the tables, figures, pictures, summary and report; returns (file, rows) for each.
     fn write(
         &self,
         ctx: &StageContext,
         evaluation: &Evaluation,
+        gallery: &Gallery,
         report: &str,
     ) -> anyhow::Result<Vec<(String, u64)>> {
         let mut written = Vec::new();
@@ -407,6 +434,13 @@ impl EvaluateStage {
                     &bytes,
                     1,
                 )?;
+            }
+        }
+        if let Gallery::Drawn(entries) = gallery {
+            for entry in entries {
+                for (camera, png) in &entry.pictures {
+                    put(entry.file(*camera), png, 1)?;
+                }
             }
         }
         put(
@@ -474,8 +508,9 @@ impl Stage for EvaluateStage {
     ///    external_predictions.parquet), labelled with the set used; CSV summary columns aligned.
     /// 5: survival and margins tables, Figure 5's spread over search seeds, accuracy at the
     ///    paper's class mix, the correction notes.
+    /// 6: the gallery of rendered attempts.
     fn code_version(&self) -> u32 {
-        5
+        6
     }
 
     fn parameters(&self) -> serde_json::Value {
@@ -528,6 +563,7 @@ impl Stage for EvaluateStage {
             evaluation.tables.insert(table.stem.clone(), table);
             evaluation.summary.replays = Some(summary);
         }
+        let gallery = self.gallery(ctx)?;
         let context = ReportContext {
             experiment: &self.name,
             description: &self.description,
@@ -535,9 +571,10 @@ impl Stage for EvaluateStage {
             timings: Self::timings(ctx, started)?,
             plot_formats: &self.evaluate.plot_formats,
             discussion,
+            gallery: Some(&gallery),
         };
         let report = report_markdown(&evaluation, &context);
-        let mut written = self.write(ctx, &evaluation, &report)?;
+        let mut written = self.write(ctx, &evaluation, &gallery, &report)?;
         if let Some((run, _)) = &external {
             let rows = write_parquet_atomic(
                 &ctx.output_file(PREDICTIONS_FILE),

@@ -126,6 +126,16 @@ impl LiftEnd {
             LiftEnd::TimeLimit => "time_limit",
         }
     }
+
+    /// The end in words, for captions.
+    pub fn description(self) -> &'static str {
+        match self {
+            LiftEnd::Success => "the object reached the success height",
+            LiftEnd::HandRose => "the wrist rose past the lift's end without the object",
+            LiftEnd::Decided => "the hand had left the object behind",
+            LiftEnd::TimeLimit => "the lift's time ran out",
+        }
+    }
 }
 
 /// Everything one attempt produced.
@@ -151,6 +161,8 @@ pub struct Episode {
     pub unstable: bool,
     pub warnings: u32,
     pub steps: u64,
+    /// qpos at the end of the lift (for pictures; not stored in `episodes.parquet`).
+    pub lifted_qpos: Vec<f64>,
 }
 
 fn steps_for(duration: f64, timestep: f64) -> u64 {
@@ -461,5 +473,6 @@ pub fn run_attempt(
         unstable: !finite || warnings > 0,
         warnings,
         steps,
+        lifted_qpos: data.qpos().to_vec(),
     }
 }

@@ -375,6 +375,10 @@ pub fn string_column<'a>(
     column(batch, name, "Utf8")
 }
 
+pub fn u32_column<'a>(batch: &'a RecordBatch, name: &str) -> Result<&'a UInt32Array, TableError> {
+    column(batch, name, "UInt32")
+}
+
 pub fn u64_column<'a>(batch: &'a RecordBatch, name: &str) -> Result<&'a UInt64Array, TableError> {
     column(batch, name, "UInt64")
 }

@@ -19,8 +19,8 @@ pub fn skip(why: &str) {
 }
 
 /// The Python interpreter to check interoperability with: `GRASPX_PYTHON` (CI provisions a venv
-/// with mujoco, pyarrow, pandas, polars and duckdb) or `python3`, if it can import `modules`
-/// (comma-separated). Otherwise [`skip`]s: `None` outside CI, a failure in CI.
+/// with mujoco, pyarrow, pandas, polars, duckdb, onnx and onnxruntime) or `python3`, if it can
+/// import `modules` (comma-separated). Otherwise [`skip`]s: `None` outside CI, a failure in CI.
 #[allow(dead_code)]
 pub fn python_with(modules: &str) -> Option<String> {
     let python = std::env::var("GRASPX_PYTHON").unwrap_or_else(|_| "python3".to_owned());

@@ -12,6 +12,20 @@ pub(crate) const LEAF: u32 = u32::MAX;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub(crate) struct Node(pub(crate) u32, pub(crate) u32, pub(crate) f64);
 
+/// One node of a trained tree as exporters see it. Nodes are in pre-order: a split at index
+/// `i` sends rows with `x[feature] <= threshold` to node `i + 1` and the rest (NaN included) to
+/// node `right`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum NodeView {
+    Split {
+        feature: usize,
+        threshold: f64,
+        right: usize,
+    },
+    /// P(positive) of the rows that reach the leaf.
+    Leaf { probability: f64 },
+}
+
 /// A trained tree.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(transparent)]
@@ -39,6 +53,21 @@ impl Tree {
 
     pub(crate) fn node_count(&self) -> usize {
         self.nodes.len()
+    }
+
+    /// The nodes in stored (pre-order) order, for exporters.
+    pub(crate) fn views(&self) -> impl ExactSizeIterator<Item = NodeView> + '_ {
+        self.nodes.iter().map(|&Node(feature, right, value)| {
+            if feature == LEAF {
+                NodeView::Leaf { probability: value }
+            } else {
+                NodeView::Split {
+                    feature: feature as usize,
+                    threshold: value,
+                    right: right as usize,
+                }
+            }
+        })
     }
 
     /// Checks a loaded tree can be walked without going out of bounds or looping: children
