@@ -864,3 +864,91 @@ impl Grower<'_> {
 struct Sorted {
     cut: Option<Cut>,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tree::LEAF;
+    use ndarray::Array2;
+    use rand::SeedableRng;
+
+    /// The lowest weighted gini over every cut between distinct values of every feature.
+    fn exhaustive_best(records: &Array2<f64>, labels: &[u8], rows: &[usize]) -> f64 {
+        let node = rows.iter().fold(Stats::default(), |mut s, &r| {
+            s.add(&[f64::from(1 - labels[r]), f64::from(labels[r]), 1.0]);
+            s
+        });
+        let mut best = f64::INFINITY;
+        for feature in 0..records.ncols() {
+            let mut sorted: Vec<usize> = rows.to_vec();
+            sorted.sort_by(|&a, &b| records[[a, feature]].total_cmp(&records[[b, feature]]));
+            let mut left = Stats::default();
+            for pair in sorted.windows(2) {
+                let r = pair[0];
+                left.add(&[f64::from(1 - labels[r]), f64::from(labels[r]), 1.0]);
+                if records[[pair[1], feature]] > records[[r, feature]] {
+                    best = best.min(cut_score(Criterion::Gini, left, node));
+                }
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn every_split_is_the_exact_searchs_best_even_inside_bins() {
+        // 4000 rows in 256 bins: about 16 raw values per bin, so many best cuts lie inside one.
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let records = Array2::from_shape_fn((4000, 3), |_| rng.r#gen::<f64>());
+        let labels: Vec<u8> = (0..4000)
+            .map(|i| {
+                let r = records.row(i);
+                let score = (9.0 * r[0]).sin() + r[1] * r[2] + 0.8 * rng.r#gen::<f64>();
+                u8::from(score > 0.6)
+            })
+            .collect();
+        let data = BinnedData::quantise(records.view());
+        let settings = GrowSettings {
+            max_features: 3,
+            in_order: true,
+            criterion: Criterion::Gini,
+            max_depth: 7,
+            min_samples_split: 2,
+            min_samples_leaf: 1,
+            min_impurity_decrease: 0.0,
+        };
+        let sample = TreeSample {
+            rows: (0..4000).collect(),
+            weight: vec![1.0; 4000],
+        };
+        let (tree, _) = grow(&data, &labels, sample, &settings, &mut rng);
+        let mut checked = 0;
+        let mut stack = vec![(0usize, (0..4000).collect::<Vec<usize>>())];
+        while let Some((index, rows)) = stack.pop() {
+            let Node(feature, right, threshold) = tree.nodes[index];
+            if feature == LEAF {
+                continue;
+            }
+            let (left_rows, right_rows): (Vec<usize>, Vec<usize>) = rows
+                .iter()
+                .partition(|&&r| records[[r, feature as usize]] <= threshold);
+            let stats = |rows: &[usize]| {
+                rows.iter().fold(Stats::default(), |mut s, &r| {
+                    s.add(&[f64::from(1 - labels[r]), f64::from(labels[r]), 1.0]);
+                    s
+                })
+            };
+            let node = stats(&rows);
+            let ours = cut_score(Criterion::Gini, stats(&left_rows), node);
+            let best = exhaustive_best(&records, &labels, &rows);
+            assert!(
+                ours <= best + 1e-9 * node.rows,
+                "node {index} ({} rows): split scores {ours}, the exact search {best}",
+                rows.len()
+            );
+            checked += 1;
+            stack.push((index + 1, left_rows));
+            stack.push((right as usize, right_rows));
+        }
+        assert!(checked > 60, "only {checked} splits checked");
+    }
+}
