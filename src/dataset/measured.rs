@@ -196,8 +196,17 @@ pub fn read_measured(
     path: &Path,
     options: MeasuredOptions<'_>,
 ) -> Result<MeasuredTable, MeasuredError> {
-    let batch = read_batch(path)?;
-    let kept = kept_rows(path, &batch, options.filter, options.filter_key)?;
+    measured_from_batch(path, &read_batch(path)?, options)
+}
+
+/// [`read_measured`] on the already-read contents of `path`, for callers that need the file's
+/// other columns too.
+pub fn measured_from_batch(
+    path: &Path,
+    batch: &RecordBatch,
+    options: MeasuredOptions<'_>,
+) -> Result<MeasuredTable, MeasuredError> {
+    let kept = kept_rows(path, batch, options.filter, options.filter_key)?;
     let label = batch.column_by_name(LABEL_COLUMN).ok_or_else(|| {
         crate::classifier::ClassifierError::MissingColumn {
             path: path.to_path_buf(),
@@ -237,7 +246,7 @@ pub fn read_measured(
             .zip(&cells)
             .all(|(column, cells)| !is_size(column) || cells.is_none());
     if object_size_filled {
-        let dimensions = object_dimensions(path, &batch, &kept)?;
+        let dimensions = object_dimensions(path, batch, &kept)?;
         let sizes = registry::all_columns().iter().zip(cells.iter_mut());
         for (axis, (_, cells)) in sizes.filter(|(column, _)| is_size(column)).enumerate() {
             *cells = Some(dimensions.iter().map(|d| d[axis]).collect());

@@ -84,15 +84,16 @@ pub fn read_start_poses(
     path: &Path,
     section: &ReplaySection,
 ) -> Result<Vec<StartPose>, MeasuredError> {
-    let table = measured::read_measured(
+    let batch = read_batch(path)?;
+    let table = measured::measured_from_batch(
         path,
+        &batch,
         MeasuredOptions {
             filter_key: FILTER_KEY,
             filter: &section.filter,
             fill_object_size: false,
         },
     )?;
-    let batch = read_batch(path)?;
     let kept: Vec<usize> = table.rows.iter().map(|row| row - 1).collect();
     let positions = POSITION_COLUMNS
         .iter()
