@@ -21,6 +21,7 @@ pub mod render;
 pub mod scene;
 pub mod select;
 pub mod simulate;
+pub mod stats;
 pub mod vocabulary;
 
 pub use graspx_forest as forest;

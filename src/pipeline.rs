@@ -13,12 +13,12 @@ use crate::engine::atomic::write_file_atomic;
 use crate::engine::parquet_io::schema_to_json;
 use crate::engine::{EngineError, Pipeline, ProgressFactory, Stage};
 use crate::evaluate::EvaluateStage;
-use crate::extract::registry::MetricGroup;
 use crate::extract::stage::ExtractStage;
 use crate::manifest::Manifest;
 use crate::noise::NoiseStage;
 use crate::select::SelectStage;
 use crate::simulate::stage::SimulateStage;
+use crate::vocabulary::registry::MetricGroup;
 use crate::{evaluate, extract, noise, select, simulate};
 
 /// The stages of `manifest`, in pipeline order.

@@ -6,7 +6,7 @@ mod dataset_synthetic;
 use std::path::Path;
 
 use graspx::dataset::{DatasetError, MetricsTable};
-use graspx::extract::registry::{self, MetricGroup};
+use graspx::vocabulary::registry::{self, MetricGroup};
 
 #[test]
 fn unstable_rows_are_dropped_and_counted() {

@@ -17,9 +17,9 @@ use arrow::array::{Array, BooleanArray, Float64Array, StringArray, UInt32Array, 
 use graspx::dataset::MetricsTable;
 use graspx::engine::parquet_io::read_parquet;
 use graspx::engine::{ProgressFactory, RunOptions, StageId};
-use graspx::extract::registry::MetricGroup;
 use graspx::manifest::Manifest;
 use graspx::pipeline;
+use graspx::vocabulary::registry::MetricGroup;
 use serde_json::Value;
 
 fn smoke() -> String {

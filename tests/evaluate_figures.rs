@@ -5,7 +5,7 @@
 use graspx::evaluate::figures::{SearchSpread, figure_5, figure_6};
 use graspx::evaluate::inputs::{NoiseRow, RepeatRow};
 use graspx::evaluate::plot::Figure;
-use graspx::evaluate::stats::MeanSd;
+use graspx::stats::MeanSd;
 use graspx::evaluate::tables::{noise_points, repeated_sets};
 
 fn elimination() -> Vec<RepeatRow> {

@@ -2,7 +2,7 @@
 //! the registry. Regenerate with `GRASPX_UPDATE_DOCS=1 cargo test --test extract_docs`.
 
 use graspx::extract::docs::{METRICS_DOC_PATH, metrics_markdown};
-use graspx::extract::registry::all_columns;
+use graspx::vocabulary::registry::all_columns;
 
 #[test]
 fn checked_in_metrics_doc_is_current() {

@@ -7,12 +7,12 @@ use graspx::extract::metrics::{
     RANGE_LOCATION_MISS, align_in_plane, align_out_of_plane, box_silhouette_area, palm_hit_points,
     range_location, range_reading, triangle_area,
 };
-use graspx::extract::registry::{
+use graspx::geometry::{self, IDENTITY};
+use graspx::vocabulary::hand;
+use graspx::vocabulary::registry::{
     LINK_RANGEFINDER_POSITIONS, MetricGroup, PALM_RANGEFINDER_LIFT, PALM_RANGEFINDER_OFFSET_X,
     PALM_RANGEFINDER_OFFSET_Z, RANGEFINDER_MAX_RANGE,
 };
-use graspx::geometry::{self, IDENTITY};
-use graspx::scene::hand;
 
 fn close(a: f64, b: f64, tolerance: f64) -> bool {
     (a - b).abs() <= tolerance
@@ -144,7 +144,7 @@ fn registry_sensor_constants_describe_the_hand_model() {
     assert_eq!(sites[3].1, [0.0, 0.0, PALM_RANGEFINDER_OFFSET_Z]);
     assert_eq!(sites[4].1, [0.0, 0.0, -PALM_RANGEFINDER_OFFSET_Z]);
     // The palm sites sit PALM_RANGEFINDER_LIFT in front of the palm face in the generated MJCF.
-    let xml = hand::body_xml([0.0; 3], [1.0, 0.0, 0.0, 0.0]);
+    let xml = graspx::scene::hand::body_xml([0.0; 3], [1.0, 0.0, 0.0, 0.0]);
     assert!(
         xml.contains(&format!(
             "name=\"range_palm_centre\" class=\"rangefinder\" pos=\"0 {PALM_RANGEFINDER_LIFT} 0\""

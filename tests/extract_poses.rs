@@ -3,15 +3,15 @@
 //! geometry of the pose.
 
 use graspx::extract::metrics::{RowContext, compute, triangle_area};
-use graspx::extract::registry::{
-    MetricGroup, PALM_RANGEFINDER_LIFT, RANGEFINDER_MAX_RANGE, all_columns,
-};
 use graspx::geometry;
 use graspx::scene::pose;
 use graspx::simulate::attempt::{Protocol, start_state};
 use graspx::simulate::plan::{AttemptKey, AttemptPlan, FingerCommand, FingerMotion};
 use graspx::simulate::table::SavedMoment;
 use graspx::simulate::world::World;
+use graspx::vocabulary::registry::{
+    MetricGroup, PALM_RANGEFINDER_LIFT, RANGEFINDER_MAX_RANGE, all_columns,
+};
 use graspx::vocabulary::{Orientation, Shape, Size};
 
 mod support;

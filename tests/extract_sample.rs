@@ -14,7 +14,6 @@ use graspx::engine::parquet_io::{read_parquet, write_parquet_atomic};
 use graspx::engine::{
     Pipeline, ProgressFactory, RunOptions, Stage, StageContext, StageId, StageOutput,
 };
-use graspx::extract::registry::{COLUMN_COUNT, MetricGroup};
 use graspx::extract::stage::{EPISODES_FILE, ExtractStage, METRICS_FILE};
 use graspx::extract::table::{IDENTITY_COLUMNS, metrics_batch, metrics_schema};
 use graspx::manifest::Manifest;
@@ -22,6 +21,7 @@ use graspx::manifest::{ExtractSection, Moment};
 use graspx::simulate::design::Design;
 use graspx::simulate::stage::SimulateStage;
 use graspx::simulate::table::bool_column;
+use graspx::vocabulary::registry::{COLUMN_COUNT, MetricGroup};
 
 /// Two shapes that both succeed and fail under the paper's protocol, at the large size, from
 /// all three orientations, 4 attempts each: 24 attempts.

@@ -11,11 +11,11 @@ use std::path::Path;
 use arrow::array::{Array, RecordBatch};
 use graspx::engine::parquet_io::read_parquet;
 use graspx::engine::{ProgressFactory, RunOptions, StageId};
-use graspx::extract::registry::{COLUMN_COUNT, MetricGroup, all_columns};
 use graspx::extract::stage::{EPISODES_FILE, METRICS_FILE};
 use graspx::extract::table::{IDENTITY_COLUMNS, metrics_batch};
 use graspx::manifest::{Manifest, Moment};
 use graspx::pipeline;
+use graspx::vocabulary::registry::{COLUMN_COUNT, MetricGroup, all_columns};
 
 /// Every value finite and in range; returns the violations as text (empty when none).
 fn violations(metrics: &RecordBatch, moment: Moment) -> Vec<String> {

@@ -8,10 +8,10 @@ use graspx::engine::parquet_io::read_parquet;
 use graspx::engine::{
     Pipeline, ProgressFactory, RunOptions, RunReport, Stage, StageContext, StageId, StageOutput,
 };
-use graspx::extract::registry::MetricGroup;
 use graspx::extract::stage::METRICS_FILE;
 use graspx::manifest::Manifest;
 use graspx::pipeline;
+use graspx::vocabulary::registry::MetricGroup;
 
 const MANIFEST: &str = r#"
 [experiment]

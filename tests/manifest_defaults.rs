@@ -2,11 +2,11 @@
 
 use std::path::{Path, PathBuf};
 
-use graspx::extract::features::FeatureItem;
-use graspx::extract::registry::{MetricGroup, RANGEFINDER_GROUPS};
 use graspx::manifest::{
     ClassWeight, Criterion, Manifest, MaxFeatures, Moment, NoiseMode, PlotFormat, SelectRun,
 };
+use graspx::vocabulary::features::FeatureItem;
+use graspx::vocabulary::registry::{MetricGroup, RANGEFINDER_GROUPS};
 use graspx::vocabulary::{Configuration, Orientation, Shape, Size};
 
 fn fixture(name: &str) -> PathBuf {

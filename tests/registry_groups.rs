@@ -2,7 +2,7 @@
 
 use std::collections::HashSet;
 
-use graspx::extract::registry::{
+use graspx::vocabulary::registry::{
     COLUMN_COUNT, MetricGroup, RANGEFINDER_GROUPS, RANGEFINDER_MAX_RANGE, Unit, all_columns,
     group_of, markdown_table,
 };
@@ -47,9 +47,15 @@ fn value_counts_match_the_paper() {
         .map(|group| (group.name(), group.columns().len()))
         .collect();
     assert_eq!(actual, expected);
-    for group in MetricGroup::ALL {
-        assert_eq!(group.value_count(), group.columns().len(), "{group}");
-    }
+}
+
+#[test]
+fn the_column_table_lists_each_group_once_in_canonical_order() {
+    // Groups' columns are found as runs of the table: a group split in two, or out of order,
+    // would silently lose columns.
+    let mut runs: Vec<&str> = all_columns().iter().map(|c| c.group_name()).collect();
+    runs.dedup();
+    assert_eq!(runs, MetricGroup::NAMES);
 }
 
 #[test]

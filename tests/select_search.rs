@@ -8,9 +8,9 @@ use std::path::Path;
 use graspx::classifier::forest_params;
 use graspx::dataset::model::fit_on_split;
 use graspx::dataset::{Confusion, MetricsTable, Score, keyed_rng, keyed_seed, stratified_split};
-use graspx::extract::registry::MetricGroup;
 use graspx::manifest::ClassifierSection;
 use graspx::select::search::{Probe, backward_elimination, forward_selection};
+use graspx::vocabulary::registry::MetricGroup;
 
 fn auc(value: f64) -> Score {
     Score {

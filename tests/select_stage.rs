@@ -159,7 +159,7 @@ fn artifacts_describe_one_consistent_selection() {
     let expected: Vec<String> = forward
         .split(',')
         .flat_map(|g| {
-            g.parse::<graspx::extract::registry::MetricGroup>()
+            g.parse::<graspx::vocabulary::registry::MetricGroup>()
                 .unwrap()
                 .columns()
                 .iter()

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use crate::extract::registry::MetricGroup;
+use crate::vocabulary::registry::MetricGroup;
 
 /// An analysis input problem, naming the file, column or row and how to fix it.
 #[derive(Debug, thiserror::Error)]

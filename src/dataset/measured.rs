@@ -20,8 +20,8 @@ use arrow::datatypes::{DataType, Float64Type};
 use ndarray::Array2;
 
 use crate::classifier::{label_values, read_batch};
-use crate::extract::registry::{self, MetricColumn, MetricGroup};
 use crate::scene::objects::ObjectGeometry;
+use crate::vocabulary::registry::{self, MetricColumn, MetricGroup};
 use crate::vocabulary::{Shape, Size, did_you_mean};
 
 /// The label column the external dataset must have (as in `metrics.parquet`).

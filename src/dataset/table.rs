@@ -10,8 +10,8 @@ use ndarray::{Array1, Array2, ArrayView2};
 
 use super::error::DatasetError;
 use crate::engine::parquet_io::read_parquet;
-use crate::extract::features::{FeatureItem, feature_columns};
-use crate::extract::registry::{self, MetricColumn, MetricGroup};
+use crate::vocabulary::features::{FeatureItem, feature_columns};
+use crate::vocabulary::registry::{self, MetricColumn, MetricGroup};
 
 /// The stable attempts of a metrics table, ready for training.
 #[derive(Debug, Clone)]

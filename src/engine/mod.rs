@@ -23,6 +23,7 @@ pub mod stage;
 pub mod stage_id;
 pub mod status;
 pub mod store;
+pub mod table;
 pub mod timestamp;
 pub mod verify;
 
@@ -42,4 +43,5 @@ pub use stage::{Chunking, Stage, StageContext, StageOutput};
 pub use stage_id::StageId;
 pub use status::{StageStatus, StaleReason, StatusLine};
 pub use store::{ArtifactStore, Lookup};
+pub use table::{Column, Table, TableError};
 pub use verify::{ArtifactDigest, Corruption, Damage, Verifier};

@@ -17,7 +17,6 @@ use super::plot::Figure;
 use super::stability::{
     margins_table, scored_by, scoring_label, search_seeds, search_spread, survival_table,
 };
-use super::stats::MeanSd;
 use super::summary::{AttemptCounts, PaperNumbers, SelectionSummary, SetSummary, Summary};
 use super::table::{Cell, Column, Format, Table};
 use super::tables::{
@@ -26,6 +25,7 @@ use super::tables::{
     repeats_of, run_label, selection_path_table, table_ii, table_iii,
 };
 use crate::manifest::{DEFAULT_EVALUATE_FEATURE_SET, NoiseMode};
+use crate::stats::MeanSd;
 
 /// The parsed artifacts of select and noise.
 #[derive(Debug, Clone, Default, PartialEq)]

@@ -15,7 +15,6 @@
 use rayon::prelude::*;
 
 use super::figures::ExternalPoint;
-use super::stats::MeanSd;
 use super::tables::level_key;
 use crate::classifier::forest_params;
 use crate::dataset::measured::MeasuredTable;
@@ -26,8 +25,9 @@ use crate::dataset::{
     stratified_split,
 };
 use crate::engine::StageProgress;
-use crate::extract::registry::MetricColumn;
 use crate::manifest::{ClassifierSection, NoiseSection, SelectSection};
+use crate::stats::MeanSd;
+use crate::vocabulary::registry::MetricColumn;
 
 pub use crate::dataset::measured::LABEL_COLUMN;
 
@@ -374,10 +374,10 @@ pub fn evaluate_external(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::extract::features::{FeatureItem, feature_columns};
+    use crate::vocabulary::features::{FeatureItem, feature_columns};
 
     fn measured(columns: &[&str]) -> MeasuredTable {
-        let columns: Vec<&'static MetricColumn> = crate::extract::registry::all_columns()
+        let columns: Vec<&'static MetricColumn> = crate::vocabulary::registry::all_columns()
             .iter()
             .filter(|c| columns.contains(&c.name))
             .collect();
@@ -395,7 +395,7 @@ mod tests {
         let items: Vec<FeatureItem> = items.iter().map(|i| i.parse().unwrap()).collect();
         SetSpec {
             name: name.into(),
-            label: crate::extract::features::join_items(&items),
+            label: crate::vocabulary::features::join_items(&items),
             columns: feature_columns(&items),
         }
     }

@@ -6,10 +6,10 @@ use std::collections::BTreeMap;
 
 use super::external::{ExternalResult, SetResult};
 use super::paper;
-use super::stats::MeanSd;
 use super::summary::{ExternalSetSummary, ExternalSummary};
 use super::table::{Cell, Column, Format, Table};
-use crate::extract::registry::{self, MetricGroup};
+use crate::stats::MeanSd;
+use crate::vocabulary::registry::{self, MetricGroup};
 
 /// The external dataset's result and where it came from.
 #[derive(Debug, Clone, PartialEq)]

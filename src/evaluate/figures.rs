@@ -5,8 +5,8 @@
 
 use super::external::ExternalResult;
 use super::plot::{Figure, Panel, RefLine, Series};
-use super::stats::MeanSd;
 use super::tables::{NoisePoint, RepeatedSet, mode_label, run_label};
+use crate::stats::MeanSd;
 
 /// The groups-remaining mark of Figure 5: the paper's 3-group, 12-metric models.
 pub const MARKED_GROUP_COUNT: f64 = 3.0;

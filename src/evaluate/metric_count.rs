@@ -4,7 +4,7 @@
 //! the explanation cannot drift from the code.
 
 use super::paper;
-use crate::extract::registry::MetricGroup;
+use crate::vocabulary::registry::MetricGroup;
 
 /// One Table II row: its stated total and the sum of our counts for its groups.
 #[derive(Debug, Clone, PartialEq)]

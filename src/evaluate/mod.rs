@@ -20,7 +20,6 @@ pub mod replays;
 pub mod report;
 pub mod stability;
 pub mod stage;
-pub mod stats;
 pub mod summary;
 pub mod table;
 pub mod tables;

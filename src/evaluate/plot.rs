@@ -11,7 +11,7 @@ use plotters::series::{DashedLineSeries, LineSeries};
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::fonts::{self, FAMILY};
-use super::stats::MeanSd;
+use crate::stats::MeanSd;
 
 /// A failure to draw a figure.
 #[derive(Debug, thiserror::Error)]

@@ -6,9 +6,9 @@
 use std::collections::BTreeMap;
 
 use super::inputs::{MarginRow, RepeatRow, SelectionRow, SurvivalRow};
-use super::stats::MeanSd;
 use super::table::{Cell, Column, Format, Table};
 use super::tables::{repeated_sets, run_label, run_order};
+use crate::stats::MeanSd;
 
 /// Decimals of AUC margins (they are often below 0.001).
 const MARGIN_DECIMALS: usize = 4;

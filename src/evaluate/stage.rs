@@ -27,8 +27,6 @@ use crate::dataset::model::classifier_parameters;
 use crate::engine::atomic::write_file_atomic;
 use crate::engine::parquet_io::{read_parquet, write_parquet_atomic};
 use crate::engine::{Stage, StageContext, StageId, StageOutput, StageRecord};
-use crate::extract::features::{FeatureItem, feature_columns, join_items};
-use crate::extract::registry::MetricGroup;
 use crate::extract::stage::METRICS_FILE;
 use crate::manifest::{
     ClassifierSection, EvaluateSection, Manifest, NoiseSection, PlotFormat, SelectSection,
@@ -41,6 +39,8 @@ use crate::select::artifacts::{
 };
 use crate::simulate::replay::{self, REPLAYS_FILE};
 use crate::simulate::stage::{EPISODES_FILE, SimulateStage};
+use crate::vocabulary::features::{FeatureItem, feature_columns, join_items};
+use crate::vocabulary::registry::MetricGroup;
 
 /// Files at the top of the stage's output.
 pub const REPORT_FILE: &str = "report.md";

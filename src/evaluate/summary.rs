@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use super::external::SkippedSet;
 use super::paper;
-use super::stats::MeanSd;
+use crate::stats::MeanSd;
 
 /// The whole file.
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -3,7 +3,7 @@
 
 use std::fmt::Write as _;
 
-use super::stats::MeanSd;
+use crate::stats::MeanSd;
 
 /// How a number is shown in Markdown (CSV always gets full precision).
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -6,9 +6,9 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use super::inputs::{FeatureSetRow, ImportanceRow, NoiseRow, RepeatRow, SelectionRow};
 use super::paper;
-use super::stats::MeanSd;
 use super::table::{Cell, Column, Format, Table};
 use crate::manifest::SelectRun;
+use crate::stats::MeanSd;
 
 /// Decimals of AUC values in Markdown (the paper gives three).
 const AUC_DECIMALS: usize = 3;

@@ -5,13 +5,13 @@
 //! because that is the frame a hand-mounted sensor reports in. The values of a group are written
 //! in the order of [`MetricGroup::columns`], so the registry's column names label them.
 
-use crate::extract::registry::{
+use crate::geometry::{self, Mat3, Vec3};
+use crate::simulate::table::SavedMoment;
+use crate::vocabulary::hand;
+use crate::vocabulary::registry::{
     MetricGroup, PALM_RANGEFINDER_LIFT, RANGE_LOCATION_NONE, RANGE_LOCATION_THRESHOLD,
     RANGEFINDER_MAX_RANGE,
 };
-use crate::geometry::{self, Mat3, Vec3};
-use crate::scene::hand;
-use crate::simulate::table::SavedMoment;
 
 /// Number of palm rangefinders, which come first in the saved readings.
 const PALM_RANGEFINDER_COUNT: usize = hand::PALM_RANGEFINDERS.len();
@@ -256,9 +256,9 @@ pub fn group_values(group: MetricGroup, moment: &SavedMoment, context: &RowConte
     out
 }
 
-/// All 75 values for one moment, in registry order ([`crate::extract::registry::all_columns`]).
+/// All 75 values for one moment, in registry order ([`crate::vocabulary::registry::all_columns`]).
 pub fn compute(moment: &SavedMoment, context: &RowContext) -> Vec<f64> {
-    let mut out = Vec::with_capacity(crate::extract::registry::COLUMN_COUNT);
+    let mut out = Vec::with_capacity(crate::vocabulary::registry::COLUMN_COUNT);
     append_groups(&MetricGroup::ALL, moment, context, &mut out);
     out
 }

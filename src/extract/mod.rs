@@ -1,8 +1,6 @@
 //! The `extract` stage: near-contact spatial metrics from saved episode states.
 
 pub mod docs;
-pub mod features;
 pub mod metrics;
-pub mod registry;
 pub mod stage;
 pub mod table;

@@ -13,9 +13,9 @@ use arrow::datatypes::{DataType, Field, Schema, SchemaRef};
 use rayon::prelude::*;
 
 use crate::extract::metrics::{self, RowContext};
-use crate::extract::registry::{MetricColumn, MetricGroup};
 use crate::manifest::Moment;
 use crate::simulate::table::{self as episodes, TableError};
+use crate::vocabulary::registry::{MetricColumn, MetricGroup};
 
 /// The columns copied unchanged from `episodes.parquet`, with their types.
 pub const IDENTITY_COLUMNS: [(&str, DataType); 8] = [

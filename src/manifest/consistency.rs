@@ -7,11 +7,11 @@ use toml::de::DeTable;
 use super::diagnose::{self, KeyPath, Source};
 use super::evaluate::DEFAULT_EVALUATE_FEATURE_SET;
 use super::{Manifest, ManifestError};
-use crate::extract::features::FeatureItem;
-use crate::extract::registry::MetricGroup;
 use crate::manifest::select::SelectRun;
-use crate::scene::hand::{SLIDE_CTRL_LIMIT, SLIDE_RANGES};
 use crate::vocabulary::did_you_mean;
+use crate::vocabulary::features::FeatureItem;
+use crate::vocabulary::hand::{SLIDE_CTRL_LIMIT, SLIDE_RANGES};
+use crate::vocabulary::registry::MetricGroup;
 
 /// A broken rule, before it is located in the file.
 pub(crate) struct Inconsistency {

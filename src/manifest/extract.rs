@@ -4,8 +4,8 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::checks;
-use crate::extract::registry::MetricGroup;
 use crate::vocabulary::named_enum;
+use crate::vocabulary::registry::MetricGroup;
 
 named_enum! {
     /// The moment of an attempt at which the metrics are measured.

@@ -36,7 +36,10 @@ pub use extract::{ExtractSection, Moment};
 pub use noise::{NoiseMode, NoiseSection};
 pub use schema::json_schema;
 pub use select::{CandidateScoring, SelectRun, SelectSection, set_role};
-pub use simulate::{PAPER_TILT_NOISE_CLIP, PAPER_TILT_NOISE_SIGMA, ReplaySection, SimulateSection};
+pub use simulate::{
+    ObjectOffsetSection, PAPER_TILT_NOISE_CLIP, PAPER_TILT_NOISE_SIGMA, ReplaySection,
+    SimulateSection,
+};
 
 use crate::vocabulary::Configuration;
 use diagnose::Source;

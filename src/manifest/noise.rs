@@ -10,7 +10,7 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Deserializer, Serialize};
 
 use super::checks::{self, Interval};
-use crate::extract::features::FeatureItem;
+use crate::vocabulary::features::FeatureItem;
 use crate::vocabulary::named_enum;
 
 named_enum! {

@@ -7,8 +7,8 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Deserializer, Serialize};
 
 use super::checks::{self, Interval};
-use crate::extract::registry::{MetricGroup, RANGEFINDER_GROUPS};
 use crate::vocabulary::named_enum;
+use crate::vocabulary::registry::{MetricGroup, RANGEFINDER_GROUPS};
 
 named_enum! {
     /// A selection run: which groups the selection starts from.

@@ -8,8 +8,7 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Deserializer, Serialize};
 
 use super::checks::{self, Interval};
-use crate::scene::hand::FINGER_CTRL_LIMIT;
-use crate::simulate::plan::ObjectOffsetModel;
+use crate::vocabulary::hand::FINGER_CTRL_LIMIT;
 use crate::vocabulary::{Orientation, Shape, Size};
 
 /// The reference's spread of the hand's tilt noise, 0.087 rad ≈ 5° (`kinova_gripper_env.py`:720
@@ -45,24 +44,13 @@ pub struct ObjectOffsetSection {
 }
 
 impl Default for ObjectOffsetSection {
+    /// The reference's model (`kinova_gripper_env.py`:660-674 @ d2a2f04).
     fn default() -> Self {
-        let r = ObjectOffsetModel::REFERENCE;
         Self {
-            across: r.across,
-            depth: r.depth,
-            depth_taper: r.depth_taper,
-            top_down_radius: r.top_down_radius,
-        }
-    }
-}
-
-impl ObjectOffsetSection {
-    pub fn model(&self) -> ObjectOffsetModel {
-        ObjectOffsetModel {
-            across: self.across,
-            depth: self.depth,
-            depth_taper: self.depth_taper,
-            top_down_radius: self.top_down_radius,
+            across: 0.08,
+            depth: 0.03,
+            depth_taper: 0.07,
+            top_down_radius: 0.5,
         }
     }
 }

@@ -27,10 +27,10 @@ use crate::dataset::{
 };
 use crate::engine::parquet_io::write_parquet_atomic;
 use crate::engine::{Stage, StageContext, StageId, StageOutput, StageProgress};
-use crate::extract::features::join_items;
 use crate::extract::stage::METRICS_FILE;
 use crate::manifest::{ClassifierSection, Manifest, NoiseMode, NoiseSection, SelectSection};
 use crate::select::artifacts::{FEATURE_SETS_FILE, join_groups, read_feature_sets};
+use crate::vocabulary::features::join_items;
 
 /// The noise stage of one experiment.
 #[derive(Debug, Clone, PartialEq)]

@@ -7,8 +7,8 @@
 //! then raised, if needed, so that no part of the open hand starts below the table.
 
 use crate::geometry::{self, Mat3, Vec3};
-use crate::scene::hand;
 use crate::vocabulary::Orientation;
+use crate::vocabulary::hand;
 
 /// Gap between the palm face and the object's near side at zero offset (m).
 pub const CLEARANCE: f64 = 0.01;

@@ -11,8 +11,8 @@ use arrow::datatypes::{DataType, Field, Schema, SchemaRef};
 use arrow::error::ArrowError;
 
 use crate::dataset::Score;
-use crate::extract::registry::MetricGroup;
 use crate::manifest::CandidateScoring;
+use crate::vocabulary::registry::MetricGroup;
 
 pub const SELECTION_FILE: &str = "selection.parquet";
 pub const REPEATS_FILE: &str = "repeats.parquet";

@@ -13,8 +13,8 @@
 use rayon::prelude::*;
 
 use crate::dataset::Score;
-use crate::extract::registry::MetricGroup;
 use crate::extract::table::canonical_groups;
+use crate::vocabulary::registry::MetricGroup;
 
 /// Which search a trial belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -5,8 +5,8 @@
 
 use super::artifacts::{MarginRow, SurvivalRow};
 use super::search::{SearchResult, Trial};
-use crate::extract::registry::MetricGroup;
 use crate::manifest::SelectRun;
+use crate::vocabulary::registry::MetricGroup;
 
 /// Groups in the `reduced` set: the paper's 3 groups (12 metrics).
 pub const REDUCED_GROUPS: usize = 3;

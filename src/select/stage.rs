@@ -28,13 +28,14 @@ use crate::dataset::model::classifier_parameters;
 use crate::dataset::{FittedModel, MetricsTable, Split, keyed_rng, keyed_seed};
 use crate::engine::parquet_io::write_parquet_atomic;
 use crate::engine::{Stage, StageContext, StageId, StageOutput, StageProgress};
-use crate::extract::registry::MetricGroup;
 use crate::extract::stage::METRICS_FILE;
 use crate::extract::table::canonical_groups;
 use crate::forest::RandomForest;
 use crate::manifest::{
     CandidateScoring, ClassifierSection, Manifest, SelectRun, SelectSection, set_role,
 };
+use crate::stats::MeanSd;
+use crate::vocabulary::registry::MetricGroup;
 
 /// The label every model predicts.
 pub const LABEL: &str = "success";
@@ -328,9 +329,9 @@ fn selection_rows(search: &SeedSearch, scored_by: CandidateScoring) -> Vec<Selec
         .collect()
 }
 
+/// The mean of `values`, 0 when there are none (an empty repeat set reports 0, not NaN).
 fn mean(values: impl Iterator<Item = f64>) -> f64 {
-    let (sum, count) = values.fold((0.0, 0usize), |(sum, count), v| (sum + v, count + 1));
-    sum / count.max(1) as f64
+    MeanSd::of(values).map_or(0.0, |summary| summary.mean)
 }
 
 impl Stage for SelectStage {

@@ -24,10 +24,11 @@ use mujoco_rs::mujoco_c::{mj_forward, mjContact};
 use mujoco_rs::prelude::*;
 
 use crate::geometry::{self, Mat3, Vec3};
-use crate::scene::{hand, pose};
+use crate::scene::pose;
 use crate::simulate::plan::AttemptPlan;
 use crate::simulate::world::World;
 use crate::vocabulary::Orientation;
+use crate::vocabulary::hand;
 
 type Data<'a> = MjData<&'a MjModel>;
 

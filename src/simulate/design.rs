@@ -17,13 +17,13 @@ use std::ops::Range;
 
 use arrow::record_batch::RecordBatch;
 
-use crate::scene::hand;
 use crate::scene::objects::ObjectGeometry;
 use crate::simulate::attempt::{self, Protocol};
 use crate::simulate::plan::{AttemptKey, AttemptPlan, PlanRanges};
 use crate::simulate::store::AttemptStore;
 use crate::simulate::table::{self, EpisodeRow};
 use crate::simulate::world::{World, WorldError};
+use crate::vocabulary::hand;
 use crate::vocabulary::{Orientation, Shape, Size};
 
 /// Positions and velocities of every scene: 3 slides + 6 finger joints + the object's free joint.

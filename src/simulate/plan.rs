@@ -25,6 +25,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal, Triangular};
 
 use crate::geometry::Vec3;
+use crate::manifest::ObjectOffsetSection;
 use crate::vocabulary::{Orientation, Shape, Size};
 
 /// How the fingers move in a phase.
@@ -68,13 +69,10 @@ pub struct ObjectOffsetModel {
 }
 
 impl ObjectOffsetModel {
-    /// The reference's model (`kinova_gripper_env.py`:660-674 @ d2a2f04).
-    pub const REFERENCE: ObjectOffsetModel = ObjectOffsetModel {
-        across: 0.08,
-        depth: 0.03,
-        depth_taper: 0.07,
-        top_down_radius: 0.5,
-    };
+    /// The reference's model (`kinova_gripper_env.py`:660-674 @ d2a2f04), the manifest's default.
+    pub fn reference() -> Self {
+        Self::from(&ObjectOffsetSection::default())
+    }
 
     /// The largest depth offset toward the palm this model can draw for `orientation` and an
     /// object of half-width `half_width` (m): what the hand's stand-off must absorb.
@@ -115,6 +113,17 @@ impl ObjectOffsetModel {
                 let radius = rng.r#gen::<f64>() * self.top_down_radius * s;
                 [radius * angle.sin(), 0.0, radius * angle.cos()]
             }
+        }
+    }
+}
+
+impl From<&ObjectOffsetSection> for ObjectOffsetModel {
+    fn from(section: &ObjectOffsetSection) -> Self {
+        Self {
+            across: section.across,
+            depth: section.depth,
+            depth_taper: section.depth_taper,
+            top_down_radius: section.top_down_radius,
         }
     }
 }
@@ -238,7 +247,7 @@ mod tests {
         PlanRanges {
             tilt_sigma: 0.0873,
             tilt_clip: 0.0873,
-            offsets: ObjectOffsetModel::REFERENCE,
+            offsets: ObjectOffsetModel::reference(),
             closing_speed: [0.0, 0.4],
             random_motion_speed: 0.4,
             random_motion_fraction: 0.2,

@@ -18,7 +18,7 @@ use crate::manifest::Manifest;
 use crate::manifest::SimulateSection;
 use crate::simulate::attempt::Protocol;
 use crate::simulate::design::{Balance, Design, NQ, NV};
-use crate::simulate::plan::PlanRanges;
+use crate::simulate::plan::{ObjectOffsetModel, PlanRanges};
 use crate::simulate::replay::{self, REPLAYS_FILE};
 use crate::simulate::store::AttemptStore;
 use crate::simulate::table;
@@ -65,7 +65,7 @@ impl SimulateStage {
             ranges: PlanRanges {
                 tilt_sigma: s.tilt_noise_sigma,
                 tilt_clip: s.tilt_noise_clip,
-                offsets: s.object_offset.model(),
+                offsets: ObjectOffsetModel::from(&s.object_offset),
                 closing_speed: s.closing_speed,
                 random_motion_speed: s.random_motion_speed,
                 random_motion_fraction: s.random_motion_fraction,

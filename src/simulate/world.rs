@@ -6,8 +6,9 @@
 
 use mujoco_rs::prelude::*;
 
-use crate::scene::{SceneSpec, hand, objects::ObjectGeometry};
+use crate::scene::{SceneSpec, objects::ObjectGeometry};
 use crate::simulate::design::Design;
+use crate::vocabulary::hand;
 use crate::vocabulary::{Orientation, Shape, Size};
 
 /// Why a scene could not be built.

@@ -14,8 +14,8 @@ use arrow::array::{
 };
 use graspx::engine::parquet_io::write_parquet_atomic;
 use graspx::engine::{Stage, StageContext, StageId, StageOutput};
-use graspx::extract::registry::{self, MetricGroup};
 use graspx::extract::table::metrics_schema;
+use graspx::vocabulary::registry::{self, MetricGroup};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 

@@ -55,7 +55,7 @@ pub fn float_column<'a>(
 #[allow(dead_code)]
 pub fn group_width(
     batch: &arrow::array::RecordBatch,
-    group: graspx::extract::registry::MetricGroup,
+    group: graspx::vocabulary::registry::MetricGroup,
 ) -> usize {
     let prefix = format!("{}.", group.name());
     batch

@@ -13,8 +13,8 @@ use std::sync::LazyLock;
 use schemars::{JsonSchema, Schema, SchemaGenerator, json_schema};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
+use super::UnknownName;
 use super::registry::{self, MetricColumn, MetricGroup};
-use crate::vocabulary::UnknownName;
 
 /// One entry of a feature set: a whole group or one column of the registry.
 ///

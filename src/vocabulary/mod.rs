@@ -7,6 +7,10 @@
 //! spelled in exactly one place. An unknown name is rejected with [`UnknownName`], which lists
 //! the allowed names and, when one is close, suggests it ("did you mean").
 
+pub mod features;
+pub mod hand;
+pub mod registry;
+
 use std::fmt;
 
 /// Declares a closed list of user-facing names as a `Copy` enum.

@@ -1,5 +1,5 @@
-//! Mean ± standard deviation over repeats, the one summary statistic of every table and
-//! error bar in the report.
+//! Mean ± standard deviation over repeats: the one summary statistic of every table and error
+//! bar in the report, and of the selection search's repeated AUCs.
 
 use serde::Serialize;
 

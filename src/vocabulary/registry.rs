@@ -28,8 +28,8 @@
 use std::f64::consts::PI;
 use std::fmt::Write as _;
 
-use crate::scene::hand;
-use crate::vocabulary::named_enum;
+use super::hand;
+use super::named_enum;
 
 /// The reading of a rangefinder whose ray hits nothing (m); also its maximum reading. The
 /// reference replaces MuJoCo's −1 by 6 (`kinova_gripper_env.py`:359-368 @ d2a2f04); it keeps
@@ -146,6 +146,13 @@ pub struct MetricColumn {
 }
 
 impl MetricColumn {
+    /// The part of the name before the dot: the group's name, e.g. `finger_pos_proximal`.
+    pub fn group_name(&self) -> &'static str {
+        self.name
+            .split_once('.')
+            .map_or(self.name, |(group, _)| group)
+    }
+
     /// The part of the name after the group, e.g. `f1_x`.
     pub fn item(&self) -> &'static str {
         self.name
@@ -263,38 +270,19 @@ impl MetricGroup {
         }
     }
 
-    /// How many values (columns) the group holds.
-    pub const fn value_count(self) -> usize {
-        match self {
-            MetricGroup::FingerPosProximal | MetricGroup::FingerPosDistal => 9,
-            MetricGroup::FingerObjDistProximal
-            | MetricGroup::FingerObjDistDistal
-            | MetricGroup::RangeProximal
-            | MetricGroup::RangeDistal => 6,
-            MetricGroup::RangePalm => 5,
-            MetricGroup::WristPos
-            | MetricGroup::ObjPos
-            | MetricGroup::HandSlides
-            | MetricGroup::JointProximal
-            | MetricGroup::JointDistal
-            | MetricGroup::ObjSize
-            | MetricGroup::Gravity
-            | MetricGroup::RangeLocation => 3,
-            MetricGroup::AlignInPlane
-            | MetricGroup::AlignOutOfPlane
-            | MetricGroup::ObjRatioSide
-            | MetricGroup::ObjRatioTop => 1,
-        }
+    /// How many values (columns) the group holds, counted in the column table.
+    pub fn value_count(self) -> usize {
+        self.columns().len()
     }
 
-    /// The group's columns, in their fixed order.
+    /// The group's columns, in their fixed order: the run of the column table whose names
+    /// start with the group's name (the table lists the groups in [`MetricGroup::ALL`]'s order,
+    /// which `tests/registry_groups.rs` checks).
     pub fn columns(self) -> &'static [MetricColumn] {
-        let start: usize = MetricGroup::ALL
-            .iter()
-            .take_while(|group| **group != self)
-            .map(|group| group.value_count())
-            .sum();
-        &COLUMNS[start..start + self.value_count()]
+        let in_group = |column: &MetricColumn| column.group_name() == self.name();
+        let start = COLUMNS.iter().position(in_group).unwrap_or(COLUMNS.len());
+        let count = COLUMNS[start..].iter().take_while(|c| in_group(c)).count();
+        &COLUMNS[start..start + count]
     }
 
     /// Whether the group comes from rangefinders (see [`RANGEFINDER_GROUPS`]).
