@@ -464,7 +464,6 @@ impl Pipeline {
             // Created on first use by `ChunkSet::new`, so unchunked stages leave no trace.
             chunks_dir: store.chunks_dir(planned.stage, planned.key),
             reuse_dir: store.reuse_dir(planned.stage),
-            output_root: self.output_dir.clone(),
             jobs: pool.current_num_threads(),
             progress: self.progress.clone(),
         }

@@ -9,6 +9,7 @@ use super::chunks::ChunkSet;
 use super::error::EngineError;
 use super::key::Key;
 use super::progress::{ProgressFactory, StageProgress};
+use super::record::StageRecord;
 use super::stage_id::StageId;
 
 /// One stage of the pipeline. Its inputs are all stages listed before it in the pipeline.
@@ -62,7 +63,6 @@ pub struct StageContext {
     pub(crate) output_dir: PathBuf,
     pub(crate) chunks_dir: PathBuf,
     pub(crate) reuse_dir: PathBuf,
-    pub(crate) output_root: PathBuf,
     pub(crate) jobs: usize,
     pub(crate) progress: ProgressFactory,
 }
@@ -86,6 +86,13 @@ impl StageContext {
                 stage: self.stage,
                 requested: stage,
             })
+    }
+
+    /// The engine's record of input stage `stage`'s run (wall time, rows, finish time), or
+    /// `None` for an artifact stored without one; stages read it here rather than through the
+    /// store's layout.
+    pub fn input_record(&self, stage: StageId) -> Result<Option<StageRecord>, EngineError> {
+        StageRecord::read_from(self.input_dir(stage)?)
     }
 
     /// `input_dir(stage)/file`.
@@ -114,11 +121,6 @@ impl StageContext {
     /// content key of exactly what it depends on, so a changed manifest reuses what still holds.
     pub fn reuse_dir(&self) -> &Path {
         &self.reuse_dir
-    }
-
-    /// The experiment's output directory (where results are published).
-    pub fn output_root(&self) -> &Path {
-        &self.output_root
     }
 
     /// Threads in the pool this stage runs in.

@@ -310,7 +310,22 @@ mod tests {
     use arrow::datatypes::{DataType, Field};
 
     use super::*;
-    use crate::vocabulary::Shape;
+
+    /// A vocabulary of one name (the engine knows none of graspx's own).
+    #[derive(Debug, PartialEq)]
+    enum Flavour {
+        Box,
+    }
+
+    impl std::str::FromStr for Flavour {
+        type Err = String;
+        fn from_str(text: &str) -> Result<Self, String> {
+            match text {
+                "box" => Ok(Flavour::Box),
+                other => Err(format!("not a flavour: {other}")),
+            }
+        }
+    }
 
     fn batch() -> RecordBatch {
         let list = FixedSizeListArray::new(
@@ -338,15 +353,11 @@ mod tests {
         let batch = batch();
         let table = Table::new("x.parquet", &batch);
         let shapes = table.strings("shape").unwrap();
-        assert_eq!(shapes.parse::<Shape>(0).unwrap(), Shape::Box);
-        let invalid = shapes.parse::<Shape>(1).unwrap_err().to_string();
-        assert!(
-            invalid.starts_with("x.parquet: column `shape`, row 1:"),
-            "{invalid}"
-        );
-        assert!(
-            invalid.contains("cylinder"),
-            "did-you-mean expected: {invalid}"
+        assert_eq!(shapes.parse::<Flavour>(0).unwrap(), Flavour::Box);
+        let invalid = shapes.parse::<Flavour>(1).unwrap_err().to_string();
+        assert_eq!(
+            invalid,
+            "x.parquet: column `shape`, row 1: not a flavour: cylindr"
         );
 
         let counts = table.u32s("count").unwrap();

@@ -26,7 +26,7 @@ use crate::dataset::measured::{MeasuredFile, MeasuredOptions, read_measured};
 use crate::dataset::model::classifier_parameters;
 use crate::engine::atomic::write_file_atomic;
 use crate::engine::parquet_io::{read_parquet, write_parquet_atomic};
-use crate::engine::{Stage, StageContext, StageId, StageOutput, StageRecord};
+use crate::engine::{EngineError, Stage, StageContext, StageId, StageOutput, StageRecord};
 use crate::extract::stage::METRICS_FILE;
 use crate::manifest::{
     ClassifierSection, EvaluateSection, Manifest, NoiseSection, PlotFormat, SelectSection,
@@ -233,10 +233,11 @@ impl EvaluateStage {
     fn timings(ctx: &StageContext, started: Instant) -> anyhow::Result<Table> {
         let mut rows = Vec::new();
         for stage in StageId::ALL.into_iter().filter(|s| *s < StageId::Evaluate) {
-            let Ok(dir) = ctx.input_dir(stage) else {
-                continue;
+            let record = match ctx.input_record(stage) {
+                Err(EngineError::NotAnInput { .. }) => continue,
+                read => read?,
             };
-            if let Some(record) = StageRecord::read_from(dir)? {
+            if let Some(record) = record {
                 rows.push(vec![
                     Cell::text(stage.name()),
                     Cell::text(format!("{:.2}", record.wall_time_s)),

@@ -5,6 +5,11 @@
 //! the exact line and column. The section types stay plain (`f64`, `Vec<Shape>`, …) for the
 //! stages that read them.
 //!
+//! Each limit is declared once, as a constant ([`Interval`], [`Integers`], [`Pair`]): the same
+//! value is the check (`deserialize_with`) and the schema's bounds (`#[schemars(transform =
+//! &LIMIT)]`, through its [`Transform`] impl), so `schemas/manifest.schema.json` cannot drift from
+//! what loading accepts.
+//!
 //! Every error raised here has the two-line form `summary` / `allowed: …` built by [`problem`];
 //! the diagnostics module parses that form back into its parts.
 
@@ -12,7 +17,10 @@ use std::collections::BTreeMap;
 use std::fmt;
 use std::path::PathBuf;
 
+use schemars::Schema;
+use schemars::transform::Transform;
 use serde::{Deserialize, Deserializer};
+use serde_json::json;
 
 /// The prefix of the second line of a check's error message.
 pub(crate) const ALLOWED_PREFIX: &str = "allowed: ";
@@ -95,6 +103,28 @@ impl Interval {
     }
 }
 
+/// The interval as JSON Schema bounds on a number.
+impl Transform for &Interval {
+    fn transform(&mut self, schema: &mut Schema) {
+        if self.min.is_finite() {
+            let key = if self.min_open {
+                "exclusiveMinimum"
+            } else {
+                "minimum"
+            };
+            schema.insert(key.to_owned(), json!(self.min));
+        }
+        if self.max.is_finite() {
+            let key = if self.max_open {
+                "exclusiveMaximum"
+            } else {
+                "maximum"
+            };
+            schema.insert(key.to_owned(), json!(self.max));
+        }
+    }
+}
+
 impl fmt::Display for Interval {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         if self.max.is_infinite() {
@@ -125,33 +155,62 @@ pub(crate) fn number<'de, D: Deserializer<'de>>(
     }
 }
 
-/// An integer of at least `min` (TOML integers are 64-bit signed).
-pub(crate) fn integer_at_least<'de, D, T>(deserializer: D, min: i64) -> Result<T, D::Error>
-where
-    D: Deserializer<'de>,
-    T: TryFrom<i64>,
-{
-    integer_in(deserializer, min, i64::MAX)
+/// A set of allowed integers, `[min, max]` (TOML integers are 64-bit signed).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Integers {
+    min: i64,
+    max: i64,
 }
 
-/// An integer in `[min, max]`.
-pub(crate) fn integer_in<'de, D, T>(deserializer: D, min: i64, max: i64) -> Result<T, D::Error>
+impl Integers {
+    /// `[min, ∞)`.
+    pub(crate) const fn at_least(min: i64) -> Self {
+        Self { min, max: i64::MAX }
+    }
+}
+
+impl fmt::Display for Integers {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.max == i64::MAX {
+            write!(f, "an integer ≥ {}", self.min)
+        } else {
+            write!(f, "an integer in [{}, {}]", self.min, self.max)
+        }
+    }
+}
+
+/// The set as JSON Schema bounds on an integer.
+impl Transform for &Integers {
+    fn transform(&mut self, schema: &mut Schema) {
+        schema.insert("minimum".to_owned(), json!(self.min));
+        if self.max != i64::MAX {
+            schema.insert("maximum".to_owned(), json!(self.max));
+        }
+    }
+}
+
+/// An integer in `allowed`.
+pub(crate) fn integer<'de, D, T>(deserializer: D, allowed: Integers) -> Result<T, D::Error>
 where
     D: Deserializer<'de>,
     T: TryFrom<i64>,
 {
-    let allowed = || {
-        if max == i64::MAX {
-            format!("an integer ≥ {min}")
-        } else {
-            format!("an integer in [{min}, {max}]")
-        }
-    };
     let value = i64::deserialize(deserializer)?;
-    if !(min..=max).contains(&value) {
-        return Err(problem("out of range", allowed()));
+    if !(allowed.min..=allowed.max).contains(&value) {
+        return Err(problem("out of range", allowed));
     }
-    T::try_from(value).map_err(|_| problem("out of range", allowed()))
+    T::try_from(value).map_err(|_| problem("out of range", allowed))
+}
+
+/// What [`canonical_set`] accepts, as JSON Schema: at least one item, none twice.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct CanonicalSet;
+
+impl Transform for &CanonicalSet {
+    fn transform(&mut self, schema: &mut Schema) {
+        schema.insert("minItems".to_owned(), json!(1));
+        schema.insert("uniqueItems".to_owned(), json!(true));
+    }
 }
 
 /// A non-empty list without repeats, sorted into the canonical order so that two manifests
@@ -224,15 +283,48 @@ where
         .collect())
 }
 
-/// `[min, max]` with `0 ≤ min ≤ max ≤ limit`, both in `unit`.
-pub(crate) fn nonnegative_range<'de, D: Deserializer<'de>>(
-    deserializer: D,
+/// An ordered pair `[min, max]` with `0 ≤ min ≤ max ≤ limit`, both in `unit`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Pair {
     limit: f64,
     unit: &'static str,
+}
+
+impl Pair {
+    pub(crate) const fn up_to(limit: f64, unit: &'static str) -> Self {
+        Self { limit, unit }
+    }
+}
+
+impl fmt::Display for Pair {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "[min, max] with 0 ≤ min ≤ max ≤ {}, in {}",
+            self.limit, self.unit
+        )
+    }
+}
+
+/// The pair as JSON Schema: two numbers in `[0, limit]` (the order is checked on loading).
+impl Transform for &Pair {
+    fn transform(&mut self, schema: &mut Schema) {
+        schema.insert("minItems".to_owned(), json!(2));
+        schema.insert("maxItems".to_owned(), json!(2));
+        schema.insert(
+            "items".to_owned(),
+            json!({ "type": "number", "format": "double", "minimum": 0.0, "maximum": self.limit }),
+        );
+    }
+}
+
+/// A [`Pair`] within `allowed`.
+pub(crate) fn ordered_pair<'de, D: Deserializer<'de>>(
+    deserializer: D,
+    allowed: Pair,
 ) -> Result<[f64; 2], D::Error> {
-    let allowed = format!("[min, max] with 0 ≤ min ≤ max ≤ {limit}, in {unit}");
-    let [min, max] = exactly::<D, 2>(deserializer, &allowed)?;
-    if !(min.is_finite() && max.is_finite() && min >= 0.0 && max <= limit) {
+    let [min, max] = exactly::<D, 2>(deserializer, &allowed.to_string())?;
+    if !(min.is_finite() && max.is_finite() && min >= 0.0 && max <= allowed.limit) {
         return Err(problem("out of range", allowed));
     }
     if min > max {

@@ -7,7 +7,7 @@ use schemars::{JsonSchema, Schema, SchemaGenerator, json_schema};
 use serde::de::{self, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-use super::checks::{self, Interval};
+use super::checks::{self, Integers, Interval};
 use crate::vocabulary::{UnknownName, named_enum};
 
 named_enum! {
@@ -126,7 +126,7 @@ impl JsonSchema for MaxFeatures {
 pub struct ClassifierSection {
     /// Number of trees (default 20).
     #[serde(deserialize_with = "at_least_one")]
-    #[schemars(range(min = 1))]
+    #[schemars(transform = &AT_LEAST_ONE)]
     pub trees: usize,
     /// Features considered per split: "sqrt", "log2", "all" or a fraction in (0, 1]
     /// (default "sqrt").
@@ -139,15 +139,15 @@ pub struct ClassifierSection {
         deserialize_with = "optional_at_least_one",
         skip_serializing_if = "Option::is_none"
     )]
-    #[schemars(with = "usize", range(min = 1))]
+    #[schemars(with = "usize", transform = &AT_LEAST_ONE)]
     pub max_depth: Option<usize>,
     /// Fewest attempts a node needs to be split (default 2).
     #[serde(deserialize_with = "min_samples_split")]
-    #[schemars(range(min = 2))]
+    #[schemars(transform = &MIN_SAMPLES_SPLIT)]
     pub min_samples_split: usize,
     /// Fewest attempts a leaf may hold (default 1).
     #[serde(deserialize_with = "at_least_one")]
-    #[schemars(range(min = 1))]
+    #[schemars(transform = &AT_LEAST_ONE)]
     pub min_samples_leaf: usize,
     /// Class weighting: "none" or "balanced" (default "none").
     pub class_weight: ClassWeight,
@@ -157,7 +157,7 @@ pub struct ClassifierSection {
         deserialize_with = "optional_at_least_one",
         skip_serializing_if = "Option::is_none"
     )]
-    #[schemars(with = "usize", range(min = 1))]
+    #[schemars(with = "usize", transform = &AT_LEAST_ONE)]
     pub threads: Option<usize>,
 }
 
@@ -176,8 +176,10 @@ impl Default for ClassifierSection {
     }
 }
 
+const AT_LEAST_ONE: Integers = Integers::at_least(1);
+
 fn at_least_one<'de, D: Deserializer<'de>>(deserializer: D) -> Result<usize, D::Error> {
-    checks::integer_at_least(deserializer, 1)
+    checks::integer(deserializer, AT_LEAST_ONE)
 }
 
 fn optional_at_least_one<'de, D: Deserializer<'de>>(
@@ -186,6 +188,8 @@ fn optional_at_least_one<'de, D: Deserializer<'de>>(
     at_least_one(deserializer).map(Some)
 }
 
+const MIN_SAMPLES_SPLIT: Integers = Integers::at_least(2);
+
 fn min_samples_split<'de, D: Deserializer<'de>>(deserializer: D) -> Result<usize, D::Error> {
-    checks::integer_at_least(deserializer, 2)
+    checks::integer(deserializer, MIN_SAMPLES_SPLIT)
 }

@@ -55,7 +55,7 @@ pub struct EvaluateSection {
     pub external_include_selected: bool,
     /// Plot file formats (default ["svg", "png"]). Stored in canonical order.
     #[serde(deserialize_with = "checks::canonical_set")]
-    #[schemars(length(min = 1), extend("uniqueItems" = true))]
+    #[schemars(transform = &checks::CanonicalSet)]
     pub plot_formats: Vec<PlotFormat>,
     /// The feature set whose classifiers Figure 7 trains at every noise level (noise on the
     /// training data, `train_and_test`) and scores on `external_dataset`, the one set beside

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-use super::checks;
+use super::checks::{self, Integers};
 
 /// Identity of the experiment. `name` is the only key a manifest must give.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
@@ -18,6 +18,7 @@ pub struct ExperimentSection {
     pub name: String,
     /// Master seed: every random draw in every stage derives from it and the item's index.
     #[serde(default, deserialize_with = "seed")]
+    #[schemars(transform = &SEED)]
     pub seed: u64,
     /// Directory for results and cached artifacts, relative to the current directory
     /// (default: `results/<name>`; always filled in after loading).
@@ -37,6 +38,8 @@ impl ExperimentSection {
     }
 }
 
+const SEED: Integers = Integers::at_least(0);
+
 fn seed<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<u64, D::Error> {
-    checks::integer_at_least(deserializer, 0)
+    checks::integer(deserializer, SEED)
 }

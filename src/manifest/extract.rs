@@ -23,7 +23,7 @@ named_enum! {
 pub struct ExtractSection {
     /// Metric groups to extract (default: all 19). Stored in canonical order.
     #[serde(deserialize_with = "checks::canonical_set")]
-    #[schemars(length(min = 1), extend("uniqueItems" = true))]
+    #[schemars(transform = &checks::CanonicalSet)]
     pub groups: Vec<MetricGroup>,
     /// When in the attempt the metrics are measured (default "after_closing").
     pub moment: Moment,

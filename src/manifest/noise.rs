@@ -9,7 +9,7 @@ use std::collections::BTreeMap;
 use schemars::JsonSchema;
 use serde::{Deserialize, Deserializer, Serialize};
 
-use super::checks::{self, Interval};
+use super::checks::{self, Integers, Interval};
 use crate::vocabulary::features::FeatureItem;
 use crate::vocabulary::named_enum;
 
@@ -30,16 +30,16 @@ pub struct NoiseSection {
     /// Highest noise level p, as a fraction of each metric's range (max − min) in the training
     /// split, in [0, 1] (default 0.30).
     #[serde(deserialize_with = "level")]
-    #[schemars(range(min = 0.0, max = 1.0))]
+    #[schemars(transform = &LEVEL)]
     pub max_level: f64,
     /// Spacing of the noise levels 0, step, 2·step, … up to `max_level`, in (0, 1]
     /// (default 0.025).
     #[serde(deserialize_with = "step")]
-    #[schemars(extend("exclusiveMinimum" = 0.0, "maximum" = 1.0))]
+    #[schemars(transform = &STEP)]
     pub step: f64,
     /// Where the noise is applied (default both modes). Stored in canonical order.
     #[serde(deserialize_with = "checks::canonical_set")]
-    #[schemars(length(min = 1), extend("uniqueItems" = true))]
+    #[schemars(transform = &checks::CanonicalSet)]
     pub modes: Vec<NoiseMode>,
     /// Extra named feature sets to test, as `name = [items…]`, each item a metric group
     /// (`"obj_pos"`) or a single column of one (`"finger_obj_dist_distal.f1_mid"`, see
@@ -51,7 +51,7 @@ pub struct NoiseSection {
     pub include_selected: bool,
     /// Noise draws (each with a fresh train/test split) averaged per level (default 10).
     #[serde(deserialize_with = "repeats")]
-    #[schemars(range(min = 1))]
+    #[schemars(transform = &REPEATS)]
     pub repeats: usize,
 }
 
@@ -78,14 +78,20 @@ impl NoiseSection {
     }
 }
 
+const LEVEL: Interval = Interval::closed(0.0, 1.0, "");
+
 fn level<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
-    checks::number(deserializer, Interval::closed(0.0, 1.0, ""))
+    checks::number(deserializer, LEVEL)
 }
+
+const STEP: Interval = Interval::open_closed(0.0, 1.0, "");
 
 fn step<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
-    checks::number(deserializer, Interval::open_closed(0.0, 1.0, ""))
+    checks::number(deserializer, STEP)
 }
 
+const REPEATS: Integers = Integers::at_least(1);
+
 fn repeats<'de, D: Deserializer<'de>>(deserializer: D) -> Result<usize, D::Error> {
-    checks::integer_at_least(deserializer, 1)
+    checks::integer(deserializer, REPEATS)
 }

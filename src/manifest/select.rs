@@ -6,7 +6,7 @@
 use schemars::JsonSchema;
 use serde::{Deserialize, Deserializer, Serialize};
 
-use super::checks::{self, Interval};
+use super::checks::{self, Integers, Interval};
 use crate::vocabulary::named_enum;
 use crate::vocabulary::registry::{MetricGroup, RANGEFINDER_GROUPS};
 
@@ -58,30 +58,30 @@ named_enum! {
 pub struct SelectSection {
     /// Fraction of attempts held out for testing, in (0, 1) (default 0.2).
     #[serde(deserialize_with = "test_fraction")]
-    #[schemars(extend("exclusiveMinimum" = 0.0, "exclusiveMaximum" = 1.0))]
+    #[schemars(transform = &TEST_FRACTION)]
     pub test_fraction: f64,
     /// Keep the success/failure ratio equal in the train and test splits (default true).
     pub stratify: bool,
     /// The groups the "without_rangefinders" run leaves out (default: range_palm,
     /// range_proximal, range_distal, range_location). Stored in canonical order.
     #[serde(deserialize_with = "checks::canonical_set")]
-    #[schemars(length(min = 1), extend("uniqueItems" = true))]
+    #[schemars(transform = &checks::CanonicalSet)]
     pub rangefinder_groups: Vec<MetricGroup>,
     /// Forward selection stops when adding the best group raises the AUC by less than this,
     /// in [0, 1] (default 0.01).
     #[serde(deserialize_with = "auc_gain")]
-    #[schemars(range(min = 0.0, max = 1.0))]
+    #[schemars(transform = &AUC_GAIN)]
     pub forward_min_gain: f64,
     /// How many times the kept set of every backward iteration and the forward-selection
     /// result are re-trained, each time on a fresh seeded train/test split with a fresh forest
     /// seed, for their mean ± sd (default 15, as the paper). None of these splits is the one
     /// the search scored its candidates on (see `candidate_scoring`).
     #[serde(deserialize_with = "repeats")]
-    #[schemars(range(min = 1))]
+    #[schemars(transform = &REPEATS)]
     pub repeats: usize,
     /// Which selection runs to perform (default both). Stored in canonical order.
     #[serde(deserialize_with = "checks::canonical_set")]
-    #[schemars(length(min = 1), extend("uniqueItems" = true))]
+    #[schemars(transform = &checks::CanonicalSet)]
     pub runs: Vec<SelectRun>,
     /// How the search scores a candidate: "out_of_bag" (default) or "inner_split".
     pub candidate_scoring: CandidateScoring,
@@ -91,7 +91,7 @@ pub struct SelectSection {
     /// (how often each group is in a run's 3-group set) and the elimination margins, which
     /// show how firm the search's verdicts are. Each extra seed costs about one search.
     #[serde(deserialize_with = "repeats")]
-    #[schemars(range(min = 1))]
+    #[schemars(transform = &REPEATS)]
     pub search_seeds: usize,
 }
 
@@ -120,14 +120,20 @@ impl SelectSection {
     }
 }
 
+const TEST_FRACTION: Interval = Interval::open(0.0, 1.0, "");
+
 fn test_fraction<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
-    checks::number(deserializer, Interval::open(0.0, 1.0, ""))
+    checks::number(deserializer, TEST_FRACTION)
 }
+
+const AUC_GAIN: Interval = Interval::closed(0.0, 1.0, "");
 
 fn auc_gain<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
-    checks::number(deserializer, Interval::closed(0.0, 1.0, ""))
+    checks::number(deserializer, AUC_GAIN)
 }
 
+const REPEATS: Integers = Integers::at_least(1);
+
 fn repeats<'de, D: Deserializer<'de>>(deserializer: D) -> Result<usize, D::Error> {
-    checks::integer_at_least(deserializer, 1)
+    checks::integer(deserializer, REPEATS)
 }

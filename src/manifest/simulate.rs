@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use schemars::JsonSchema;
 use serde::{Deserialize, Deserializer, Serialize};
 
-use super::checks::{self, Interval};
+use super::checks::{self, Integers, Interval, Pair};
 use crate::vocabulary::hand::FINGER_CTRL_LIMIT;
 use crate::vocabulary::{Orientation, Shape, Size};
 
@@ -27,19 +27,19 @@ pub const PAPER_TILT_NOISE_CLIP: f64 = 5.0 * std::f64::consts::PI / 180.0;
 pub struct ObjectOffsetSection {
     /// m (default 0.08).
     #[serde(deserialize_with = "offset_length")]
-    #[schemars(range(min = 0.0, max = 0.3))]
+    #[schemars(transform = &OFFSET_LENGTH)]
     pub across: f64,
     /// m (default 0.03).
     #[serde(deserialize_with = "offset_length")]
-    #[schemars(range(min = 0.0, max = 0.3))]
+    #[schemars(transform = &OFFSET_LENGTH)]
     pub depth: f64,
     /// m (default 0.07).
     #[serde(deserialize_with = "offset_length")]
-    #[schemars(range(min = 0.0, max = 0.3))]
+    #[schemars(transform = &OFFSET_LENGTH)]
     pub depth_taper: f64,
     /// Fraction of the object's half-width (default 0.5).
     #[serde(deserialize_with = "fraction")]
-    #[schemars(range(min = 0.0, max = 1.0))]
+    #[schemars(transform = &FRACTION)]
     pub top_down_radius: f64,
 }
 
@@ -66,12 +66,12 @@ pub struct BalanceSection {
     pub enabled: bool,
     /// Largest share of a file's target that may be failures (default 0.75).
     #[serde(deserialize_with = "fraction")]
-    #[schemars(range(min = 0.0, max = 1.0))]
+    #[schemars(transform = &FRACTION)]
     pub failure_fraction: f64,
     /// Attempts allowed per file, as a multiple of its target (default 2: the reference's
     /// `range(episode_num*2)`).
     #[serde(deserialize_with = "attempt_limit")]
-    #[schemars(range(min = 1.0, max = 100.0))]
+    #[schemars(transform = &ATTEMPT_LIMIT)]
     pub attempt_limit: f64,
 }
 
@@ -126,7 +126,7 @@ pub struct ReplaySection {
     /// Closing speed of every finger (rad/s; default 0.3, the authors' own replay of these
     /// start poses: `teleop.py` @ 1a1fb870, `action=np.array([0,0,0,0.3, 0.3, 0.3])`).
     #[serde(deserialize_with = "replay_closing_speed")]
-    #[schemars(range(min = 0.0, max = 0.8))]
+    #[schemars(transform = &REPLAY_CLOSING_SPEED)]
     pub closing_speed: f64,
 }
 
@@ -145,11 +145,10 @@ fn replay_dataset<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<P
     checks::path_with_extension(deserializer, &["csv", "parquet"]).map(Some)
 }
 
+const REPLAY_CLOSING_SPEED: Interval = Interval::closed(0.0, FINGER_CTRL_LIMIT, "rad/s");
+
 fn replay_closing_speed<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
-    checks::number(
-        deserializer,
-        Interval::closed(0.0, FINGER_CTRL_LIMIT, "rad/s"),
-    )
+    checks::number(deserializer, REPLAY_CLOSING_SPEED)
 }
 
 /// Simulation design and grasp-attempt parameters (SI units). The defaults reproduce the paper,
@@ -161,31 +160,31 @@ fn replay_closing_speed<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f6
 pub struct SimulateSection {
     /// Object shapes to simulate (default: all eight). Stored in canonical order.
     #[serde(deserialize_with = "checks::canonical_set")]
-    #[schemars(length(min = 1), extend("uniqueItems" = true))]
+    #[schemars(transform = &checks::CanonicalSet)]
     pub shapes: Vec<Shape>,
     /// Object sizes to simulate (default: all three). Stored in canonical order.
     #[serde(deserialize_with = "checks::canonical_set")]
-    #[schemars(length(min = 1), extend("uniqueItems" = true))]
+    #[schemars(transform = &checks::CanonicalSet)]
     pub sizes: Vec<Size>,
     /// Hand orientations to simulate (default: all three). Stored in canonical order.
     #[serde(deserialize_with = "checks::canonical_set")]
-    #[schemars(length(min = 1), extend("uniqueItems" = true))]
+    #[schemars(transform = &checks::CanonicalSet)]
     pub orientations: Vec<Orientation>,
     /// Grasp attempts per (shape, size, orientation) configuration (default 1875). With
     /// `balance.enabled`, the rows to record per configuration instead: a (shape, size) file's
     /// target is this times the number of orientations.
     #[serde(deserialize_with = "at_least_one")]
-    #[schemars(range(min = 1))]
+    #[schemars(transform = &AT_LEAST_ONE)]
     pub attempts_per_configuration: u64,
     /// Attempts per cached chunk: the unit of work and resumption (default 250). It changes no
     /// value, so it is not part of the stage's cache key.
     #[serde(deserialize_with = "at_least_one")]
-    #[schemars(range(min = 1))]
+    #[schemars(transform = &AT_LEAST_ONE)]
     pub chunk_size: u64,
     /// Physics timestep in s (default 0.004, from the convergence study in
     /// models/jaco2_3f/README.md; allowed 0.0005 to 0.01).
     #[serde(deserialize_with = "timestep")]
-    #[schemars(range(min = 0.0005, max = 0.01))]
+    #[schemars(transform = &TIMESTEP)]
     pub timestep: f64,
     /// First phase, in s: the hand holds still while the fingers move at a first random
     /// command, randomising their starting angles before the measured motion (default 0). The
@@ -195,30 +194,30 @@ pub struct SimulateSection {
     /// the reference's first phase 46 % of saved states have a finger touching the object
     /// (540 attempts, models/jaco2_3f/README.md), not "near, but not quite grasping".
     #[serde(deserialize_with = "nonnegative_seconds")]
-    #[schemars(range(min = 0.0))]
+    #[schemars(transform = &NONNEGATIVE_SECONDS)]
     pub finger_start_duration: f64,
     /// The first phase for the two bowls, in s (default 0, as `finger_start_duration`; the
     /// reference's is 6.04 s, 151 steps, `data_collection_modified_weight.py`:283-285, 304-306).
     #[serde(deserialize_with = "nonnegative_seconds")]
-    #[schemars(range(min = 0.0))]
+    #[schemars(transform = &NONNEGATIVE_SECONDS)]
     pub finger_start_duration_bowls: f64,
     /// Pause with every finger command at zero after the first phase, in s (default 0; the
     /// reference's 9 steps, 0.36 s, `data_collection_modified_weight.py`:223-224, settle its
     /// first phase, which we do not run).
     #[serde(deserialize_with = "nonnegative_seconds")]
-    #[schemars(range(min = 0.0))]
+    #[schemars(transform = &NONNEGATIVE_SECONDS)]
     pub settle_duration: f64,
     /// The measured finger motion before the state is saved, in s (default 1.0: the paper's
     /// "after 1 second of motion, the state was saved", Section III-C).
     #[serde(deserialize_with = "positive_seconds")]
-    #[schemars(extend("exclusiveMinimum" = 0.0))]
+    #[schemars(transform = &POSITIVE_SECONDS)]
     pub close_duration: f64,
     /// How long the same finger commands go on after the save, completing the grasp, in s
     /// (default 6.04: the reference commands the fingers for 4.04 s of first phase and 3 s of
     /// closing before its lift, `data_collection_modified_weight.py`:212-229, and we give them
     /// the same 7.04 s in all, one before the save and the rest after).
     #[serde(deserialize_with = "nonnegative_seconds")]
-    #[schemars(range(min = 0.0))]
+    #[schemars(transform = &NONNEGATIVE_SECONDS)]
     pub grasp_duration: f64,
     /// Fraction of attempts whose fingers, instead of closing, each move at a random speed in
     /// or out (uniform in ±`random_motion_speed`), in [0, 1] (default 0.2, the paper's 20 %).
@@ -226,46 +225,47 @@ pub struct SimulateSection {
     /// three fingers, separately for the first phase and the measured motion (reference
     /// `data_collection_modified_weight.py`:169-182, 203-204).
     #[serde(deserialize_with = "fraction")]
-    #[schemars(range(min = 0.0, max = 1.0))]
+    #[schemars(transform = &FRACTION)]
     pub random_motion_fraction: f64,
     /// Finger closing speed in rad/s as `[min, max]`, drawn uniformly per finger (default
     /// [0.0, 0.4], the reference's `np.random.uniform(0.0, 0.4)`; at most 0.8, the actuators'
     /// limit).
     #[serde(deserialize_with = "closing_speed")]
+    #[schemars(transform = &CLOSING_SPEED)]
     pub closing_speed: [f64; 2],
     /// Largest magnitude of the random finger motion in rad/s (default 0.4, the reference's
     /// `np.random.uniform(-0.4, 0.4)`; at most 0.8, the actuators' limit).
     #[serde(deserialize_with = "finger_speed")]
-    #[schemars(extend("minimum" = 0.0, "maximum" = FINGER_CTRL_LIMIT))]
+    #[schemars(transform = &FINGER_SPEED)]
     pub random_motion_speed: f64,
     /// Lift speed in m/s, straight up (default 0.15: the reference's lift action,
     /// `data_collection_modified_weight.py`:230-232).
     #[serde(deserialize_with = "positive_linear_speed")]
-    #[schemars(extend("exclusiveMinimum" = 0.0))]
+    #[schemars(transform = &POSITIVE_LINEAR_SPEED)]
     pub lift_speed: f64,
     /// Finger closing command during the lift in rad/s (default 0.05, the reference's, same
     /// lines).
     #[serde(deserialize_with = "finger_speed")]
-    #[schemars(extend("minimum" = 0.0, "maximum" = FINGER_CTRL_LIMIT))]
+    #[schemars(transform = &FINGER_SPEED)]
     pub lift_finger_speed: f64,
     /// Longest lift in s (default 3.0). Our choice: the reference ends a failed lift only by its
     /// wrist height (`lift_end_height`) or its gym time limit, whose registered 100 steps
     /// contradict its own schedule; 3 s lets the wrist rise 0.45 m at the default speed.
     #[serde(deserialize_with = "positive_seconds")]
-    #[schemars(extend("exclusiveMinimum" = 0.0))]
+    #[schemars(transform = &POSITIVE_SECONDS)]
     pub lift_duration: f64,
     /// Height in m above the table the object's centre must reach, at any moment of the lift,
     /// for a success, which ends the attempt (default 0.195: the reference's test
     /// `abs(z - 0.2) < 0.005 or z >= 0.2`, `kinova_gripper_env.py`:394-399 @ d2a2f04, of the
     /// paper's "20 cm above the table").
     #[serde(deserialize_with = "positive_metres")]
-    #[schemars(extend("exclusiveMinimum" = 0.0))]
+    #[schemars(transform = &POSITIVE_METRES)]
     pub success_height: f64,
     /// Height in m above the table of the wrist (the reference's `j2s7s300_link_7` origin,
     /// 0.11 m behind the palm centre) past which a lift has failed (default 0.4: the
     /// reference's `obs[20] > obj_target + 0.2`, `kinova_gripper_env.py`:400-405).
     #[serde(deserialize_with = "positive_metres")]
-    #[schemars(extend("exclusiveMinimum" = 0.0))]
+    #[schemars(transform = &POSITIVE_METRES)]
     pub lift_end_height: f64,
     /// End a failed lift as soon as its outcome is decided (default true): the object touches
     /// no part of the hand and even its ballistic apex stays below the success height and the
@@ -275,19 +275,19 @@ pub struct SimulateSection {
     /// Standard deviation in rad of the hand's random tilt about each palm axis (default 0.087,
     /// the reference's spread).
     #[serde(deserialize_with = "tilt")]
-    #[schemars(range(min = 0.0, max = 0.5))]
+    #[schemars(transform = &TILT)]
     pub tilt_noise_sigma: f64,
     /// Bound in rad of the hand's random tilt; draws beyond it are redrawn (default 5° =
     /// 0.0873, the paper's "up to ±5 degrees").
     #[serde(deserialize_with = "tilt")]
-    #[schemars(range(min = 0.0, max = 0.5))]
+    #[schemars(transform = &TILT)]
     pub tilt_noise_clip: f64,
     /// The object's offset from the nominal grasp point, per orientation.
     pub object_offset: ObjectOffsetSection,
     /// Distance in m between a distal link and the object at which contact is "near" (default
     /// 0.05, the paper's "less than 5 cm away").
     #[serde(deserialize_with = "near_contact_distance")]
-    #[schemars(extend("exclusiveMinimum" = 0.0, "maximum" = 0.25))]
+    #[schemars(transform = &NEAR_CONTACT_DISTANCE)]
     pub near_contact_distance: f64,
     /// Smallest distance in m between any part of the open hand and the object when an attempt
     /// starts (default 0.03): after placing the hand at the orientation's pose, tilt and offset,
@@ -298,7 +298,7 @@ pub struct SimulateSection {
     /// the smallest of 1, 2 and 3 cm that keeps saved states off the object: 22 %, 11 % and
     /// 0.7 % of them had a finger touching it (540 attempts, models/jaco2_3f/README.md).
     #[serde(deserialize_with = "start_clearance")]
-    #[schemars(range(min = 0.0, max = 0.1))]
+    #[schemars(transform = &START_CLEARANCE)]
     pub start_clearance: f64,
     /// The reference's class balance (off by default; on in `experiments/paper.toml`).
     pub balance: BalanceSection,
@@ -352,62 +352,87 @@ impl SimulateSection {
     }
 }
 
+const AT_LEAST_ONE: Integers = Integers::at_least(1);
+
 fn at_least_one<'de, D: Deserializer<'de>>(deserializer: D) -> Result<u64, D::Error> {
-    checks::integer_at_least(deserializer, 1)
+    checks::integer(deserializer, AT_LEAST_ONE)
 }
+
+const TIMESTEP: Interval = Interval::closed(0.0005, 0.01, "s");
 
 fn timestep<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
-    checks::number(deserializer, Interval::closed(0.0005, 0.01, "s"))
+    checks::number(deserializer, TIMESTEP)
 }
+
+const NONNEGATIVE_SECONDS: Interval = Interval::closed(0.0, 60.0, "s");
 
 fn nonnegative_seconds<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
-    checks::number(deserializer, Interval::closed(0.0, 60.0, "s"))
+    checks::number(deserializer, NONNEGATIVE_SECONDS)
 }
+
+const START_CLEARANCE: Interval = Interval::closed(0.0, 0.1, "m");
 
 fn start_clearance<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
-    checks::number(deserializer, Interval::closed(0.0, 0.1, "m"))
+    checks::number(deserializer, START_CLEARANCE)
 }
+
+const ATTEMPT_LIMIT: Interval = Interval::closed(1.0, 100.0, "");
 
 fn attempt_limit<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
-    checks::number(deserializer, Interval::closed(1.0, 100.0, ""))
+    checks::number(deserializer, ATTEMPT_LIMIT)
 }
+
+const OFFSET_LENGTH: Interval = Interval::closed(0.0, 0.3, "m");
 
 fn offset_length<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
-    checks::number(deserializer, Interval::closed(0.0, 0.3, "m"))
+    checks::number(deserializer, OFFSET_LENGTH)
 }
+
+const POSITIVE_SECONDS: Interval = Interval::above(0.0, "s");
 
 fn positive_seconds<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
-    checks::number(deserializer, Interval::above(0.0, "s"))
+    checks::number(deserializer, POSITIVE_SECONDS)
 }
+
+const POSITIVE_METRES: Interval = Interval::above(0.0, "m");
 
 fn positive_metres<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
-    checks::number(deserializer, Interval::above(0.0, "m"))
+    checks::number(deserializer, POSITIVE_METRES)
 }
 
+const POSITIVE_LINEAR_SPEED: Interval = Interval::above(0.0, "m/s");
+
 fn positive_linear_speed<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
-    checks::number(deserializer, Interval::above(0.0, "m/s"))
+    checks::number(deserializer, POSITIVE_LINEAR_SPEED)
 }
 
 /// Finger speeds stop at the actuators' limit: a faster request would saturate silently.
+const FINGER_SPEED: Interval = Interval::closed(0.0, FINGER_CTRL_LIMIT, "rad/s");
+
 fn finger_speed<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
-    checks::number(
-        deserializer,
-        Interval::closed(0.0, FINGER_CTRL_LIMIT, "rad/s"),
-    )
+    checks::number(deserializer, FINGER_SPEED)
 }
+
+const FRACTION: Interval = Interval::closed(0.0, 1.0, "");
 
 fn fraction<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
-    checks::number(deserializer, Interval::closed(0.0, 1.0, ""))
+    checks::number(deserializer, FRACTION)
 }
+
+const CLOSING_SPEED: Pair = Pair::up_to(FINGER_CTRL_LIMIT, "rad/s");
 
 fn closing_speed<'de, D: Deserializer<'de>>(deserializer: D) -> Result<[f64; 2], D::Error> {
-    checks::nonnegative_range(deserializer, FINGER_CTRL_LIMIT, "rad/s")
+    checks::ordered_pair(deserializer, CLOSING_SPEED)
 }
+
+const TILT: Interval = Interval::closed(0.0, 0.5, "rad");
 
 fn tilt<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
-    checks::number(deserializer, Interval::closed(0.0, 0.5, "rad"))
+    checks::number(deserializer, TILT)
 }
 
+const NEAR_CONTACT_DISTANCE: Interval = Interval::open_closed(0.0, 0.25, "m");
+
 fn near_contact_distance<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
-    checks::number(deserializer, Interval::open_closed(0.0, 0.25, "m"))
+    checks::number(deserializer, NEAR_CONTACT_DISTANCE)
 }
