@@ -48,6 +48,24 @@ pub struct RunOptions {
     pub jobs: usize,
 }
 
+impl RunOptions {
+    /// Every stage on `jobs` threads (0: one per core), nothing forced.
+    pub fn with_jobs(jobs: usize) -> Self {
+        Self {
+            jobs,
+            ..Self::default()
+        }
+    }
+
+    /// The same, stopping after `stage`.
+    pub fn until(self, stage: StageId) -> Self {
+        Self {
+            until: Some(stage),
+            ..self
+        }
+    }
+}
+
 /// Whether a stage was computed or taken from the store.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Outcome {
