@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 use arrow::datatypes::SchemaRef;
 
 use crate::engine::atomic::write_file_atomic;
+use crate::engine::columns::Artifact;
 use crate::engine::parquet_io::schema_to_json;
 use crate::engine::{EngineError, Pipeline, ProgressFactory, Stage};
 use crate::evaluate::EvaluateStage;
@@ -48,20 +49,23 @@ pub fn artifact_schemas() -> Vec<(&'static str, SchemaRef)> {
         ("replays.arrow.json", simulate::replay::replays_schema()),
         (
             "selection.arrow.json",
-            select::artifacts::selection_schema(),
+            select::artifacts::SelectionRow::schema(),
         ),
-        ("repeats.arrow.json", select::artifacts::repeats_schema()),
+        ("repeats.arrow.json", select::artifacts::RepeatRow::schema()),
         (
             "feature_sets.arrow.json",
-            select::artifacts::feature_sets_schema(),
+            select::artifacts::FeatureSetRow::schema(),
         ),
         (
             "importances.arrow.json",
-            select::artifacts::importances_schema(),
+            select::artifacts::ImportanceRow::schema(),
         ),
-        ("survival.arrow.json", select::artifacts::survival_schema()),
-        ("margins.arrow.json", select::artifacts::margins_schema()),
-        ("noise.arrow.json", noise::artifacts::noise_schema()),
+        (
+            "survival.arrow.json",
+            select::artifacts::SurvivalRow::schema(),
+        ),
+        ("margins.arrow.json", select::artifacts::MarginRow::schema()),
+        ("noise.arrow.json", noise::artifacts::NoiseRow::schema()),
         (
             "external_predictions.arrow.json",
             evaluate::predictions::predictions_schema(),

@@ -2,15 +2,24 @@
 //! bytes every time, and the PNG is the size the layout promises. Set GRASPX_KEEP_FIGURES to
 //! a directory to keep the files for a look.
 
+use graspx::dataset::{Confusion, Score};
 use graspx::evaluate::figures::{SearchSpread, figure_5, figure_6};
-use graspx::evaluate::inputs::{NoiseRow, RepeatRow};
 use graspx::evaluate::plot::Figure;
-use graspx::stats::MeanSd;
 use graspx::evaluate::tables::{noise_points, repeated_sets};
+use graspx::manifest::{NoiseMode, SelectRun};
+use graspx::noise::artifacts::NoiseRow;
+use graspx::select::Direction;
+use graspx::select::artifacts::RepeatRow;
+use graspx::stats::MeanSd;
+use graspx::vocabulary::features::FeatureItem;
+use graspx::vocabulary::registry::MetricGroup;
 
 fn elimination() -> Vec<RepeatRow> {
     let mut rows = Vec::new();
-    for (run, start) in [("all_groups", 19u32), ("without_rangefinders", 15)] {
+    for (run, start) in [
+        (SelectRun::AllGroups, 19u32),
+        (SelectRun::WithoutRangefinders, 15),
+    ] {
         for (iteration, groups) in (1..=start).rev().enumerate() {
             for repeat in 0..3u32 {
                 // Accuracy rises as useless groups go, then falls below 3 groups.
@@ -18,22 +27,21 @@ fn elimination() -> Vec<RepeatRow> {
                     - 0.04 * f64::from(3u32.saturating_sub(groups))
                     + 0.001 * f64::from(repeat);
                 rows.push(RepeatRow {
-                    run: run.into(),
-                    direction: "backward".into(),
+                    run,
+                    direction: Direction::Backward,
                     iteration: iteration as u32,
-                    groups: (0..groups)
-                        .map(|g| format!("g{g}"))
-                        .collect::<Vec<_>>()
-                        .join(","),
-                    group_count: groups,
-                    metric_count: groups * 4,
+                    groups: MetricGroup::ALL[..groups as usize].to_vec(),
                     repeat,
-                    auc: 0.99 - 0.01 * f64::from(3u32.saturating_sub(groups)),
-                    accuracy,
-                    tp: 200,
-                    fp: 10,
-                    tn: 700,
-                    false_negatives: 20,
+                    score: Score {
+                        auc: 0.99 - 0.01 * f64::from(3u32.saturating_sub(groups)),
+                        accuracy,
+                        confusion: Confusion {
+                            true_positive: 200,
+                            false_positive: 10,
+                            true_negative: 700,
+                            false_negative: 20,
+                        },
+                    },
                 });
             }
         }
@@ -43,7 +51,7 @@ fn elimination() -> Vec<RepeatRow> {
 
 fn noise() -> Vec<NoiseRow> {
     let mut rows = Vec::new();
-    for mode in ["train_and_test", "test_only"] {
+    for mode in NoiseMode::ALL {
         for (set, metrics) in [
             ("all_groups.all", 75u32),
             ("all_groups.reduced", 12),
@@ -53,13 +61,16 @@ fn noise() -> Vec<NoiseRow> {
             for level in 0..=12 {
                 for repeat in 0..2u32 {
                     let p = f64::from(level) * 0.025;
-                    let drop = if mode == "test_only" { 1.5 } else { 0.6 }
-                        * p
+                    let drop = if mode == NoiseMode::TestOnly {
+                        1.5
+                    } else {
+                        0.6
+                    } * p
                         * (1.0 + f64::from(metrics) / 75.0);
                     rows.push(NoiseRow {
-                        mode: mode.into(),
+                        mode,
                         feature_set: set.into(),
-                        groups: "a".into(),
+                        groups: vec![FeatureItem::Group(MetricGroup::ObjPos)],
                         metric_count: metrics,
                         level: p,
                         repeat,
@@ -100,12 +111,12 @@ fn figure_5_renders_deterministically() {
     let sets = repeated_sets(&elimination());
     // Five search seeds whose kept sets spread more the fewer groups are left.
     let spread = SearchSpread {
-        runs: ["all_groups", "without_rangefinders"]
+        runs: SelectRun::ALL
             .iter()
-            .map(|run| {
+            .map(|&run| {
                 let points = sets
                     .iter()
-                    .filter(|s| s.run == *run)
+                    .filter(|s| s.run == run)
                     .map(|s| {
                         let groups = f64::from(s.group_count);
                         let summary = MeanSd {
@@ -116,7 +127,7 @@ fn figure_5_renders_deterministically() {
                         (groups, summary)
                     })
                     .collect();
-                ((*run).to_owned(), points)
+                (run, points)
             })
             .collect(),
         seeds: 5,
@@ -129,7 +140,7 @@ fn figure_5_renders_deterministically() {
 
 #[test]
 fn figure_6_renders_deterministically() {
-    let figure = figure_6(&noise_points(&noise()), &["train_and_test", "test_only"]);
+    let figure = figure_6(&noise_points(&noise()), &NoiseMode::ALL);
     assert_eq!(figure.panels.len(), 2);
     check(&figure);
 }

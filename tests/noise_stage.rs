@@ -6,11 +6,11 @@ mod dataset_synthetic;
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use arrow::array::{Array, Float64Array, StringArray, UInt32Array};
-use graspx::engine::parquet_io::read_parquet;
+use graspx::engine::columns::Artifact;
 use graspx::engine::{Pipeline, ProgressFactory, RunOptions, RunReport, Stage, StageId};
-use graspx::manifest::Manifest;
+use graspx::manifest::{Manifest, NoiseMode};
 use graspx::noise::NoiseStage;
+use graspx::noise::artifacts::NoiseRow;
 use graspx::select::SelectStage;
 
 const MANIFEST: &str = r#"
@@ -51,58 +51,9 @@ fn run(dir: &Path, text: &str) -> RunReport {
         .unwrap()
 }
 
-struct Row {
-    mode: String,
-    set: String,
-    level: f64,
-    repeat: u32,
-    accuracy: f64,
-    baseline: f64,
-}
-
-fn rows(out: &Path) -> Vec<Row> {
-    let batch = read_parquet(&out.join("noise.parquet")).unwrap();
-    let text = |name| {
-        batch
-            .column_by_name(name)
-            .unwrap()
-            .as_any()
-            .downcast_ref::<StringArray>()
-            .unwrap()
-            .clone()
-    };
-    let float = |name| {
-        batch
-            .column_by_name(name)
-            .unwrap()
-            .as_any()
-            .downcast_ref::<Float64Array>()
-            .unwrap()
-            .clone()
-    };
-    let (mode, set) = (text("mode"), text("feature_set"));
-    let (level, accuracy, baseline) = (
-        float("level"),
-        float("accuracy"),
-        float("baseline_accuracy"),
-    );
-    let repeat = batch
-        .column_by_name("repeat")
-        .unwrap()
-        .as_any()
-        .downcast_ref::<UInt32Array>()
-        .unwrap()
-        .clone();
-    (0..batch.num_rows())
-        .map(|i| Row {
-            mode: mode.value(i).to_owned(),
-            set: set.value(i).to_owned(),
-            level: level.value(i),
-            repeat: repeat.value(i),
-            accuracy: accuracy.value(i),
-            baseline: baseline.value(i),
-        })
-        .collect()
+/// The rows of `noise.parquet`, through the noise stage's own reader.
+fn rows(out: &Path) -> Vec<NoiseRow> {
+    NoiseRow::read(&out.join(NoiseRow::FILE)).unwrap()
 }
 
 #[test]
@@ -112,12 +63,14 @@ fn accuracy_falls_with_noise_while_the_baseline_stays_constant() {
     let rows = rows(&dir.path().join("out"));
     // 4 selected sets + 1 named, 3 levels, 3 repeats, 2 modes.
     assert_eq!(rows.len(), 5 * 3 * 3 * 2);
-    for mode in ["train_and_test", "test_only"] {
+    for mode in NoiseMode::ALL {
         let mean = |level: f64| {
             let at: Vec<f64> = rows
                 .iter()
                 .filter(|r| {
-                    r.mode == mode && r.set == "informative" && (r.level - level).abs() < 1e-9
+                    r.mode == mode
+                        && r.feature_set == "informative"
+                        && (r.level - level).abs() < 1e-9
                 })
                 .map(|r| r.accuracy)
                 .collect();
@@ -136,7 +89,10 @@ fn accuracy_falls_with_noise_while_the_baseline_stays_constant() {
     }
     let mut baselines: BTreeMap<u32, Vec<f64>> = BTreeMap::new();
     for row in &rows {
-        baselines.entry(row.repeat).or_default().push(row.baseline);
+        baselines
+            .entry(row.repeat)
+            .or_default()
+            .push(row.baseline_accuracy);
     }
     for (repeat, values) in baselines {
         assert!(
@@ -192,20 +148,21 @@ fn equal_sets_are_computed_once_and_level_0_is_shared_by_both_modes() {
     let rows = rows(&out);
     // 4 selected sets + 2 named, 3 levels, 3 repeats, 2 modes: every name is reported.
     assert_eq!(rows.len(), 6 * 3 * 3 * 2);
-    let find = |mode: &str, set: &str, level: f64, repeat: u32| {
+    let find = |mode: NoiseMode, set: &str, level: f64, repeat: u32| {
         rows.iter()
             .find(|r| {
                 r.mode == mode
-                    && r.set == set
+                    && r.feature_set == set
                     && (r.level - level).abs() < 1e-9
                     && r.repeat == repeat
             })
             .unwrap_or_else(|| panic!("no row {mode} {set} {level} {repeat}"))
     };
-    let sets: std::collections::BTreeSet<&str> = rows.iter().map(|r| r.set.as_str()).collect();
+    let sets: std::collections::BTreeSet<&str> =
+        rows.iter().map(|r| r.feature_set.as_str()).collect();
     for repeat in 0..3 {
         for level in [0.0, 0.2, 0.4] {
-            for mode in ["train_and_test", "test_only"] {
+            for mode in NoiseMode::ALL {
                 assert_eq!(
                     find(mode, "informative", level, repeat).accuracy,
                     find(mode, "twin", level, repeat).accuracy,

@@ -11,14 +11,16 @@ use std::path::Path;
 
 use graspx::classifier::forest_params;
 use graspx::dataset::MetricsTable;
-use graspx::engine::parquet_io::read_parquet;
+use graspx::engine::columns::Artifact;
 use graspx::engine::{Pipeline, ProgressFactory, RunOptions, Stage};
-use graspx::evaluate::inputs::{margin_rows, selection_rows, survival_rows};
 use graspx::evaluate::stability::survival_table;
-use graspx::manifest::Manifest;
 use graspx::manifest::{CandidateScoring, ClassifierSection, SelectSection};
+use graspx::manifest::{Manifest, SelectRun};
+use graspx::select::Direction;
 use graspx::select::SelectStage;
+use graspx::select::artifacts::{MarginRow, SelectionRow, SurvivalRow};
 use graspx::select::scoring::SearchRows;
+use graspx::vocabulary::registry::MetricGroup;
 use graspx::vocabulary::registry::MetricGroup;
 use ndarray::Array2;
 use rand::{Rng, SeedableRng};
@@ -66,49 +68,44 @@ fn two_search_seeds_give_the_survival_counts_the_table_shows() {
     let dir = tempfile::tempdir().unwrap();
     run(dir.path(), &manifest);
     let out = dir.path().join("out");
-    let read = |file: &str| read_parquet(&out.join(file)).unwrap();
-    let selection = selection_rows("selection.parquet", &read("selection.parquet")).unwrap();
-    let survival = survival_rows("survival.parquet", &read("survival.parquet")).unwrap();
-    let margins = margin_rows("margins.parquet", &read("margins.parquet")).unwrap();
+    let selection = SelectionRow::read(&out.join(SelectionRow::FILE)).unwrap();
+    let survival = SurvivalRow::read(&out.join(SurvivalRow::FILE)).unwrap();
+    let margins = MarginRow::read(&out.join(MarginRow::FILE)).unwrap();
 
     // Both seeds searched both runs, each scored by the manifest's choice.
-    let seeds: std::collections::BTreeSet<(String, u32)> = selection
-        .iter()
-        .map(|r| (r.run.clone(), r.search_seed))
-        .collect();
+    let seeds: std::collections::BTreeSet<(SelectRun, u32)> =
+        selection.iter().map(|r| (r.run, r.search_seed)).collect();
     assert_eq!(seeds.len(), 4, "{seeds:?}");
-    assert!(selection.iter().all(|r| r.scored_by == "inner_split"));
+    assert!(
+        selection
+            .iter()
+            .all(|r| r.scored_by == CandidateScoring::InnerSplit)
+    );
     assert!(selection.iter().all(|r| r.holdout_auc.is_some()));
 
     // The 3-group set of every (run, seed), straight from the searches' kept rows.
-    let mut expected: BTreeMap<(String, String), u32> = BTreeMap::new();
+    let mut expected: BTreeMap<(SelectRun, MetricGroup), u32> = BTreeMap::new();
     for row in selection
         .iter()
-        .filter(|r| r.kept && r.direction == "backward" && r.group_count == 3)
+        .filter(|r| r.kept && r.direction == Direction::Backward && r.group_count() == 3)
     {
-        for group in row.groups.split(',') {
-            *expected
-                .entry((row.run.clone(), group.to_owned()))
-                .or_default() += 1;
+        for &group in &row.groups {
+            *expected.entry((row.run, group)).or_default() += 1;
         }
     }
     assert_eq!(
-        survival.iter().filter(|r| r.run == "all_groups").count(),
+        survival
+            .iter()
+            .filter(|r| r.run == SelectRun::AllGroups)
+            .count(),
         19
     );
     for row in &survival {
         assert_eq!(row.seeds, 2);
-        let count = expected
-            .get(&(row.run.clone(), row.group.clone()))
-            .copied()
-            .unwrap_or(0);
+        let count = expected.get(&(row.run, row.group)).copied().unwrap_or(0);
         assert_eq!(row.in_reduced, count, "{} {}", row.run, row.group);
-        assert_eq!(row.rangefinder, row.group.starts_with("range_"));
-        let reached: Vec<u32> = row
-            .survived_to
-            .split(',')
-            .map(|n| n.parse().unwrap())
-            .collect();
+        assert_eq!(row.rangefinder, row.group.name().starts_with("range_"));
+        let reached = &row.survived_to;
         assert_eq!(reached.len(), 2);
         assert_eq!(
             reached.iter().filter(|&&n| n <= 3).count() as u32,
@@ -117,19 +114,19 @@ fn two_search_seeds_give_the_survival_counts_the_table_shows() {
         );
     }
     // The label depends on obj_pos and obj_size only: every search keeps both.
-    for run in ["all_groups", "without_rangefinders"] {
-        for group in ["obj_pos", "obj_size"] {
-            assert_eq!(expected[&(run.to_owned(), group.to_owned())], 2, "{run}");
+    for run in SelectRun::ALL {
+        for group in [MetricGroup::ObjPos, MetricGroup::ObjSize] {
+            assert_eq!(expected[&(run, group)], 2, "{run}");
         }
     }
 
     // The report's table shows those counts.
-    let table = survival_table(&survival, "inner_split");
+    let table = survival_table(&survival, Some(CandidateScoring::InnerSplit));
     let markdown = table.to_markdown();
     for row in &survival {
         let line = format!(
             "| {} | {} | {} | {} of 2 |",
-            graspx::evaluate::tables::run_label(&row.run),
+            graspx::evaluate::tables::run_label(row.run),
             row.group,
             if row.rangefinder { "yes" } else { "no" },
             row.in_reduced
@@ -145,7 +142,7 @@ fn two_search_seeds_give_the_survival_counts_the_table_shows() {
             .filter(|r| {
                 r.run == margin.run
                     && r.search_seed == margin.search_seed
-                    && r.direction == "backward"
+                    && r.direction == Direction::Backward
                     && r.iteration == margin.iteration
             })
             .collect();
@@ -156,9 +153,9 @@ fn two_search_seeds_give_the_survival_counts_the_table_shows() {
             .filter(|r| !r.kept)
             .map(|r| r.auc)
             .fold(f64::NEG_INFINITY, f64::max);
-        assert_eq!(kept.candidate.as_deref(), Some(margin.removed.as_str()));
-        assert!((margin.margin - (kept.auc - best_other)).abs() < 1e-12);
-        assert!(margin.margin >= 0.0);
+        assert_eq!(kept.candidate, Some(margin.removed));
+        assert!((margin.margin() - (kept.auc - best_other)).abs() < 1e-12);
+        assert!(margin.margin() >= 0.0);
     }
 }
 

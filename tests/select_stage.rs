@@ -6,13 +6,15 @@ mod dataset_synthetic;
 
 use std::path::Path;
 
-use arrow::array::{Array, BooleanArray, StringArray, UInt32Array};
 use graspx::classifier::TrainedClassifier;
-use graspx::engine::parquet_io::read_parquet;
+use graspx::engine::columns::Artifact;
 use graspx::engine::{Pipeline, ProgressFactory, RunOptions, RunReport, Stage, StageId};
-use graspx::manifest::Manifest;
+use graspx::manifest::{Manifest, SelectRun, SetRole};
 use graspx::noise::NoiseStage;
+use graspx::select::Direction;
 use graspx::select::SelectStage;
+use graspx::select::artifacts::{FeatureSetRow, ImportanceRow, RepeatRow, SelectionRow};
+use graspx::vocabulary::registry::MetricGroup;
 
 pub const MANIFEST: &str = r#"
 [experiment]
@@ -82,14 +84,6 @@ fn outputs_are_byte_identical_across_thread_counts() {
     }
 }
 
-fn strings(batch: &arrow::array::RecordBatch, name: &str) -> Vec<String> {
-    let array = batch.column_by_name(name).unwrap();
-    let array = array.as_any().downcast_ref::<StringArray>().unwrap();
-    (0..array.len())
-        .map(|i| array.value(i).to_owned())
-        .collect()
-}
-
 #[test]
 fn artifacts_describe_one_consistent_selection() {
     let dir = tempfile::tempdir().unwrap();
@@ -100,76 +94,63 @@ fn artifacts_describe_one_consistent_selection() {
     );
     let out = dir.path().join("out");
 
-    let sets = read_parquet(&out.join("feature_sets.parquet")).unwrap();
-    let names = strings(&sets, "name");
-    let groups = strings(&sets, "groups");
-    let set = |name: &str| groups[names.iter().position(|n| n == name).unwrap()].clone();
-    for run in ["all_groups", "without_rangefinders"] {
-        let reduced = set(&format!("{run}.reduced"));
+    let sets = FeatureSetRow::read(&out.join(FeatureSetRow::FILE)).unwrap();
+    let set = |run: SelectRun, role: SetRole| -> Vec<MetricGroup> {
+        sets.iter()
+            .find(|s| s.run == run && s.role == role)
+            .unwrap()
+            .groups
+            .clone()
+    };
+    for run in SelectRun::ALL {
+        let reduced = set(run, SetRole::Reduced);
         assert!(
-            reduced.contains("obj_pos") && reduced.contains("obj_size"),
-            "{run}: {reduced}"
+            reduced.contains(&MetricGroup::ObjPos) && reduced.contains(&MetricGroup::ObjSize),
+            "{run}: {reduced:?}"
         );
-        assert_eq!(reduced.split(',').count(), 3);
+        assert_eq!(reduced.len(), 3);
         assert_eq!(
-            set(&format!("{run}.all")).split(',').count(),
-            if run == "all_groups" { 19 } else { 15 }
+            set(run, SetRole::All).len(),
+            if run == SelectRun::AllGroups { 19 } else { 15 }
         );
     }
     assert!(
-        !set("without_rangefinders.all").contains("range_"),
+        !set(SelectRun::WithoutRangefinders, SetRole::All)
+            .iter()
+            .any(|group| group.name().starts_with("range_")),
         "the manifest's rangefinder groups are left out"
     );
 
     // Every backward iteration has exactly one kept row; the kept path shrinks by one group.
-    let selection = read_parquet(&out.join("selection.parquet")).unwrap();
-    let kept = selection
-        .column_by_name("kept")
-        .unwrap()
-        .as_any()
-        .downcast_ref::<BooleanArray>()
-        .unwrap()
-        .clone();
-    let count = selection
-        .column_by_name("group_count")
-        .unwrap()
-        .as_any()
-        .downcast_ref::<UInt32Array>()
-        .unwrap()
-        .clone();
-    let run = strings(&selection, "run");
-    let direction = strings(&selection, "direction");
-    let path: Vec<u32> = (0..selection.num_rows())
-        .filter(|&i| run[i] == "all_groups" && direction[i] == "backward" && kept.value(i))
-        .map(|i| count.value(i))
+    let selection = SelectionRow::read(&out.join(SelectionRow::FILE)).unwrap();
+    let path: Vec<u32> = selection
+        .iter()
+        .filter(|r| r.run == SelectRun::AllGroups && r.direction == Direction::Backward && r.kept)
+        .map(SelectionRow::group_count)
         .collect();
     assert_eq!(path, (1..=19).rev().collect::<Vec<u32>>());
 
     // Repeats: every kept backward set and the forward result, `repeats` times each.
-    let repeats = read_parquet(&out.join("repeats.parquet")).unwrap();
-    let repeat_runs = strings(&repeats, "run");
+    let repeats = RepeatRow::read(&out.join(RepeatRow::FILE)).unwrap();
     assert_eq!(
-        repeat_runs.iter().filter(|r| *r == "all_groups").count(),
+        repeats
+            .iter()
+            .filter(|r| r.run == SelectRun::AllGroups)
+            .count(),
         (19 + 1) * 2
     );
 
     // The saved model is the forward set's and predicts from those columns.
     let model = TrainedClassifier::load(&out.join("model_all_groups.json")).unwrap();
-    let forward = set("all_groups.forward");
-    let expected: Vec<String> = forward
-        .split(',')
-        .flat_map(|g| {
-            g.parse::<graspx::vocabulary::registry::MetricGroup>()
-                .unwrap()
-                .columns()
-                .iter()
-                .map(|c| c.name.to_owned())
-        })
+    let expected: Vec<String> = set(SelectRun::AllGroups, SetRole::Forward)
+        .iter()
+        .flat_map(|group| group.columns().iter().map(|c| c.name.to_owned()))
         .collect();
     assert_eq!(model.columns, expected);
     assert_eq!(model.label, "success");
 
-    let importances = read_parquet(&out.join("importances.parquet")).unwrap();
-    let roles = strings(&importances, "role");
-    assert!(roles.iter().any(|r| r == "reduced") && roles.iter().any(|r| r == "forward"));
+    let importances = ImportanceRow::read(&out.join(ImportanceRow::FILE)).unwrap();
+    for role in [SetRole::Reduced, SetRole::Forward] {
+        assert!(importances.iter().any(|r| r.role == role), "{role}");
+    }
 }

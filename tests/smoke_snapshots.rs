@@ -15,12 +15,13 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use graspx::dataset::MetricsTable;
+use graspx::engine::columns::Artifact;
 use graspx::engine::parquet_io::read_parquet;
 use graspx::engine::{ProgressFactory, RunOptions};
-use graspx::evaluate::inputs::selection_rows;
 use graspx::evaluate::report::{TIMINGS_BEGIN, TIMINGS_END};
 use graspx::manifest::Manifest;
 use graspx::pipeline;
+use graspx::select::artifacts::{SelectionRow, join_groups};
 
 mod support;
 
@@ -183,11 +184,7 @@ fn smoke_experiment_results_are_pinned_and_independent_of_jobs() {
     insta::assert_snapshot!("smoke_tables", tables);
 
     // The set kept at every iteration of every search seed, straight from selection.parquet.
-    let selection = selection_rows(
-        "selection.parquet",
-        &read_parquet(&output.join("selection.parquet")).unwrap(),
-    )
-    .unwrap();
+    let selection = SelectionRow::read(&output.join(SelectionRow::FILE)).unwrap();
     let path: String = selection
         .iter()
         .filter(|row| row.kept)
@@ -198,9 +195,9 @@ fn smoke_experiment_results_are_pinned_and_independent_of_jobs() {
                 row.search_seed,
                 row.direction,
                 row.iteration,
-                row.candidate.as_deref().unwrap_or("(start)"),
+                row.candidate.map_or("(start)", |group| group.name()),
                 round(row.auc, precision),
-                row.groups
+                join_groups(&row.groups)
             )
         })
         .collect();

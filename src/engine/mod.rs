@@ -9,6 +9,7 @@ pub mod atomic;
 pub mod canonical_json;
 pub mod chunks;
 pub mod clean;
+pub mod columns;
 pub mod error;
 pub mod key;
 pub mod lock;

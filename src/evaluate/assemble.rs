@@ -9,9 +9,6 @@ use super::external_tables::{
     external_columns_table, external_overview_table, external_summary, external_table,
 };
 use super::figures::{SearchSpread, figure_5, figure_6, figure_7};
-use super::inputs::{
-    FeatureSetRow, ImportanceRow, MarginRow, NoiseRow, RepeatRow, SelectionRow, SurvivalRow,
-};
 use super::paper;
 use super::plot::Figure;
 use super::stability::{
@@ -24,8 +21,13 @@ use super::tables::{
     lacks_rangefinders, level_key, noise_overview_table, noise_points, noise_table, repeats_cover,
     repeats_of, run_label, selection_path_table, table_ii, table_iii,
 };
-use crate::manifest::{DEFAULT_EVALUATE_FEATURE_SET, NoiseMode};
+use crate::manifest::{DEFAULT_EVALUATE_FEATURE_SET, NoiseMode, SelectRun, SetRole};
+use crate::noise::artifacts::NoiseRow;
+use crate::select::artifacts::{
+    FeatureSetRow, ImportanceRow, MarginRow, RepeatRow, SelectionRow, SurvivalRow,
+};
 use crate::stats::MeanSd;
+use crate::vocabulary::registry::MetricGroup;
 
 /// The parsed artifacts of select and noise.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -41,11 +43,11 @@ pub struct AnalysisRows {
 
 impl AnalysisRows {
     /// The rangefinder groups, as `survival.parquet` flags them.
-    pub fn rangefinder_groups(&self) -> BTreeSet<String> {
+    pub fn rangefinder_groups(&self) -> BTreeSet<MetricGroup> {
         self.survival
             .iter()
             .filter(|row| row.rangefinder)
-            .map(|row| row.group.clone())
+            .map(|row| row.group)
             .collect()
     }
 }
@@ -82,17 +84,17 @@ pub fn resolve_feature_set<'a>(
     name: &str,
     notes: &mut Vec<String>,
 ) -> Result<&'a FeatureSetRow, UnknownFeatureSet> {
-    if let Some(set) = sets.iter().find(|s| s.name == name) {
+    if let Some(set) = sets.iter().find(|s| s.name() == name) {
         return Ok(set);
     }
     let fallback = (name == DEFAULT_EVALUATE_FEATURE_SET)
-        .then(|| sets.iter().find(|s| s.role == "forward"))
+        .then(|| sets.iter().find(|s| s.role == SetRole::Forward))
         .flatten();
     match fallback {
         Some(set) => {
             notes.push(format!(
                 "`[evaluate] {key}` defaults to `{name}`, which this experiment did not select; `{}` is used instead.",
-                set.name
+                set.name()
             ));
             Ok(set)
         }
@@ -101,7 +103,7 @@ pub fn resolve_feature_set<'a>(
             name: name.to_owned(),
             found: sets
                 .iter()
-                .map(|s| s.name.as_str())
+                .map(FeatureSetRow::name)
                 .collect::<Vec<_>>()
                 .join(", "),
         }),
@@ -111,29 +113,33 @@ pub fn resolve_feature_set<'a>(
 fn set_summary(
     repeats: &[RepeatRow],
     set: &FeatureSetRow,
-    rangefinder: &BTreeSet<String>,
+    rangefinder: &BTreeSet<MetricGroup>,
 ) -> SetSummary {
     let rows = repeats_of(repeats, set);
     SetSummary {
-        name: set.name.clone(),
-        groups: set.groups.split(',').map(str::to_owned).collect(),
-        metric_count: set.metric_count,
-        auc: MeanSd::of(rows.iter().map(|r| r.auc)),
-        accuracy: MeanSd::of(rows.iter().map(|r| r.accuracy)),
+        name: set.name(),
+        groups: set.groups.iter().map(|g| g.name().to_owned()).collect(),
+        metric_count: set.metric_count(),
+        auc: MeanSd::of(rows.iter().map(|r| r.score.auc)),
+        accuracy: MeanSd::of(rows.iter().map(|r| r.score.accuracy)),
         accuracy_at_paper_mix: MeanSd::of(
             rows.iter()
                 .filter_map(|r| accuracy_at_mix(r, paper::POSITIVE_FRACTION)),
         ),
-        kept_no_rangefinder_group: lacks_rangefinders(&set.run, &set.groups, rangefinder),
+        kept_no_rangefinder_group: lacks_rangefinders(set.run, &set.groups, rangefinder),
     }
 }
 
-fn sets_of_role(rows: &AnalysisRows, role: &str) -> BTreeMap<String, SetSummary> {
+/// The sets of `role`, keyed by run name (`summary.json`'s keys).
+fn sets_of_role(rows: &AnalysisRows, role: SetRole) -> BTreeMap<String, SetSummary> {
     let rangefinder = rows.rangefinder_groups();
     rows.feature_sets
         .iter()
         .filter(|s| s.role == role)
-        .map(|s| (s.run.clone(), set_summary(&rows.repeats, s, &rangefinder)))
+        .map(|s| {
+            let summary = set_summary(&rows.repeats, s, &rangefinder);
+            (s.run.name().to_owned(), summary)
+        })
         .collect()
 }
 
@@ -142,12 +148,14 @@ fn selection_summary(rows: &AnalysisRows) -> SelectionSummary {
     let mut reduced_survival: BTreeMap<String, BTreeMap<String, u32>> = BTreeMap::new();
     for row in rows.survival.iter().filter(|r| r.in_reduced > 0) {
         reduced_survival
-            .entry(row.run.clone())
+            .entry(row.run.name().to_owned())
             .or_default()
-            .insert(row.group.clone(), row.in_reduced);
+            .insert(row.group.name().to_owned(), row.in_reduced);
     }
     SelectionSummary {
-        candidate_scoring: scored_by(&rows.selection).to_owned(),
+        candidate_scoring: scored_by(&rows.selection)
+            .map_or("", |s| s.name())
+            .to_owned(),
         search_seeds: search_seeds(&rows.selection),
         reduced_survival,
     }
@@ -162,18 +170,18 @@ fn correction_notes(rows: &AnalysisRows, summary: &Summary) -> Vec<String> {
         "Every \"mean ± sd\" of the selection (headline, Table II, Table III, Figure 5) is a mean ± sd {}. The noise results' sd is likewise over resplits (with fresh noise draws) of the same dataset.",
         repeats_cover(repeats as usize)
     ));
-    for role in ["reduced", "forward"] {
+    for role in [SetRole::Reduced, SetRole::Forward] {
         let set = rows
             .feature_sets
             .iter()
             .find(|s| s.run == WITH_RANGEFINDERS && s.role == role);
         if let Some(set) =
-            set.filter(|s| lacks_rangefinders(&s.run, &s.groups, &rows.rangefinder_groups()))
+            set.filter(|s| lacks_rangefinders(s.run, &s.groups, &rows.rangefinder_groups()))
         {
             notes.push(format!(
                 "The \"with rangefinders\" run's {} set `{}` ({}) contains no rangefinder group: the run could keep one and did not, so its numbers are those of a rangefinder-free set.",
-                if role == "reduced" { "3-group" } else { "forward-selection" },
-                set.name,
+                if role == SetRole::Reduced { "3-group" } else { "forward-selection" },
+                set.name(),
                 groups_label(&set.groups)
             ));
         }
@@ -208,17 +216,17 @@ pub fn assemble(
     let at_10_percent = points
         .iter()
         .find(|p| {
-            p.mode == NoiseMode::TrainAndTest.name()
-                && p.feature_set == reference.name
+            p.mode == NoiseMode::TrainAndTest
+                && p.feature_set == reference.name()
                 && level_key(p.level) == level_key(paper::HEADLINE_NOISE_LEVEL)
         })
         .map(|p| p.accuracy);
     let summary = Summary {
         experiment: experiment.to_owned(),
         attempts,
-        reduced: sets_of_role(rows, "reduced"),
-        forward: sets_of_role(rows, "forward"),
-        reference_feature_set: Some(reference.name.clone()),
+        reduced: sets_of_role(rows, SetRole::Reduced),
+        forward: sets_of_role(rows, SetRole::Forward),
+        reference_feature_set: Some(reference.name()),
         confusion: confusion(&reference_rows).map(|c| c.cells),
         accuracy_at_10_percent_noise: at_10_percent,
         selection: selection_summary(rows),
@@ -254,7 +262,6 @@ pub fn assemble(
     }
 
     let sets = super::tables::repeated_sets(&rows.repeats);
-    let modes: Vec<&str> = NoiseMode::ALL.iter().map(|m| m.name()).collect();
     let spread = SearchSpread {
         runs: search_spread(&rows.selection),
         seeds: search_seeds(&rows.selection),
@@ -262,7 +269,7 @@ pub fn assemble(
     };
     let mut figures = vec![figure_5(&sets, &spread)];
     if !points.is_empty() {
-        figures.push(figure_6(&points, &modes));
+        figures.push(figure_6(&points, &NoiseMode::ALL));
     }
     if let Some(run) = external {
         figures.push(figure_7(&run.result, &run.dataset));
@@ -282,10 +289,13 @@ pub fn headline_table(summary: &Summary) -> Table {
     let paper = &summary.paper;
     let mut rows = Vec::new();
     for (run, reported) in [
-        ("without_rangefinders", paper.reduced_without_rangefinders),
-        ("all_groups", paper.reduced_with_rangefinders),
+        (
+            SelectRun::WithoutRangefinders,
+            paper.reduced_without_rangefinders,
+        ),
+        (SelectRun::AllGroups, paper.reduced_with_rangefinders),
     ] {
-        let ours = summary.reduced.get(run);
+        let ours = summary.reduced.get(run.name());
         let detail = ours.map_or(String::from("not selected"), |s| {
             format!(
                 "{}: {} metrics ({}){}",
@@ -396,9 +406,9 @@ fn feature_sets_table(sets: &[FeatureSetRow]) -> Table {
             .iter()
             .map(|s| {
                 vec![
-                    Cell::text(s.name.clone()),
-                    Cell::Integer(s.group_count.into()),
-                    Cell::Integer(s.metric_count.into()),
+                    Cell::text(s.name()),
+                    Cell::Integer(s.group_count().into()),
+                    Cell::Integer(s.metric_count().into()),
                     Cell::text(super::tables::groups_label(&s.groups)),
                 ]
             })

@@ -6,6 +6,8 @@
 use super::external::ExternalResult;
 use super::plot::{Figure, Panel, RefLine, Series};
 use super::tables::{NoisePoint, RepeatedSet, mode_label, run_label};
+use crate::manifest::{NoiseMode, SelectRun};
+use crate::select::Direction;
 use crate::stats::MeanSd;
 
 /// The groups-remaining mark of Figure 5: the paper's 3-group, 12-metric models.
@@ -19,7 +21,7 @@ const BASELINE_LABEL: &str = "always predict failure";
 /// seeds (see `stability::search_spread`), and how many seeds and how they scored.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SearchSpread {
-    pub runs: Vec<(String, Vec<(f64, MeanSd)>)>,
+    pub runs: Vec<(SelectRun, Vec<(f64, MeanSd)>)>,
     pub seeds: u32,
     /// E.g. "out-of-bag AUC".
     pub scoring: String,
@@ -29,17 +31,20 @@ pub struct SearchSpread {
 /// curve per selection run, error bars = sd over repeats; with two or more search seeds, a
 /// right panel of the search's own score of its kept sets, error bars = sd over the seeds.
 pub fn figure_5(sets: &[RepeatedSet], spread: &SearchSpread) -> Figure {
-    let backward: Vec<&RepeatedSet> = sets.iter().filter(|s| s.direction == "backward").collect();
-    let mut runs: Vec<&str> = Vec::new();
+    let backward: Vec<&RepeatedSet> = sets
+        .iter()
+        .filter(|s| s.direction == Direction::Backward)
+        .collect();
+    let mut runs: Vec<SelectRun> = Vec::new();
     for set in &backward {
-        if !runs.contains(&set.run.as_str()) {
-            runs.push(&set.run);
+        if !runs.contains(&set.run) {
+            runs.push(set.run);
         }
     }
     let series = |value: fn(&RepeatedSet) -> MeanSd| -> Vec<Series> {
         runs.iter()
             .map(|run| Series {
-                label: run_label(run),
+                label: run_label(*run),
                 points: backward
                     .iter()
                     .filter(|s| s.run == *run)
@@ -77,7 +82,7 @@ pub fn figure_5(sets: &[RepeatedSet], spread: &SearchSpread) -> Figure {
                 .runs
                 .iter()
                 .map(|(run, points)| Series {
-                    label: run_label(run),
+                    label: run_label(*run),
                     points: points.clone(),
                 })
                 .collect(),
@@ -97,12 +102,12 @@ fn set_label(name: &str, metric_count: u32) -> String {
 
 /// Figure 6: accuracy against noise level, one panel per noise mode (in `modes` order), one
 /// curve per feature set, and the always-failure baseline (mean over the mode's test splits).
-pub fn figure_6(points: &[NoisePoint], modes: &[&str]) -> Figure {
+pub fn figure_6(points: &[NoisePoint], modes: &[NoiseMode]) -> Figure {
     let panels = modes
         .iter()
-        .filter(|mode| points.iter().any(|p| p.mode == **mode))
-        .map(|mode| {
-            let of_mode: Vec<&NoisePoint> = points.iter().filter(|p| p.mode == *mode).collect();
+        .filter(|&&mode| points.iter().any(|p| p.mode == mode))
+        .map(|&mode| {
+            let of_mode: Vec<&NoisePoint> = points.iter().filter(|p| p.mode == mode).collect();
             let mut series: Vec<Series> = Vec::new();
             for point in &of_mode {
                 let label = set_label(&point.feature_set, point.metric_count);
@@ -223,17 +228,17 @@ pub fn figure_7(result: &ExternalResult, dataset: &str) -> Figure {
 mod tests {
     use super::*;
 
-    fn set(run: &str, direction: &str, group_count: u32, accuracy: f64) -> RepeatedSet {
+    fn set(run: SelectRun, direction: Direction, group_count: u32, accuracy: f64) -> RepeatedSet {
         let summary = |mean| MeanSd {
             mean,
             sd: 0.01,
             n: 3,
         };
         RepeatedSet {
-            run: run.into(),
-            direction: direction.into(),
+            run,
+            direction,
             iteration: 10 - group_count,
-            groups: "a".into(),
+            groups: vec![crate::vocabulary::registry::MetricGroup::ObjPos],
             group_count,
             metric_count: group_count * 3,
             auc: summary(accuracy + 0.02),
@@ -245,10 +250,10 @@ mod tests {
     #[test]
     fn figure_5_has_one_curve_per_run_without_forward_sets_and_marks_three_groups() {
         let sets = vec![
-            set("all_groups", "backward", 3, 0.9),
-            set("all_groups", "backward", 2, 0.8),
-            set("all_groups", "forward", 3, 0.95),
-            set("without_rangefinders", "backward", 3, 0.85),
+            set(SelectRun::AllGroups, Direction::Backward, 3, 0.9),
+            set(SelectRun::AllGroups, Direction::Backward, 2, 0.8),
+            set(SelectRun::AllGroups, Direction::Forward, 3, 0.95),
+            set(SelectRun::WithoutRangefinders, Direction::Backward, 3, 0.85),
         ];
         let one_seed = SearchSpread {
             runs: vec![],
@@ -267,7 +272,7 @@ mod tests {
         // Two search seeds add a panel of the search's score, error bars over the seeds.
         let spread = SearchSpread {
             runs: vec![(
-                "all_groups".into(),
+                SelectRun::AllGroups,
                 vec![(
                     3.0,
                     MeanSd {
@@ -291,8 +296,8 @@ mod tests {
 
     #[test]
     fn figure_6_has_a_panel_per_mode_and_the_mean_baseline() {
-        let point = |mode: &str, set: &str, level: f64, baseline: f64| NoisePoint {
-            mode: mode.into(),
+        let point = |mode: NoiseMode, set: &str, level: f64, baseline: f64| NoisePoint {
+            mode,
             feature_set: set.into(),
             metric_count: 12,
             level,
@@ -313,12 +318,12 @@ mod tests {
             },
         };
         let points = vec![
-            point("train_and_test", "x", 0.0, 0.7),
-            point("train_and_test", "x", 0.05, 0.8),
-            point("train_and_test", "y", 0.0, 0.75),
-            point("test_only", "x", 0.0, 0.7),
+            point(NoiseMode::TrainAndTest, "x", 0.0, 0.7),
+            point(NoiseMode::TrainAndTest, "x", 0.05, 0.8),
+            point(NoiseMode::TrainAndTest, "y", 0.0, 0.75),
+            point(NoiseMode::TestOnly, "x", 0.0, 0.7),
         ];
-        let figure = figure_6(&points, &["train_and_test", "test_only"]);
+        let figure = figure_6(&points, &NoiseMode::ALL);
         assert_eq!(figure.panels.len(), 2);
         assert_eq!(figure.panels[0].series.len(), 2);
         assert_eq!(figure.panels[0].series[0].points[1].0, 5.0);

@@ -2,7 +2,8 @@
 //! (II, III, feature importances), figures (5, 6, 7), a `report.md` that sets our numbers
 //! beside the paper's, and a machine-readable `summary.json`.
 //!
-//! Builders take parsed rows ([`inputs`]), never files, so every table and figure can be
+//! Builders take parsed rows (the select and noise stages' artifact modules,
+//! [`crate::select::artifacts`] and [`crate::noise::artifacts`]), never files, so every table and figure can be
 //! tested on in-memory data; only [`stage`] (and [`measured`], which reads the external
 //! dataset) touches the file system.
 
@@ -11,7 +12,6 @@ pub mod external;
 pub mod external_tables;
 pub mod figures;
 pub mod fonts;
-pub mod inputs;
 pub mod metric_count;
 pub mod paper;
 pub mod plot;

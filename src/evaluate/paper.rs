@@ -1,6 +1,8 @@
 //! The source paper's reported numbers, in one place, so the report and `summary.json` can
 //! set ours beside them (Tables II–III and the headline claims of Sections III–IV).
 
+use crate::manifest::SelectRun;
+
 /// Table II: (selection run, groups remaining, total metrics, AUC, accuracy as a fraction).
 pub const TABLE_II: [(&str, u32, u32, f64, f64); 6] = [
     ("all_groups", 4, 18, 0.994, 0.969),
@@ -68,10 +70,10 @@ pub const REAL_ROBOT_FEATURE_GROUPS: [&str; 4] = [
 ];
 
 /// Table II's numbers for `run` with `group_count` groups remaining: (metrics, AUC, accuracy).
-pub fn table_ii(run: &str, group_count: u32) -> Option<(u32, f64, f64)> {
+pub fn table_ii(run: SelectRun, group_count: u32) -> Option<(u32, f64, f64)> {
     TABLE_II
         .iter()
-        .find(|row| row.0 == run && row.1 == group_count)
+        .find(|row| row.0 == run.name() && row.1 == group_count)
         .map(|row| (row.2, row.3, row.4))
 }
 
@@ -90,10 +92,10 @@ mod tests {
     #[test]
     fn reduced_models_are_the_twelve_metric_rows() {
         assert_eq!(
-            table_ii("without_rangefinders", 3),
+            table_ii(SelectRun::WithoutRangefinders, 3),
             Some((12, 0.991, 0.962))
         );
-        assert_eq!(table_ii("all_groups", 3), Some((12, 0.992, 0.967)));
-        assert_eq!(table_ii("all_groups", 5), None);
+        assert_eq!(table_ii(SelectRun::AllGroups, 3), Some((12, 0.992, 0.967)));
+        assert_eq!(table_ii(SelectRun::AllGroups, 5), None);
     }
 }

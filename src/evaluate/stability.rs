@@ -5,26 +5,28 @@
 
 use std::collections::BTreeMap;
 
-use super::inputs::{MarginRow, RepeatRow, SelectionRow, SurvivalRow};
 use super::table::{Cell, Column, Format, Table};
-use super::tables::{repeated_sets, run_label, run_order};
+use super::tables::{repeated_sets, run_label};
+use crate::manifest::{CandidateScoring, SelectRun};
+use crate::select::Direction;
+use crate::select::artifacts::{MarginRow, RepeatRow, SelectionRow, SurvivalRow};
 use crate::stats::MeanSd;
 
 /// Decimals of AUC margins (they are often below 0.001).
 const MARGIN_DECIMALS: usize = 4;
 
-/// Human name of a `scored_by` value.
-pub fn scoring_label(scored_by: &str) -> &str {
+/// Human name of a `scored_by` value ("" when there was no search).
+pub fn scoring_label(scored_by: Option<CandidateScoring>) -> &'static str {
     match scored_by {
-        "out_of_bag" => "out-of-bag AUC",
-        "inner_split" => "AUC on an inner validation split",
-        other => other,
+        Some(CandidateScoring::OutOfBag) => "out-of-bag AUC",
+        Some(CandidateScoring::InnerSplit) => "AUC on an inner validation split",
+        None => "",
     }
 }
 
-/// How the searches in `selection` were scored (all rows share it), or "".
-pub fn scored_by(selection: &[SelectionRow]) -> &str {
-    selection.first().map_or("", |row| row.scored_by.as_str())
+/// How the searches in `selection` were scored (all rows share it); `None` without rows.
+pub fn scored_by(selection: &[SelectionRow]) -> Option<CandidateScoring> {
+    selection.first().map(|row| row.scored_by)
 }
 
 /// Search seeds of the selection (1 if only seed 0 ran).
@@ -38,14 +40,14 @@ pub fn search_seeds(selection: &[SelectionRow]) -> u32 {
 
 /// Per group, how often it survived into the 3-group set and the forward result over the
 /// search seeds; most often first within each run.
-pub fn survival_table(survival: &[SurvivalRow], scored_by: &str) -> Table {
+pub fn survival_table(survival: &[SurvivalRow], scored_by: Option<CandidateScoring>) -> Table {
     let mut rows: Vec<&SurvivalRow> = survival.iter().collect();
     rows.sort_by(|a, b| {
-        (run_order(&a.run), &a.run)
-            .cmp(&(run_order(&b.run), &b.run))
+        a.run
+            .cmp(&b.run)
             .then(b.in_reduced.cmp(&a.in_reduced))
-            .then(a.mean_survived_to.total_cmp(&b.mean_survived_to))
-            .then(a.group.cmp(&b.group))
+            .then(a.mean_survived_to().total_cmp(&b.mean_survived_to()))
+            .then(a.group.name().cmp(b.group.name()))
     });
     let seeds = survival.first().map_or(0, |row| row.seeds);
     let share = |count: u32, of: u32| format!("{count} of {of}");
@@ -68,12 +70,18 @@ pub fn survival_table(survival: &[SurvivalRow], scored_by: &str) -> Table {
             .into_iter()
             .map(|row| {
                 vec![
-                    Cell::text(run_label(&row.run)),
-                    Cell::text(row.group.clone()),
+                    Cell::text(run_label(row.run)),
+                    Cell::text(row.group.name()),
                     Cell::text(if row.rangefinder { "yes" } else { "no" }),
                     Cell::text(share(row.in_reduced, row.seeds)),
                     Cell::text(share(row.in_forward, row.seeds)),
-                    Cell::text(row.survived_to.replace(',', ", ")),
+                    Cell::text(
+                        row.survived_to
+                            .iter()
+                            .map(u32::to_string)
+                            .collect::<Vec<_>>()
+                            .join(", "),
+                    ),
                 ]
             })
             .collect(),
@@ -82,38 +90,46 @@ pub fn survival_table(survival: &[SurvivalRow], scored_by: &str) -> Table {
 
 /// Per run and elimination step: seed 0's verdict with its margin and holdout margin, the
 /// margins of every seed at the same step, and the repeats' AUC sd of seed 0's kept set.
-pub fn margins_table(margins: &[MarginRow], repeats: &[RepeatRow], scored_by: &str) -> Table {
-    let mut steps: BTreeMap<(usize, String, u32), Vec<&MarginRow>> = BTreeMap::new();
+pub fn margins_table(
+    margins: &[MarginRow],
+    repeats: &[RepeatRow],
+    scored_by: Option<CandidateScoring>,
+) -> Table {
+    let mut steps: BTreeMap<(SelectRun, u32), Vec<&MarginRow>> = BTreeMap::new();
     for row in margins {
         steps
-            .entry((run_order(&row.run), row.run.clone(), row.groups_before))
+            .entry((row.run, row.groups_before))
             .or_default()
             .push(row);
     }
-    let repeat_sd: BTreeMap<(String, u32), f64> = repeated_sets(repeats)
+    let repeat_sd: BTreeMap<(SelectRun, u32), f64> = repeated_sets(repeats)
         .into_iter()
-        .filter(|set| set.direction == "backward")
+        .filter(|set| set.direction == Direction::Backward)
         .map(|set| ((set.run, set.group_count), set.auc.sd))
         .collect();
     let seeds = margins.iter().map(|r| r.search_seed + 1).max().unwrap_or(0);
     // Larger sets first, as the elimination ran.
     let mut ordered: Vec<_> = steps.into_iter().collect();
-    ordered.sort_by(|((oa, ra, na), _), ((ob, rb, nb), _)| (oa, ra, nb).cmp(&(ob, rb, na)));
+    ordered.sort_by(|((ra, na), _), ((rb, nb), _)| (ra, nb).cmp(&(rb, na)));
     let rows = ordered
         .into_iter()
-        .map(|((_, run, before), rows)| {
+        .map(|((run, before), rows)| {
             let seed_0 = rows.iter().find(|r| r.search_seed == 0);
-            let text =
-                |get: fn(&MarginRow) -> &str| seed_0.map_or(Cell::Empty, |r| Cell::text(get(r)));
-            let margin = MeanSd::of(rows.iter().map(|r| r.margin));
-            let smallest = rows.iter().map(|r| r.margin).fold(f64::INFINITY, f64::min);
+            let text = |get: fn(&MarginRow) -> &'static str| {
+                seed_0.map_or(Cell::Empty, |r| Cell::text(get(r)))
+            };
+            let margin = MeanSd::of(rows.iter().map(|r| r.margin()));
+            let smallest = rows
+                .iter()
+                .map(|r| r.margin())
+                .fold(f64::INFINITY, f64::min);
             vec![
-                Cell::text(run_label(&run)),
+                Cell::text(run_label(run)),
                 Cell::text(format!("{before} → {}", before - 1)),
-                text(|r| &r.removed),
-                text(|r| &r.runner_up),
+                text(|r| r.removed.name()),
+                text(|r| r.runner_up.name()),
                 seed_0.map_or(Cell::Empty, |r| {
-                    Cell::Number(r.margin, Format::Decimals(MARGIN_DECIMALS))
+                    Cell::Number(r.margin(), Format::Decimals(MARGIN_DECIMALS))
                 }),
                 seed_0
                     .and_then(|r| r.holdout_margin)
@@ -123,7 +139,7 @@ pub fn margins_table(margins: &[MarginRow], repeats: &[RepeatRow], scored_by: &s
                 Cell::summary(margin, Format::Decimals(MARGIN_DECIMALS)),
                 Cell::Number(smallest, Format::Decimals(MARGIN_DECIMALS)),
                 repeat_sd
-                    .get(&(run.clone(), before - 1))
+                    .get(&(run, before - 1))
                     .map_or(Cell::Empty, |&sd| {
                         Cell::Number(sd, Format::Decimals(MARGIN_DECIMALS))
                     }),
@@ -155,22 +171,22 @@ pub fn margins_table(margins: &[MarginRow], repeats: &[RepeatRow], scored_by: &s
 
 /// Per run, the search's AUC of its kept set at each group count, mean ± sd over the search
 /// seeds: (run, [(groups remaining, AUC)]), runs in canonical order.
-pub fn search_spread(selection: &[SelectionRow]) -> Vec<(String, Vec<(f64, MeanSd)>)> {
-    let mut by_run: BTreeMap<(usize, String), BTreeMap<u32, Vec<f64>>> = BTreeMap::new();
+pub fn search_spread(selection: &[SelectionRow]) -> Vec<(SelectRun, Vec<(f64, MeanSd)>)> {
+    let mut by_run: BTreeMap<SelectRun, BTreeMap<u32, Vec<f64>>> = BTreeMap::new();
     for row in selection
         .iter()
-        .filter(|r| r.kept && r.direction == "backward")
+        .filter(|r| r.kept && r.direction == Direction::Backward)
     {
         by_run
-            .entry((run_order(&row.run), row.run.clone()))
+            .entry(row.run)
             .or_default()
-            .entry(row.group_count)
+            .entry(row.group_count())
             .or_default()
             .push(row.auc);
     }
     by_run
         .into_iter()
-        .map(|((_, run), counts)| {
+        .map(|(run, counts)| {
             let points = counts
                 .into_iter()
                 .rev()

@@ -13,8 +13,6 @@ use serde_json::json;
 
 use super::assemble::{AnalysisRows, Evaluation, ExternalRun, assemble, resolve_feature_set};
 use super::external::{ExternalSettings, SetSpec, evaluate_external, plan_sets};
-use super::inputs;
-use super::inputs::FeatureSetRow;
 use super::predictions::{PREDICTIONS_FILE, predictions_batch, predictions_schema};
 use super::replays;
 use super::report::{ReportContext, report_markdown};
@@ -25,22 +23,23 @@ use crate::dataset::MetricsTable;
 use crate::dataset::measured::{MeasuredFile, MeasuredOptions, read_measured};
 use crate::dataset::model::classifier_parameters;
 use crate::engine::atomic::write_file_atomic;
+use crate::engine::columns::Artifact;
 use crate::engine::parquet_io::{read_parquet, write_parquet_atomic};
 use crate::engine::{Stage, StageContext, StageId, StageOutput, StageRecord};
 use crate::extract::stage::METRICS_FILE;
+use crate::manifest::SetRole;
 use crate::manifest::{
     ClassifierSection, EvaluateSection, Manifest, NoiseSection, PlotFormat, SelectSection,
     SimulateSection,
 };
-use crate::noise::artifacts::NOISE_FILE;
+use crate::noise::artifacts::NoiseRow;
 use crate::render::gallery::{self, Gallery};
 use crate::select::artifacts::{
-    FEATURE_SETS_FILE, IMPORTANCES_FILE, MARGINS_FILE, REPEATS_FILE, SELECTION_FILE, SURVIVAL_FILE,
+    FeatureSetRow, ImportanceRow, MarginRow, RepeatRow, SelectionRow, SurvivalRow,
 };
 use crate::simulate::replay::{self, REPLAYS_FILE};
 use crate::simulate::stage::{EPISODES_FILE, SimulateStage};
 use crate::vocabulary::features::{FeatureItem, feature_columns, join_items};
-use crate::vocabulary::registry::MetricGroup;
 
 /// Files at the top of the stage's output.
 pub const REPORT_FILE: &str = "report.md";
@@ -204,7 +203,7 @@ impl EvaluateStage {
                 if e.external_include_selected {
                     value += &format!(
                         " and the selection's {} sets",
-                        EXTERNAL_SELECTED_ROLES.join("/")
+                        EXTERNAL_SELECTED_ROLES.map(SetRole::name).join("/")
                     );
                 }
                 if e.fill_object_size {
@@ -266,30 +265,19 @@ impl EvaluateStage {
     }
 
     fn read_rows(ctx: &StageContext) -> anyhow::Result<AnalysisRows> {
-        let batch = |stage: StageId, file: &str| -> anyhow::Result<_> {
-            let path = ctx.input_file(stage, file)?;
-            Ok(read_parquet(&path)?)
-        };
+        /// The rows of artifact `A` of `stage` (errors name the file as published).
+        fn rows<A: Artifact>(ctx: &StageContext, stage: StageId) -> anyhow::Result<Vec<A>> {
+            let batch = read_parquet(&ctx.input_file(stage, A::FILE)?)?;
+            Ok(A::from_batch(A::FILE, &batch)?)
+        }
         Ok(AnalysisRows {
-            selection: inputs::selection_rows(
-                SELECTION_FILE,
-                &batch(StageId::Select, SELECTION_FILE)?,
-            )?,
-            repeats: inputs::repeat_rows(REPEATS_FILE, &batch(StageId::Select, REPEATS_FILE)?)?,
-            feature_sets: inputs::feature_set_rows(
-                FEATURE_SETS_FILE,
-                &batch(StageId::Select, FEATURE_SETS_FILE)?,
-            )?,
-            importances: inputs::importance_rows(
-                IMPORTANCES_FILE,
-                &batch(StageId::Select, IMPORTANCES_FILE)?,
-            )?,
-            survival: inputs::survival_rows(
-                SURVIVAL_FILE,
-                &batch(StageId::Select, SURVIVAL_FILE)?,
-            )?,
-            margins: inputs::margin_rows(MARGINS_FILE, &batch(StageId::Select, MARGINS_FILE)?)?,
-            noise: inputs::noise_rows(NOISE_FILE, &batch(StageId::Noise, NOISE_FILE)?)?,
+            selection: rows::<SelectionRow>(ctx, StageId::Select)?,
+            repeats: rows::<RepeatRow>(ctx, StageId::Select)?,
+            feature_sets: rows::<FeatureSetRow>(ctx, StageId::Select)?,
+            importances: rows::<ImportanceRow>(ctx, StageId::Select)?,
+            survival: rows::<SurvivalRow>(ctx, StageId::Select)?,
+            margins: rows::<MarginRow>(ctx, StageId::Select)?,
+            noise: rows::<NoiseRow>(ctx, StageId::Noise)?,
         })
     }
 
@@ -318,7 +306,7 @@ impl EvaluateStage {
         let others = if self.evaluate.external_include_selected {
             rows.feature_sets
                 .iter()
-                .filter(|set| EXTERNAL_SELECTED_ROLES.contains(&set.role.as_str()))
+                .filter(|set| EXTERNAL_SELECTED_ROLES.contains(&set.role))
                 .map(selected_spec)
                 .collect::<anyhow::Result<_>>()?
         } else {
@@ -455,21 +443,14 @@ impl EvaluateStage {
 
 /// The roles of the select stage's sets that Figure 7 also scores (with
 /// `external_include_selected`): each run's start set, its 3-group set and its forward result.
-pub const EXTERNAL_SELECTED_ROLES: [&str; 3] = ["all", "reduced", "forward"];
+pub const EXTERNAL_SELECTED_ROLES: [SetRole; 3] =
+    [SetRole::All, SetRole::Reduced, SetRole::Forward];
 
 /// A set of `feature_sets.parquet` as Figure 7 scores it.
 fn selected_spec(set: &FeatureSetRow) -> anyhow::Result<SetSpec> {
-    let groups: Vec<FeatureItem> = set
-        .groups
-        .split(',')
-        .map(|g| {
-            g.parse::<MetricGroup>()
-                .map(FeatureItem::Group)
-                .map_err(|e| anyhow::anyhow!("{FEATURE_SETS_FILE}: {e}"))
-        })
-        .collect::<anyhow::Result<_>>()?;
+    let groups: Vec<FeatureItem> = set.groups.iter().copied().map(FeatureItem::Group).collect();
     Ok(SetSpec {
-        name: set.name.clone(),
+        name: set.name(),
         label: join_items(&groups),
         columns: feature_columns(&groups),
     })

@@ -7,6 +7,7 @@ use serde::Serialize;
 
 use super::external::SkippedSet;
 use super::paper;
+use crate::manifest::SelectRun;
 use crate::stats::MeanSd;
 
 /// The whole file.
@@ -149,8 +150,8 @@ impl PaperNumbers {
             }
         };
         PaperNumbers {
-            reduced_without_rangefinders: model("without_rangefinders"),
-            reduced_with_rangefinders: model("all_groups"),
+            reduced_without_rangefinders: model(SelectRun::WithoutRangefinders),
+            reduced_with_rangefinders: model(SelectRun::AllGroups),
             accuracy_at_10_percent_noise: paper::ACCURACY_AT_10_PERCENT_NOISE,
             positive_fraction: paper::POSITIVE_FRACTION,
             real_robot_best_accuracy: paper::REAL_ROBOT_BEST_ACCURACY,

@@ -4,51 +4,58 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use super::inputs::{FeatureSetRow, ImportanceRow, NoiseRow, RepeatRow, SelectionRow};
 use super::paper;
 use super::table::{Cell, Column, Format, Table};
-use crate::manifest::SelectRun;
+use crate::dataset::Confusion as Counts;
+use crate::manifest::{NoiseMode, SelectRun, SetRole};
+use crate::noise::artifacts::NoiseRow;
+use crate::select::Direction;
+use crate::select::artifacts::{FeatureSetRow, ImportanceRow, RepeatRow, SelectionRow};
 use crate::stats::MeanSd;
+use crate::vocabulary::registry::MetricGroup;
 
 /// Decimals of AUC values in Markdown (the paper gives three).
 const AUC_DECIMALS: usize = 3;
 
 /// Human name of a selection run.
-pub fn run_label(run: &str) -> String {
+pub fn run_label(run: SelectRun) -> String {
     match run {
-        "all_groups" => "With rangefinders".to_owned(),
-        "without_rangefinders" => "Without rangefinders".to_owned(),
-        other => other.to_owned(),
+        SelectRun::AllGroups => "With rangefinders".to_owned(),
+        SelectRun::WithoutRangefinders => "Without rangefinders".to_owned(),
     }
 }
 
-/// Sort key putting runs in the manifest's canonical order, unknown runs last.
-pub fn run_order(run: &str) -> usize {
-    SelectRun::ALL
+/// `[a, b, c]` → `a, b, c` (the groups in the order the artifact holds them: registry order).
+pub fn groups_label(groups: &[MetricGroup]) -> String {
+    groups
         .iter()
-        .position(|r| r.name() == run)
-        .unwrap_or(SelectRun::ALL.len())
-}
-
-/// `a,b,c` → `a, b, c` (groups are stored comma-joined in registry order).
-pub fn groups_label(groups: &str) -> String {
-    groups.split(',').collect::<Vec<_>>().join(", ")
+        .map(|group| group.name())
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// The run that was free to keep rangefinder groups.
-pub const WITH_RANGEFINDERS: &str = "all_groups";
+pub const WITH_RANGEFINDERS: SelectRun = SelectRun::AllGroups;
 
 /// Whether a set of `run` could have kept a rangefinder group (of `rangefinder`) and holds
 /// none: a "with rangefinders" result that is in fact rangefinder-free. Unknown (no
 /// rangefinder groups given) counts as no.
-pub fn lacks_rangefinders(run: &str, groups: &str, rangefinder: &BTreeSet<String>) -> bool {
+pub fn lacks_rangefinders(
+    run: SelectRun,
+    groups: &[MetricGroup],
+    rangefinder: &BTreeSet<MetricGroup>,
+) -> bool {
     run == WITH_RANGEFINDERS
         && !rangefinder.is_empty()
-        && !groups.split(',').any(|group| rangefinder.contains(group))
+        && !groups.iter().any(|group| rangefinder.contains(group))
 }
 
 /// [`groups_label`], saying so when a "with rangefinders" set holds no rangefinder group.
-pub fn groups_label_of(run: &str, groups: &str, rangefinder: &BTreeSet<String>) -> String {
+pub fn groups_label_of(
+    run: SelectRun,
+    groups: &[MetricGroup],
+    rangefinder: &BTreeSet<MetricGroup>,
+) -> String {
     let label = groups_label(groups);
     if lacks_rangefinders(run, groups, rangefinder) {
         format!("{label} (no rangefinder group)")
@@ -61,13 +68,14 @@ pub fn groups_label_of(run: &str, groups: &str, rangefinder: &BTreeSet<String>) 
 /// `p · sensitivity + (1 − p) · specificity`, what the same classifier would score on a test
 /// set with the paper's mix. `None` if the split lacks a class.
 pub fn accuracy_at_mix(row: &RepeatRow, positive_fraction: f64) -> Option<f64> {
-    let positives = row.tp + row.false_negatives;
-    let negatives = row.tn + row.fp;
+    let counts = &row.score.confusion;
+    let positives = counts.true_positive + counts.false_negative;
+    let negatives = counts.true_negative + counts.false_positive;
     if positives == 0 || negatives == 0 {
         return None;
     }
-    let sensitivity = row.tp as f64 / positives as f64;
-    let specificity = row.tn as f64 / negatives as f64;
+    let sensitivity = counts.true_positive as f64 / positives as f64;
+    let specificity = counts.true_negative as f64 / negatives as f64;
     Some(positive_fraction * sensitivity + (1.0 - positive_fraction) * specificity)
 }
 
@@ -82,10 +90,10 @@ pub fn repeats_cover(repeats: usize) -> String {
 /// One kept set of a selection run, summarised over its repeats.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RepeatedSet {
-    pub run: String,
-    pub direction: String,
+    pub run: SelectRun,
+    pub direction: Direction,
     pub iteration: u32,
-    pub groups: String,
+    pub groups: Vec<MetricGroup>,
     pub group_count: u32,
     pub metric_count: u32,
     pub auc: MeanSd,
@@ -96,14 +104,10 @@ pub struct RepeatedSet {
 
 /// The repeated sets, ordered by run, then backward iterations, then forward.
 pub fn repeated_sets(repeats: &[RepeatRow]) -> Vec<RepeatedSet> {
-    let mut by_set: BTreeMap<(usize, String, bool, u32), Vec<&RepeatRow>> = BTreeMap::new();
+    // Runs in canonical order, then backward before forward.
+    let mut by_set: BTreeMap<(SelectRun, Direction, u32), Vec<&RepeatRow>> = BTreeMap::new();
     for row in repeats {
-        let key = (
-            run_order(&row.run),
-            row.run.clone(),
-            row.direction != "backward",
-            row.iteration,
-        );
+        let key = (row.run, row.direction, row.iteration);
         by_set.entry(key).or_default().push(row);
     }
     by_set
@@ -111,14 +115,14 @@ pub fn repeated_sets(repeats: &[RepeatRow]) -> Vec<RepeatedSet> {
         .filter_map(|rows| {
             let first = rows[0];
             Some(RepeatedSet {
-                run: first.run.clone(),
-                direction: first.direction.clone(),
+                run: first.run,
+                direction: first.direction,
                 iteration: first.iteration,
                 groups: first.groups.clone(),
-                group_count: first.group_count,
-                metric_count: first.metric_count,
-                auc: MeanSd::of(rows.iter().map(|r| r.auc))?,
-                accuracy: MeanSd::of(rows.iter().map(|r| r.accuracy))?,
+                group_count: first.group_count(),
+                metric_count: first.metric_count(),
+                auc: MeanSd::of(rows.iter().map(|r| r.score.auc))?,
+                accuracy: MeanSd::of(rows.iter().map(|r| r.score.accuracy))?,
                 accuracy_at_paper_mix: MeanSd::of(
                     rows.iter()
                         .filter_map(|r| accuracy_at_mix(r, paper::POSITIVE_FRACTION)),
@@ -135,38 +139,38 @@ pub fn repeats_of<'a>(repeats: &'a [RepeatRow], set: &FeatureSetRow) -> Vec<&'a 
         repeats
             .iter()
             .filter(|r| r.run == set.run && r.groups == set.groups)
-            .filter(|r| (r.direction == "forward") == direction_is_forward)
+            .filter(|r| (r.direction == Direction::Forward) == direction_is_forward)
             .collect()
     };
-    let preferred = matching(set.role == "forward");
+    let preferred = matching(set.role == SetRole::Forward);
     let rows = if preferred.is_empty() {
-        matching(set.role != "forward")
+        matching(set.role != SetRole::Forward)
     } else {
         preferred
     };
     // A set can be kept at several iterations only in degenerate runs; use the first.
-    let Some(first) = rows.first().map(|r| (r.direction.clone(), r.iteration)) else {
+    let Some(first) = rows.first().map(|r| (r.direction, r.iteration)) else {
         return rows;
     };
     rows.into_iter()
-        .filter(|r| (r.direction.clone(), r.iteration) == first)
+        .filter(|r| (r.direction, r.iteration) == first)
         .collect()
 }
 
 /// Table II: AUC and accuracy of the last three sets (4, 3 and 2 groups remaining) of each
 /// backward elimination, with the accuracy at the paper's class mix, beside the paper's.
 /// `rangefinder` names the rangefinder groups (to flag a rangefinder-free "with" set).
-pub fn table_ii(repeats: &[RepeatRow], rangefinder: &BTreeSet<String>) -> Table {
+pub fn table_ii(repeats: &[RepeatRow], rangefinder: &BTreeSet<MetricGroup>) -> Table {
     let rows: Vec<Vec<Cell>> = repeated_sets(repeats)
         .into_iter()
-        .filter(|set| set.direction == "backward" && (2..=4).contains(&set.group_count))
+        .filter(|set| set.direction == Direction::Backward && (2..=4).contains(&set.group_count))
         .map(|set| {
-            let reported = paper::table_ii(&set.run, set.group_count);
+            let reported = paper::table_ii(set.run, set.group_count);
             vec![
-                Cell::text(run_label(&set.run)),
+                Cell::text(run_label(set.run)),
                 Cell::Integer(set.group_count.into()),
                 Cell::Integer(set.metric_count.into()),
-                Cell::text(groups_label_of(&set.run, &set.groups, rangefinder)),
+                Cell::text(groups_label_of(set.run, &set.groups, rangefinder)),
                 Cell::Summary(set.auc, Format::Decimals(AUC_DECIMALS)),
                 Cell::Summary(set.accuracy, Format::Percent),
                 Cell::summary(set.accuracy_at_paper_mix, Format::Percent),
@@ -214,18 +218,19 @@ pub struct Confusion {
 /// The confusion matrix over `rows` (the repeats of one set); `None` if no repeat had test
 /// attempts of both classes.
 pub fn confusion(rows: &[&RepeatRow]) -> Option<Confusion> {
-    let per_class = |hit: fn(&RepeatRow) -> u64, miss: fn(&RepeatRow) -> u64| {
+    let per_class = |hit: fn(&Counts) -> u64, miss: fn(&Counts) -> u64| {
         let rates: Vec<f64> = rows
             .iter()
-            .filter(|r| hit(r) + miss(r) > 0)
-            .map(|r| hit(r) as f64 / (hit(r) + miss(r)) as f64)
+            .map(|r| &r.score.confusion)
+            .filter(|c| hit(c) + miss(c) > 0)
+            .map(|c| hit(c) as f64 / (hit(c) + miss(c)) as f64)
             .collect();
         MeanSd::of(rates)
     };
-    let good_predicted_good = per_class(|r| r.tp, |r| r.false_negatives)?;
-    let good_predicted_bad = per_class(|r| r.false_negatives, |r| r.tp)?;
-    let bad_predicted_good = per_class(|r| r.fp, |r| r.tn)?;
-    let bad_predicted_bad = per_class(|r| r.tn, |r| r.fp)?;
+    let good_predicted_good = per_class(|c| c.true_positive, |c| c.false_negative)?;
+    let good_predicted_bad = per_class(|c| c.false_negative, |c| c.true_positive)?;
+    let bad_predicted_good = per_class(|c| c.false_positive, |c| c.true_negative)?;
+    let bad_predicted_bad = per_class(|c| c.true_negative, |c| c.false_positive)?;
     Some(Confusion {
         cells: [
             [good_predicted_good, bad_predicted_good],
@@ -266,8 +271,8 @@ pub fn table_iii(repeats: &[RepeatRow], set: &FeatureSetRow) -> Table {
         stem: "table_iii".into(),
         title: format!(
             "Table III: confusion matrix of the `{}` model ({} metrics: {})",
-            set.name,
-            set.metric_count,
+            set.name(),
+            set.metric_count(),
             groups_label(&set.groups)
         ),
         note: format!(
@@ -297,15 +302,11 @@ struct GroupImportance {
 /// Feature importances summed per group (mean impurity decrease, mean over repeats), for each
 /// run's `reduced` and `forward` sets, largest first, with each group's strongest column.
 pub fn importances_table(importances: &[ImportanceRow]) -> Table {
-    // Keyed by (run order, run, role, group).
-    let mut by_group: BTreeMap<(usize, String, String, String), GroupImportance> = BTreeMap::new();
+    // Keyed by (run, role name, group name): runs in canonical order, roles and groups by
+    // name.
+    let mut by_group: BTreeMap<(SelectRun, &str, &str), GroupImportance> = BTreeMap::new();
     for row in importances {
-        let key = (
-            run_order(&row.run),
-            row.run.clone(),
-            row.role.clone(),
-            row.group.clone(),
-        );
+        let key = (row.run, row.role.name(), row.group.name());
         let entry = by_group.entry(key).or_insert_with(|| GroupImportance {
             strongest: f64::NEG_INFINITY,
             ..GroupImportance::default()
@@ -313,17 +314,17 @@ pub fn importances_table(importances: &[ImportanceRow]) -> Table {
         entry.total += row.importance;
         entry.columns += 1;
         if row.importance > entry.strongest {
-            entry.strongest_column = row.column.clone();
+            entry.strongest_column = row.column.to_owned();
             entry.strongest = row.importance;
         }
     }
     let mut rows: Vec<_> = by_group.into_iter().collect();
     // Within one (run, role): largest importance first; ties by group name.
     rows.sort_by(|(a, va), (b, vb)| {
-        (a.0, &a.1, &a.2)
-            .cmp(&(b.0, &b.1, &b.2))
+        (a.0, a.1)
+            .cmp(&(b.0, b.1))
             .then(vb.total.total_cmp(&va.total))
-            .then(a.3.cmp(&b.3))
+            .then(a.2.cmp(b.2))
     });
     Table {
         stem: "importances".into(),
@@ -340,9 +341,9 @@ pub fn importances_table(importances: &[ImportanceRow]) -> Table {
         ],
         rows: rows
             .into_iter()
-            .map(|((_, run, role, group), importance)| {
+            .map(|((run, role, group), importance)| {
                 vec![
-                    Cell::text(run_label(&run)),
+                    Cell::text(run_label(run)),
                     Cell::text(role),
                     Cell::text(group),
                     Cell::Integer(importance.columns),
@@ -362,17 +363,10 @@ pub fn selection_path_table(selection: &[SelectionRow]) -> Table {
         .iter()
         .filter(|r| r.kept && r.search_seed == 0)
         .collect();
-    kept.sort_by_key(|r| {
-        (
-            run_order(&r.run),
-            r.run.clone(),
-            r.direction != "backward",
-            r.iteration,
-        )
-    });
-    let change = |row: &SelectionRow| match (&row.candidate, row.direction.as_str()) {
+    kept.sort_by_key(|r| (r.run, r.direction, r.iteration));
+    let change = |row: &SelectionRow| match (row.candidate, row.direction) {
         (None, _) => "start".to_owned(),
-        (Some(group), "backward") => format!("− {group}"),
+        (Some(group), Direction::Backward) => format!("− {group}"),
         (Some(group), _) => format!("+ {group}"),
     };
     let scoring = super::stability::scoring_label(super::stability::scored_by(selection));
@@ -398,12 +392,12 @@ pub fn selection_path_table(selection: &[SelectionRow]) -> Table {
             .into_iter()
             .map(|row| {
                 vec![
-                    Cell::text(run_label(&row.run)),
-                    Cell::text(row.direction.clone()),
+                    Cell::text(run_label(row.run)),
+                    Cell::text(row.direction.name()),
                     Cell::Integer(row.iteration.into()),
                     Cell::text(change(row)),
-                    Cell::Integer(row.group_count.into()),
-                    Cell::Integer(row.metric_count.into()),
+                    Cell::Integer(row.group_count().into()),
+                    Cell::Integer(row.metric_count().into()),
                     Cell::Number(row.auc, Format::Decimals(AUC_DECIMALS)),
                     Cell::Number(row.accuracy, Format::Percent),
                     row.holdout_auc.map_or(Cell::Empty, |auc| {
@@ -429,7 +423,7 @@ pub fn level_percent(level: f64) -> f64 {
 /// Accuracy, AUC and the always-failure baseline of one feature set at one noise level.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NoisePoint {
-    pub mode: String,
+    pub mode: NoiseMode,
     pub feature_set: String,
     pub metric_count: u32,
     pub level: f64,
@@ -441,10 +435,10 @@ pub struct NoisePoint {
 /// The noise results summarised per (mode, feature set, level); modes and sets in order of
 /// first appearance, levels ascending.
 pub fn noise_points(noise: &[NoiseRow]) -> Vec<NoisePoint> {
-    let mut order: Vec<(String, String)> = Vec::new();
+    let mut order: Vec<(NoiseMode, &str)> = Vec::new();
     let mut by_point: BTreeMap<(usize, i64), Vec<&NoiseRow>> = BTreeMap::new();
     for row in noise {
-        let series = (row.mode.clone(), row.feature_set.clone());
+        let series = (row.mode, row.feature_set.as_str());
         let index = order.iter().position(|s| *s == series).unwrap_or_else(|| {
             order.push(series);
             order.len() - 1
@@ -459,7 +453,7 @@ pub fn noise_points(noise: &[NoiseRow]) -> Vec<NoisePoint> {
         .filter_map(|rows| {
             let first = rows[0];
             Some(NoisePoint {
-                mode: first.mode.clone(),
+                mode: first.mode,
                 feature_set: first.feature_set.clone(),
                 metric_count: first.metric_count,
                 level: first.level,
@@ -490,7 +484,7 @@ pub fn noise_table(points: &[NoisePoint]) -> Table {
             .iter()
             .map(|p| {
                 vec![
-                    Cell::text(mode_label(&p.mode)),
+                    Cell::text(mode_label(p.mode)),
                     Cell::text(p.feature_set.clone()),
                     Cell::Integer(p.metric_count.into()),
                     Cell::Number(p.level, Format::Percent),
@@ -518,10 +512,10 @@ pub fn noise_overview_table(points: &[NoisePoint]) -> Table {
         .collect();
     levels.sort_unstable();
     levels.dedup();
-    let mut series: Vec<(&str, &str, u32)> = Vec::new();
+    let mut series: Vec<(NoiseMode, &str, u32)> = Vec::new();
     for p in points {
         if !series.iter().any(|s| s.0 == p.mode && s.1 == p.feature_set) {
-            series.push((&p.mode, &p.feature_set, p.metric_count));
+            series.push((p.mode, &p.feature_set, p.metric_count));
         }
     }
     let mut columns = vec![
@@ -540,7 +534,7 @@ pub fn noise_overview_table(points: &[NoisePoint]) -> Table {
         .iter()
         .map(|(mode, set, metrics)| {
             let mut row = vec![
-                Cell::text(mode_label(mode)),
+                Cell::text(mode_label(*mode)),
                 Cell::text(*set),
                 Cell::Integer((*metrics).into()),
             ];
@@ -566,63 +560,70 @@ pub fn noise_overview_table(points: &[NoisePoint]) -> Table {
 }
 
 /// Human name of a noise mode.
-pub fn mode_label(mode: &str) -> String {
+pub fn mode_label(mode: NoiseMode) -> String {
     match mode {
-        "train_and_test" => "training and test data".to_owned(),
-        "test_only" => "test data only".to_owned(),
-        other => other.to_owned(),
+        NoiseMode::TrainAndTest => "training and test data".to_owned(),
+        NoiseMode::TestOnly => "test data only".to_owned(),
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dataset::{Confusion, Score};
+    use crate::vocabulary::registry::MetricGroup::{
+        HandSlides, JointDistal, JointProximal, ObjPos, ObjSize, RangeLocation, WristPos,
+    };
+
+    /// Five groups of 3 metrics each, in registry order: the synthetic elimination's start
+    /// set, which drops its last group at every step.
+    const GROUPS: [MetricGroup; 5] = [WristPos, ObjPos, HandSlides, JointProximal, JointDistal];
 
     fn repeat(
-        run: &str,
-        direction: &str,
+        run: SelectRun,
+        direction: Direction,
         iteration: u32,
-        groups: &str,
+        groups: &[MetricGroup],
         repeat: u32,
         accuracy: f64,
     ) -> RepeatRow {
-        let group_count = groups.split(',').count() as u32;
         RepeatRow {
-            run: run.into(),
-            direction: direction.into(),
+            run,
+            direction,
             iteration,
-            groups: groups.into(),
-            group_count,
-            metric_count: group_count * 3,
+            groups: groups.to_vec(),
             repeat,
-            auc: accuracy + 0.02,
-            accuracy,
-            // 100 test attempts: 25 successes.
-            tp: 20 + u64::from(repeat),
-            false_negatives: 5 - u64::from(repeat),
-            fp: 3,
-            tn: 72,
+            score: Score {
+                auc: accuracy + 0.02,
+                accuracy,
+                // 100 test attempts: 25 successes.
+                confusion: Confusion {
+                    true_positive: 20 + u64::from(repeat),
+                    false_negative: 5 - u64::from(repeat),
+                    false_positive: 3,
+                    true_negative: 72,
+                },
+            },
         }
     }
 
     fn elimination() -> Vec<RepeatRow> {
-        let sets = ["a,b,c,d,e", "a,b,c,d", "a,b,c", "a,b", "a"];
         let mut rows = Vec::new();
-        for run in ["without_rangefinders", "all_groups"] {
-            for (iteration, groups) in sets.iter().enumerate() {
+        for run in [SelectRun::WithoutRangefinders, SelectRun::AllGroups] {
+            for iteration in 0..GROUPS.len() {
                 for r in 0..3 {
                     rows.push(repeat(
                         run,
-                        "backward",
+                        Direction::Backward,
                         iteration as u32,
-                        groups,
+                        &GROUPS[..GROUPS.len() - iteration],
                         r,
                         0.9 + 0.01 * r as f64,
                     ));
                 }
             }
             for r in 0..3 {
-                rows.push(repeat(run, "forward", 0, "a,b,c", r, 0.95));
+                rows.push(repeat(run, Direction::Forward, 0, &GROUPS[..3], r, 0.95));
             }
         }
         rows
@@ -644,7 +645,7 @@ mod tests {
         let markdown = table.to_markdown();
         assert!(
             markdown.contains(
-                "| a, b, c | 0.930 ± 0.010 | 91.0 ± 1.0 % | 93.1 ± 1.0 % | 12 | 0.991 | 96.2 % |"
+                "| wrist_pos, obj_pos, hand_slides | 0.930 ± 0.010 | 91.0 ± 1.0 % | 93.1 ± 1.0 % | 12 | 0.991 | 96.2 % |"
             ),
             "{markdown}"
         );
@@ -652,33 +653,37 @@ mod tests {
 
     #[test]
     fn a_with_rangefinders_set_without_one_says_so_and_accuracy_follows_the_paper_mix() {
-        let rangefinder: BTreeSet<String> = ["range_distal".to_owned()].into();
+        let rangefinder: BTreeSet<MetricGroup> = [RangeLocation].into();
         let mut rows = elimination();
         for row in &mut rows {
-            if row.run == "all_groups" && row.group_count == 2 {
-                row.groups = "a,range_distal".into();
+            if row.run == SelectRun::AllGroups && row.group_count() == 2 {
+                row.groups = vec![ObjPos, RangeLocation];
             }
         }
         let markdown = table_ii(&rows, &rangefinder).to_markdown();
         assert!(
-            markdown.contains("| With rangefinders | 3 | 9 | a, b, c (no rangefinder group) |"),
+            markdown.contains("| With rangefinders | 3 | 9 | wrist_pos, obj_pos, hand_slides (no rangefinder group) |"),
             "{markdown}"
         );
-        assert!(markdown.contains("| With rangefinders | 2 | 6 | a, range_distal |"));
-        assert!(markdown.contains("| Without rangefinders | 3 | 9 | a, b, c |"));
+        assert!(
+            markdown.contains("| With rangefinders | 2 | 6 | obj_pos, range_location |"),
+            "{markdown}"
+        );
+        assert!(
+            markdown.contains("| Without rangefinders | 3 | 9 | wrist_pos, obj_pos, hand_slides |")
+        );
         assert!(markdown.contains("resplits of one simulated dataset"));
         // 20 of 25 successes and 72 of 75 failures right: 0.24 · 0.8 + 0.76 · 0.96.
         let row = &rows[0];
         let at_mix = accuracy_at_mix(row, 0.24).unwrap();
         assert!((at_mix - (0.24 * 0.8 + 0.76 * 0.96)).abs() < 1e-12);
         // At the test split's own mix (25 %) the reweighting gives the plain accuracy.
-        let plain = (row.tp + row.tn) as f64 / 100.0;
+        let counts = row.score.confusion;
+        let plain = (counts.true_positive + counts.true_negative) as f64 / 100.0;
         assert!((accuracy_at_mix(row, 0.25).unwrap() - plain).abs() < 1e-12);
-        let no_successes = RepeatRow {
-            tp: 0,
-            false_negatives: 0,
-            ..row.clone()
-        };
+        let mut no_successes = row.clone();
+        no_successes.score.confusion.true_positive = 0;
+        no_successes.score.confusion.false_negative = 0;
         assert_eq!(accuracy_at_mix(&no_successes, 0.24), None);
     }
 
@@ -686,16 +691,13 @@ mod tests {
     fn confusion_columns_are_percentages_of_the_actual_class() {
         let rows = elimination();
         let set = FeatureSetRow {
-            name: "without_rangefinders.forward".into(),
-            run: "without_rangefinders".into(),
-            role: "forward".into(),
-            groups: "a,b,c".into(),
-            group_count: 3,
-            metric_count: 9,
+            run: SelectRun::WithoutRangefinders,
+            role: SetRole::Forward,
+            groups: GROUPS[..3].to_vec(),
         };
         let chosen = repeats_of(&rows, &set);
         assert_eq!(chosen.len(), 3);
-        assert!(chosen.iter().all(|r| r.direction == "forward"));
+        assert!(chosen.iter().all(|r| r.direction == Direction::Forward));
         let matrix = confusion(&chosen).unwrap();
         for actual in 0..2 {
             let sum = matrix.cells[0][actual].mean + matrix.cells[1][actual].mean;
@@ -715,18 +717,18 @@ mod tests {
 
     #[test]
     fn importances_sum_per_group_largest_first() {
-        let row = |column: &str, group: &str, importance: f64| ImportanceRow {
-            run: "all_groups".into(),
-            role: "reduced".into(),
-            column: column.into(),
-            group: group.into(),
+        let row = |column: &'static str, group: MetricGroup, importance: f64| ImportanceRow {
+            run: SelectRun::AllGroups,
+            role: SetRole::Reduced,
+            column,
+            group,
             importance,
         };
         let table = importances_table(&[
-            row("obj_pos.x", "obj_pos", 0.1),
-            row("obj_pos.y", "obj_pos", 0.15),
-            row("obj_size.x", "obj_size", 0.5),
-            row("obj_size.y", "obj_size", 0.25),
+            row("obj_pos.x", ObjPos, 0.1),
+            row("obj_pos.y", ObjPos, 0.15),
+            row("obj_size.x", ObjSize, 0.5),
+            row("obj_size.y", ObjSize, 0.25),
         ]);
         let groups: Vec<String> = table.rows.iter().map(|r| r[2].markdown()).collect();
         assert_eq!(groups, ["obj_size", "obj_pos"]);
@@ -737,9 +739,9 @@ mod tests {
     #[test]
     fn noise_points_average_repeats_per_level() {
         let row = |set: &str, level: f64, repeat: u32, accuracy: f64| NoiseRow {
-            mode: "train_and_test".into(),
+            mode: NoiseMode::TrainAndTest,
             feature_set: set.into(),
-            groups: "a".into(),
+            groups: vec![crate::vocabulary::features::FeatureItem::Group(ObjPos)],
             metric_count: 3,
             level,
             repeat,

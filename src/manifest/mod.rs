@@ -35,7 +35,7 @@ pub use experiment::ExperimentSection;
 pub use extract::{ExtractSection, Moment};
 pub use noise::{NoiseMode, NoiseSection};
 pub use schema::json_schema;
-pub use select::{CandidateScoring, SelectRun, SelectSection, set_role};
+pub use select::{CandidateScoring, SelectRun, SelectSection, SetRole};
 pub use simulate::{
     ObjectOffsetSection, PAPER_TILT_NOISE_CLIP, PAPER_TILT_NOISE_SIGMA, ReplaySection,
     SimulateSection,

@@ -20,17 +20,20 @@ named_enum! {
     }
 }
 
-/// The feature sets every selection run yields, by role; the select stage names them
-/// `<run>.<role>` (e.g. `without_rangefinders.forward`). `all` is the run's start set,
-/// `reduced` the elimination's 3-group set, `forward` the forward-selection result and
-/// `eliminated_first` the first 3 groups the elimination removed.
-pub mod set_role {
-    pub const ALL: &str = "all";
-    pub const REDUCED: &str = "reduced";
-    pub const FORWARD: &str = "forward";
-    pub const ELIMINATED_FIRST: &str = "eliminated_first";
-    /// Every role, in the order the select stage writes them.
-    pub const NAMES: [&str; 4] = [ALL, REDUCED, FORWARD, ELIMINATED_FIRST];
+named_enum! {
+    /// The feature sets every selection run yields, by role; the select stage names them
+    /// `<run>.<role>` (e.g. `without_rangefinders.forward`). Declared in the order the select
+    /// stage writes them.
+    pub enum SetRole ("feature set role") {
+        /// The run's start set.
+        All = "all",
+        /// The elimination's 3-group set.
+        Reduced = "reduced",
+        /// The forward-selection result.
+        Forward = "forward",
+        /// The first 3 groups the elimination removed.
+        EliminatedFirst = "eliminated_first",
+    }
 }
 
 named_enum! {
@@ -115,7 +118,7 @@ impl SelectSection {
     pub fn feature_set_names(&self) -> Vec<String> {
         self.runs
             .iter()
-            .flat_map(|run| set_role::NAMES.map(|role| format!("{run}.{role}")))
+            .flat_map(|run| SetRole::NAMES.map(|role| format!("{run}.{role}")))
             .collect()
     }
 }

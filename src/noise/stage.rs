@@ -18,19 +18,20 @@ use anyhow::Context;
 use rayon::prelude::*;
 use serde_json::json;
 
-use super::artifacts::{NOISE_FILE, NoiseRow, noise_batch, noise_schema};
+use super::artifacts::NoiseRow;
 use crate::classifier::forest_params;
 use crate::dataset::model::{classifier_parameters, fit_and_score, score};
 use crate::dataset::score::always_failure_accuracy;
 use crate::dataset::{
     MetricsTable, Perturbation, Score, Split, column_spans, keyed_rng, keyed_seed, stratified_split,
 };
+use crate::engine::columns::Artifact;
 use crate::engine::parquet_io::write_parquet_atomic;
 use crate::engine::{Stage, StageContext, StageId, StageOutput, StageProgress};
 use crate::extract::stage::METRICS_FILE;
 use crate::manifest::{ClassifierSection, Manifest, NoiseMode, NoiseSection, SelectSection};
-use crate::select::artifacts::{FEATURE_SETS_FILE, join_groups, read_feature_sets};
-use crate::vocabulary::features::join_items;
+use crate::select::artifacts::FeatureSetRow;
+use crate::vocabulary::features::FeatureItem;
 
 /// The noise stage of one experiment.
 #[derive(Debug, Clone, PartialEq)]
@@ -54,8 +55,8 @@ struct Repeat {
 /// A feature set resolved against the table.
 struct ResolvedSet {
     name: String,
-    /// Its groups or columns, comma-joined (`noise.parquet`'s `groups`).
-    label: String,
+    /// Its groups or columns (`noise.parquet`'s `groups`).
+    items: Vec<FeatureItem>,
     columns: Vec<usize>,
 }
 
@@ -131,9 +132,9 @@ impl NoiseStage {
         score: Score,
     ) -> NoiseRow {
         NoiseRow {
-            mode: mode.name().to_owned(),
+            mode,
             feature_set: set.name.clone(),
-            groups: set.label.clone(),
+            groups: set.items.clone(),
             metric_count: set.columns.len() as u32,
             level: self.noise.levels()[level],
             repeat: repeat.0 as u32,
@@ -236,14 +237,14 @@ impl NoiseStage {
         };
         let mut sets = Vec::new();
         if self.noise.include_selected {
-            let path = ctx.input_file(StageId::Select, FEATURE_SETS_FILE)?;
-            for set in read_feature_sets(&path)? {
+            let path = ctx.input_file(StageId::Select, FeatureSetRow::FILE)?;
+            for set in FeatureSetRow::read(&path)? {
                 let columns = table
                     .column_indices(&set.groups)
-                    .with_context(|| context(&set.name))?;
+                    .with_context(|| context(&set.name()))?;
                 sets.push(ResolvedSet {
-                    label: join_groups(&set.groups),
-                    name: set.name,
+                    items: set.groups.iter().copied().map(FeatureItem::Group).collect(),
+                    name: set.name(),
                     columns,
                 });
             }
@@ -251,7 +252,7 @@ impl NoiseStage {
         for (name, items) in &self.noise.feature_sets {
             sets.push(ResolvedSet {
                 name: name.clone(),
-                label: join_items(items),
+                items: items.clone(),
                 columns: table
                     .feature_indices(items)
                     .with_context(|| context(name))?,
@@ -353,12 +354,12 @@ impl Stage for NoiseStage {
         let forests = progress.position();
         progress.finish();
         let written = write_parquet_atomic(
-            &ctx.output_file(NOISE_FILE),
-            &noise_schema(),
-            &[noise_batch(&rows)?],
+            &ctx.output_file(NoiseRow::FILE),
+            &NoiseRow::schema(),
+            &[NoiseRow::to_batch(&rows)?],
         )?;
         Ok(StageOutput::new()
-            .with_file(NOISE_FILE, written)
+            .with_file(NoiseRow::FILE, written)
             .with_extra(json!({
                 "rows": table.rows(),
                 "unstable_dropped": table.unstable_dropped,

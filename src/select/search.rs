@@ -14,27 +14,17 @@ use rayon::prelude::*;
 
 use crate::dataset::Score;
 use crate::extract::table::canonical_groups;
+use crate::vocabulary::named_enum;
 use crate::vocabulary::registry::MetricGroup;
 
-/// Which search a trial belongs to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Direction {
-    Backward,
-    Forward,
-}
-
-impl Direction {
-    pub const fn name(self) -> &'static str {
-        match self {
-            Direction::Backward => "backward",
-            Direction::Forward => "forward",
-        }
-    }
-}
-
-impl std::fmt::Display for Direction {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
+named_enum! {
+    /// Which search a trial belongs to (`selection.parquet`'s and `repeats.parquet`'s
+    /// `direction`).
+    pub enum Direction ("search direction") {
+        /// Backward elimination: each iteration removes one group.
+        Backward = "backward",
+        /// Forward selection: each iteration adds one group.
+        Forward = "forward",
     }
 }
 

@@ -49,16 +49,19 @@ impl SeedSearch {
             .into_iter()
             .filter_map(|decision| {
                 Some(MarginRow {
-                    run: self.run.name().to_owned(),
+                    run: self.run,
                     search_seed: self.seed as u32,
                     iteration: decision.kept.probe.iteration,
                     groups_before: decision.kept.probe.groups.len() as u32 + 1,
                     removed: decision.kept.probe.candidate?,
-                    removed_score: decision.kept.score,
-                    removed_holdout: decision.kept.holdout,
+                    removed_auc: decision.kept.score.auc,
                     runner_up: decision.runner_up.probe.candidate?,
-                    runner_up_score: decision.runner_up.score,
-                    runner_up_holdout: decision.runner_up.holdout,
+                    runner_up_auc: decision.runner_up.score.auc,
+                    holdout_margin: decision
+                        .kept
+                        .holdout
+                        .zip(decision.runner_up.holdout)
+                        .map(|(removed, runner_up)| removed.auc - runner_up.auc),
                 })
             })
             .collect()
@@ -83,7 +86,7 @@ pub fn survival(
         .start
         .iter()
         .map(|&group| SurvivalRow {
-            run: run.name().to_owned(),
+            run,
             group,
             rangefinder: rangefinder_groups.contains(&group),
             seeds: of_run.len() as u32,

@@ -15,7 +15,7 @@ use rayon::prelude::*;
 use serde_json::json;
 
 use super::artifacts::{
-    self, FeatureSetRow, ImportanceRow, MarginRow, RepeatRow, SelectionRow, SurvivalRow,
+    self, Artifact, FeatureSetRow, ImportanceRow, MarginRow, RepeatRow, SelectionRow, SurvivalRow,
     join_groups,
 };
 use super::scoring::SearchRows;
@@ -32,7 +32,7 @@ use crate::extract::stage::METRICS_FILE;
 use crate::extract::table::canonical_groups;
 use crate::forest::RandomForest;
 use crate::manifest::{
-    CandidateScoring, ClassifierSection, Manifest, SelectRun, SelectSection, set_role,
+    CandidateScoring, ClassifierSection, Manifest, SelectRun, SelectSection, SetRole,
 };
 use crate::stats::MeanSd;
 use crate::vocabulary::registry::MetricGroup;
@@ -197,7 +197,7 @@ impl SelectStage {
                 probe.direction == Direction::Backward && probe.groups.len() == reduced_size
             })
             .context("the elimination path always reaches its three-group set")?;
-        let importances = |set: usize, role: &'static str| -> Vec<ImportanceRow> {
+        let importances = |set: usize, role: SetRole| -> Vec<ImportanceRow> {
             // A forest's importances follow its columns: the set's groups in registry order.
             let columns = canonical_groups(&sets[set].groups)
                 .into_iter()
@@ -210,7 +210,7 @@ impl SelectStage {
             columns
                 .enumerate()
                 .map(|(index, (group, column))| ImportanceRow {
-                    run: run.name().to_owned(),
+                    run,
                     role,
                     column: column.name,
                     group,
@@ -222,17 +222,17 @@ impl SelectStage {
                 })
                 .collect()
         };
-        let mut importance_rows = importances(reduced_set, set_role::REDUCED);
-        importance_rows.extend(importances(forward_set, set_role::FORWARD));
+        let mut importance_rows = importances(reduced_set, SetRole::Reduced);
+        importance_rows.extend(importances(forward_set, SetRole::Forward));
 
         let removed: Vec<MetricGroup> = path
             .iter()
             .filter_map(|trial| trial.probe.candidate)
             .collect();
         let mut feature_sets = vec![
-            set_row(run, set_role::ALL, &path[0].probe.groups),
-            set_row(run, set_role::REDUCED, &sets[reduced_set].groups),
-            set_row(run, set_role::FORWARD, &forward_last.probe.groups),
+            set_row(run, SetRole::All, &path[0].probe.groups),
+            set_row(run, SetRole::Reduced, &sets[reduced_set].groups),
+            set_row(run, SetRole::Forward, &forward_last.probe.groups),
         ];
         if !removed.is_empty() {
             let first: Vec<MetricGroup> = removed
@@ -240,14 +240,14 @@ impl SelectStage {
                 .copied()
                 .take(ELIMINATED_FIRST_GROUPS)
                 .collect();
-            feature_sets.push(set_row(run, set_role::ELIMINATED_FIRST, &first));
+            feature_sets.push(set_row(run, SetRole::EliminatedFirst, &first));
         }
 
         let repeat_rows = repeats
             .iter()
             .map(|(set, repeat, model)| RepeatRow {
-                run: run.name().to_owned(),
-                direction: sets[*set].direction.name().to_owned(),
+                run,
+                direction: sets[*set].direction,
                 iteration: sets[*set].iteration,
                 groups: sets[*set].groups.clone(),
                 repeat: *repeat as u32,
@@ -300,9 +300,9 @@ struct RunResult {
     summary: serde_json::Value,
 }
 
-fn set_row(run: SelectRun, role: &'static str, groups: &[MetricGroup]) -> FeatureSetRow {
+fn set_row(run: SelectRun, role: SetRole, groups: &[MetricGroup]) -> FeatureSetRow {
     FeatureSetRow {
-        run: run.name().to_owned(),
+        run,
         role,
         groups: groups.to_vec(),
     }
@@ -314,16 +314,17 @@ fn selection_rows(search: &SeedSearch, scored_by: CandidateScoring) -> Vec<Selec
         .into_iter()
         .chain(trials(&search.forward))
         .map(|trial| SelectionRow {
-            run: search.run.name().to_owned(),
+            run: search.run,
             search_seed: search.seed as u32,
-            direction: trial.probe.direction.name().to_owned(),
+            direction: trial.probe.direction,
             iteration: trial.probe.iteration,
             candidate: trial.probe.candidate,
             groups: trial.probe.groups.clone(),
             scored_by,
             auc: trial.score.auc,
             accuracy: trial.score.accuracy,
-            holdout: trial.holdout,
+            holdout_auc: trial.holdout.map(|holdout| holdout.auc),
+            holdout_accuracy: trial.holdout.map(|holdout| holdout.accuracy),
             kept: trial.kept,
         })
         .collect()
@@ -433,34 +434,34 @@ impl Stage for SelectStage {
             results.iter().flat_map(|r| r.importances.clone()).collect();
         let tables = [
             (
-                artifacts::SELECTION_FILE,
-                artifacts::selection_schema(),
-                artifacts::selection_batch(&selection)?,
+                SelectionRow::FILE,
+                SelectionRow::schema(),
+                SelectionRow::to_batch(&selection)?,
             ),
             (
-                artifacts::REPEATS_FILE,
-                artifacts::repeats_schema(),
-                artifacts::repeats_batch(&repeats)?,
+                RepeatRow::FILE,
+                RepeatRow::schema(),
+                RepeatRow::to_batch(&repeats)?,
             ),
             (
-                artifacts::FEATURE_SETS_FILE,
-                artifacts::feature_sets_schema(),
-                artifacts::feature_sets_batch(&sets)?,
+                FeatureSetRow::FILE,
+                FeatureSetRow::schema(),
+                FeatureSetRow::to_batch(&sets)?,
             ),
             (
-                artifacts::IMPORTANCES_FILE,
-                artifacts::importances_schema(),
-                artifacts::importances_batch(&importances)?,
+                ImportanceRow::FILE,
+                ImportanceRow::schema(),
+                ImportanceRow::to_batch(&importances)?,
             ),
             (
-                artifacts::SURVIVAL_FILE,
-                artifacts::survival_schema(),
-                artifacts::survival_batch(&survival_rows)?,
+                SurvivalRow::FILE,
+                SurvivalRow::schema(),
+                SurvivalRow::to_batch(&survival_rows)?,
             ),
             (
-                artifacts::MARGINS_FILE,
-                artifacts::margins_schema(),
-                artifacts::margins_batch(&margins)?,
+                MarginRow::FILE,
+                MarginRow::schema(),
+                MarginRow::to_batch(&margins)?,
             ),
         ];
         for (file, schema, batch) in tables {
