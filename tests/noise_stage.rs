@@ -173,8 +173,8 @@ fn equal_sets_are_computed_once_and_level_0_is_shared_by_both_modes() {
         // Both panels of Figure 6 start from the same forests.
         for set in &sets {
             assert_eq!(
-                find("train_and_test", set, 0.0, repeat).accuracy,
-                find("test_only", set, 0.0, repeat).accuracy,
+                find(NoiseMode::TrainAndTest, set, 0.0, repeat).accuracy,
+                find(NoiseMode::TestOnly, set, 0.0, repeat).accuracy,
                 "{set}, repeat {repeat}"
             );
         }

@@ -21,7 +21,6 @@ use graspx::select::SelectStage;
 use graspx::select::artifacts::{MarginRow, SelectionRow, SurvivalRow};
 use graspx::select::scoring::SearchRows;
 use graspx::vocabulary::registry::MetricGroup;
-use graspx::vocabulary::registry::MetricGroup;
 use ndarray::Array2;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
