@@ -50,8 +50,10 @@ fn stage_rate(manifest: &Manifest) -> (f64, u64) {
 
 fn total_steps(path: &std::path::Path) -> u64 {
     let batch = graspx::engine::parquet_io::read_parquet(path).expect("episodes");
-    graspx::simulate::table::u64_column(&batch, "steps")
+    graspx::engine::Table::new("episodes.parquet", &batch)
+        .u64s("steps")
         .expect("steps column")
+        .array()
         .values()
         .iter()
         .sum()

@@ -160,6 +160,19 @@ pub fn transpose(m: &Mat3) -> Mat3 {
     [m[0], m[3], m[6], m[1], m[4], m[7], m[2], m[5], m[8]]
 }
 
+/// Vector `row` of a flat run of 3-vectors (`x0, y0, z0, x1, …`, as a fixed-size list column
+/// stores them).
+pub fn vec3_at(values: &[f64], row: usize) -> Vec3 {
+    [values[3 * row], values[3 * row + 1], values[3 * row + 2]]
+}
+
+/// Matrix `row` of a flat run of row-major 3×3 matrices.
+pub fn mat3_at(values: &[f64], row: usize) -> Mat3 {
+    let mut m = [0.0; 9];
+    m.copy_from_slice(&values[9 * row..9 * row + 9]);
+    m
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

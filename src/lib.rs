@@ -22,6 +22,7 @@ pub mod scene;
 pub mod select;
 pub mod simulate;
 pub mod stats;
+pub mod suggest;
 pub mod vocabulary;
 
 pub use graspx_forest as forest;

@@ -20,7 +20,7 @@ use graspx::manifest::Manifest;
 use graspx::manifest::{ExtractSection, Moment};
 use graspx::simulate::design::Design;
 use graspx::simulate::stage::SimulateStage;
-use graspx::simulate::table::bool_column;
+use graspx::engine::Table;
 use graspx::vocabulary::registry::{COLUMN_COUNT, MetricGroup};
 
 /// Two shapes that both succeed and fail under the paper's protocol, at the large size, from
@@ -91,7 +91,8 @@ fn every_value_is_finite_and_inside_its_physical_range() {
 
 #[test]
 fn the_sample_exercises_both_labels_and_both_moments() {
-    let success = bool_column(episodes(), "success").expect("success");
+    let table = Table::new("episodes.parquet", episodes());
+    let success = table.bools("success").expect("success").array();
     assert!(
         success.true_count() > 0 && success.false_count() > 0,
         "{} of 24 succeed",
@@ -109,7 +110,7 @@ fn the_sample_exercises_both_labels_and_both_moments() {
         Moment::NearContact,
     )
     .expect("near");
-    let found = bool_column(episodes(), "near_found").expect("near_found");
+    let found = table.bools("near_found").expect("near_found").array();
     let (closed_y, near_y) = (
         float_column(&closed, "finger_pos_distal.f1_y"),
         float_column(&near, "finger_pos_distal.f1_y"),

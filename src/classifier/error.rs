@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use thiserror::Error;
 
-use crate::engine::EngineError;
+use crate::engine::{EngineError, TableError};
 use crate::forest::ForestError;
 
 #[derive(Debug, Error)]
@@ -14,52 +14,10 @@ pub enum ClassifierError {
     Read { path: PathBuf, reason: String },
     #[error("{path}: unsupported table type; give a .csv or .parquet file")]
     UnsupportedFormat { path: PathBuf },
-    #[error("{path}: no column `{column}`{hint}")]
-    MissingColumn {
-        path: PathBuf,
-        column: String,
-        /// ` (did you mean `x`?)` or the list of available columns.
-        hint: String,
-    },
-    #[error(
-        "{path}: column `{column}` is {data_type}, not numeric; select numeric metric columns only"
-    )]
-    NotNumeric {
-        path: PathBuf,
-        column: String,
-        data_type: String,
-    },
-    #[error("{path}: column `{column}`, row {row}: `{value}` is not a number")]
-    NotANumber {
-        path: PathBuf,
-        column: String,
-        row: usize,
-        value: String,
-    },
-    #[error("{path}: column `{column}`, row {row} is empty; fill or drop the row")]
-    Empty {
-        path: PathBuf,
-        column: String,
-        row: usize,
-    },
-    #[error(
-        "{path}: column `{column}`, row {row} is {value}; the classifier needs finite values (drop or impute the row)"
-    )]
-    NonFinite {
-        path: PathBuf,
-        column: String,
-        row: usize,
-        value: f64,
-    },
-    #[error(
-        "{path}: label column `{column}`, row {row} is `{value}`; labels must be true/false or 1/0"
-    )]
-    NonBinaryLabel {
-        path: PathBuf,
-        column: String,
-        row: usize,
-        value: String,
-    },
+    /// A missing column, a column of the wrong type, or a cell that is empty or not a value the
+    /// classifier can use (not a number, not finite, not a label).
+    #[error(transparent)]
+    Table(#[from] TableError),
     #[error(
         "{path}: no Float64 or Int64 feature columns besides the label; name them with --features"
     )]

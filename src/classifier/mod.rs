@@ -11,4 +11,4 @@ pub use error::ClassifierError;
 pub use model::TrainedClassifier;
 pub use params::forest_params;
 pub use table::FeatureTable;
-pub(crate) use table::{label_values, read_batch};
+pub(crate) use table::{as_floats, finite, label_values, number, read_batch};

@@ -1,6 +1,7 @@
 //! A feature table read from CSV or Parquet: the named numeric columns as an f64 matrix and,
 //! optionally, a binary label — what `graspx train` and `graspx predict` feed the forest.
-//! Every problem names the file, the column and the row (rows count from 1, header excluded).
+//! Every problem names the file, the column and the row (a supplied [`Table`]: rows count from 1,
+//! header excluded).
 
 use std::fs::File;
 use std::path::{Path, PathBuf};
@@ -13,7 +14,7 @@ use ndarray::{Array1, Array2};
 
 use super::error::ClassifierError;
 use crate::engine::parquet_io::read_parquet;
-use crate::vocabulary::did_you_mean;
+use crate::engine::{Table, TableError};
 
 /// Features (rows × columns, finite) and the label, if one was asked for.
 #[derive(Debug, Clone)]
@@ -35,12 +36,8 @@ impl FeatureTable {
         label: Option<&str>,
     ) -> Result<FeatureTable, ClassifierError> {
         let batch = read_batch(path)?;
-        let names: Vec<String> = batch
-            .schema()
-            .fields()
-            .iter()
-            .map(|f| f.name().clone())
-            .collect();
+        let file = path.display().to_string();
+        let table = Table::supplied(&file, &batch);
         let columns: Vec<String> = match columns {
             Some(columns) => columns.to_vec(),
             None => batch
@@ -70,18 +67,13 @@ impl FeatureTable {
                 });
             }
         }
-        let rows = batch.num_rows();
-        let mut records = Array2::zeros((rows, columns.len()));
+        let mut records = Array2::zeros((table.rows(), columns.len()));
         for (j, column) in columns.iter().enumerate() {
-            let array = find_column(path, &batch, &names, column)?;
-            let values = numeric_values(path, column, array)?;
+            let values = numeric_values(&table, column)?;
             records.column_mut(j).assign(&Array1::from(values));
         }
         let labels = match label {
-            Some(label) => {
-                let array = find_column(path, &batch, &names, label)?;
-                Some(Array1::from(label_values(path, label, array)?))
-            }
+            Some(label) => Some(Array1::from(label_values(&table, label)?)),
             None => None,
         };
         Ok(FeatureTable {
@@ -129,144 +121,112 @@ pub(crate) fn read_batch(path: &Path) -> Result<RecordBatch, ClassifierError> {
     }
 }
 
-fn find_column<'b>(
-    path: &Path,
-    batch: &'b RecordBatch,
-    names: &[String],
-    column: &str,
-) -> Result<&'b ArrayRef, ClassifierError> {
-    batch.column_by_name(column).ok_or_else(|| {
-        let hint = match did_you_mean(column, names.iter().map(String::as_str)) {
-            Some(near) => format!(" (did you mean `{near}`?)"),
-            None => format!("; the columns are: {}", names.join(", ")),
-        };
-        ClassifierError::MissingColumn {
-            path: path.to_path_buf(),
-            column: column.to_owned(),
-            hint,
-        }
-    })
+/// What a numeric column may be: Arrow's numeric types, or numbers as text (a CSV column holding
+/// `NaN` or a typo is read as text).
+const NUMERIC: &str = "numeric (a number type, or numbers as text)";
+
+/// A cell's text as a number (surrounding blanks ignored).
+pub(crate) fn number(table: &Table<'_>, column: &str, row: usize, text: &str) -> Result<f64, TableError> {
+    let text = text.trim();
+    text.parse::<f64>()
+        .map_err(|_| table.invalid(column, row, format!("`{text}` is not a number")))
 }
 
-/// A numeric (or numeric-text, e.g. CSV with `NaN`) column as finite f64 values.
-fn numeric_values(
-    path: &Path,
-    column: &str,
-    array: &ArrayRef,
-) -> Result<Vec<f64>, ClassifierError> {
-    let empty = |row: usize| ClassifierError::Empty {
-        path: path.to_path_buf(),
-        column: column.to_owned(),
-        row: row + 1,
-    };
+/// `value`, unless it is not finite (NaN, ±inf): the classifier and the metrics need finite
+/// numbers.
+pub(crate) fn finite(table: &Table<'_>, column: &str, row: usize, value: f64) -> Result<f64, TableError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(table.invalid(
+            column,
+            row,
+            format!("{value} is not a finite number; metrics must be finite (drop or impute the row)"),
+        ))
+    }
+}
+
+/// A numeric column cast to Float64, or the located type error.
+pub(crate) fn as_floats(table: &Table<'_>, column: &str, array: &ArrayRef) -> Result<ArrayRef, TableError> {
+    if !array.data_type().is_numeric() {
+        return Err(table.wrong_type(column, NUMERIC, array));
+    }
+    cast(array, &DataType::Float64).map_err(|_| table.wrong_type(column, NUMERIC, array))
+}
+
+/// A numeric (or numeric-text, e.g. CSV with `NaN`) column as finite f64 values; every cell must
+/// have one.
+fn numeric_values(table: &Table<'_>, column: &str) -> Result<Vec<f64>, TableError> {
+    let array = table.any(column)?;
     let values: Vec<f64> = match array.data_type() {
         DataType::Utf8 => {
             let text = array.as_string::<i32>();
-            let mut values = Vec::with_capacity(text.len());
-            for row in 0..text.len() {
-                if text.is_null(row) {
-                    return Err(empty(row));
-                }
-                let value = text.value(row).trim();
-                values.push(
-                    value
-                        .parse::<f64>()
-                        .map_err(|_| ClassifierError::NotANumber {
-                            path: path.to_path_buf(),
-                            column: column.to_owned(),
-                            row: row + 1,
-                            value: value.to_owned(),
-                        })?,
-                );
-            }
-            values
+            (0..text.len())
+                .map(|row| {
+                    if text.is_null(row) {
+                        return Err(table.null(column, row));
+                    }
+                    number(table, column, row, text.value(row))
+                })
+                .collect::<Result<_, _>>()?
         }
-        data_type if data_type.is_numeric() => {
-            let floats = cast(array, &DataType::Float64).map_err(|e| ClassifierError::Read {
-                path: path.to_path_buf(),
-                reason: e.to_string(),
-            })?;
+        _ => {
+            let floats = as_floats(table, column, array)?;
             let floats = floats.as_primitive::<Float64Type>();
             if let Some(row) = (0..floats.len()).find(|&row| floats.is_null(row)) {
-                return Err(empty(row));
+                return Err(table.null(column, row));
             }
             floats.values().to_vec()
         }
-        other => {
-            return Err(ClassifierError::NotNumeric {
-                path: path.to_path_buf(),
-                column: column.to_owned(),
-                data_type: other.to_string(),
-            });
-        }
     };
-    if let Some((row, &value)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-        return Err(ClassifierError::NonFinite {
-            path: path.to_path_buf(),
-            column: column.to_owned(),
-            row: row + 1,
-            value,
-        });
+    for (row, &value) in values.iter().enumerate() {
+        finite(table, column, row, value)?;
     }
     Ok(values)
 }
 
-/// A binary label column: booleans, 0/1 numbers or true/false/0/1 text.
-pub(crate) fn label_values(
-    path: &Path,
-    column: &str,
-    array: &ArrayRef,
-) -> Result<Vec<bool>, ClassifierError> {
-    let not_binary = |row: usize, value: String| ClassifierError::NonBinaryLabel {
-        path: path.to_path_buf(),
-        column: column.to_owned(),
-        row: row + 1,
-        value,
+/// A binary label column: booleans, 0/1 numbers or true/false/0/1 text; every cell must have one.
+pub(crate) fn label_values(table: &Table<'_>, column: &str) -> Result<Vec<bool>, TableError> {
+    let array = table.any(column)?;
+    let not_binary = |row: usize, value: &dyn std::fmt::Display| {
+        table.invalid(
+            column,
+            row,
+            format!("`{value}` is not a label; labels must be true/false or 1/0"),
+        )
     };
-    let mut labels = Vec::with_capacity(array.len());
-    for row in 0..array.len() {
-        if array.is_null(row) {
-            return Err(not_binary(row, "empty".into()));
-        }
+    if let Some(row) = (0..array.len()).find(|&row| array.is_null(row)) {
+        return Err(table.null(column, row));
     }
     match array.data_type() {
-        DataType::Boolean => labels.extend(array.as_boolean().iter().map(|b| b.unwrap_or(false))),
+        DataType::Boolean => Ok(array.as_boolean().values().iter().collect()),
         DataType::Utf8 => {
             let text = array.as_string::<i32>();
-            for row in 0..text.len() {
-                let value = text.value(row).trim();
-                labels.push(match value.to_ascii_lowercase().as_str() {
-                    "true" | "1" => true,
-                    "false" | "0" => false,
-                    _ => return Err(not_binary(row, value.to_owned())),
-                });
-            }
+            (0..text.len())
+                .map(|row| {
+                    let value = text.value(row).trim();
+                    match value.to_ascii_lowercase().as_str() {
+                        "true" | "1" => Ok(true),
+                        "false" | "0" => Ok(false),
+                        _ => Err(not_binary(row, &value)),
+                    }
+                })
+                .collect()
         }
-        data_type if data_type.is_numeric() => {
-            let floats = cast(array, &DataType::Float64).map_err(|e| ClassifierError::Read {
-                path: path.to_path_buf(),
-                reason: e.to_string(),
-            })?;
-            for (row, &value) in floats
+        _ => {
+            let floats = as_floats(table, column, array)
+                .map_err(|_| table.wrong_type(column, "a label (Boolean, 0/1 or true/false text)", array))?;
+            floats
                 .as_primitive::<Float64Type>()
                 .values()
                 .iter()
                 .enumerate()
-            {
-                labels.push(match value {
-                    1.0 => true,
-                    0.0 => false,
-                    _ => return Err(not_binary(row, value.to_string())),
-                });
-            }
-        }
-        other => {
-            return Err(ClassifierError::NotNumeric {
-                path: path.to_path_buf(),
-                column: column.to_owned(),
-                data_type: other.to_string(),
-            });
+                .map(|(row, &value)| match value {
+                    1.0 => Ok(true),
+                    0.0 => Ok(false),
+                    _ => Err(not_binary(row, &value)),
+                })
+                .collect()
         }
     }
-    Ok(labels)
 }

@@ -7,33 +7,8 @@ use crate::vocabulary::registry::MetricGroup;
 /// An analysis input problem, naming the file, column or row and how to fix it.
 #[derive(Debug, thiserror::Error)]
 pub enum DatasetError {
-    #[error(
-        "{path}: column {column:?} is missing (re-run `graspx run` so extract rewrites metrics.parquet)"
-    )]
-    MissingColumn { path: PathBuf, column: String },
-    #[error("{path}: column {column:?} has type {found}, expected {expected}")]
-    WrongType {
-        path: PathBuf,
-        column: String,
-        found: String,
-        expected: String,
-    },
-    #[error(
-        "{path}: column {column:?} row {row} (episode {episode}) is {value}; metrics must be finite numbers"
-    )]
-    NotFinite {
-        path: PathBuf,
-        column: String,
-        row: usize,
-        episode: u64,
-        value: String,
-    },
-    #[error("{path}: column {column:?} row {row} is null; metrics must be present in every row")]
-    Null {
-        path: PathBuf,
-        column: String,
-        row: usize,
-    },
+    #[error(transparent)]
+    Table(#[from] crate::engine::TableError),
     #[error(
         "{path}: metric group {group} is not in the table (add it to [extract] groups in the manifest)"
     )]

@@ -19,12 +19,15 @@ use arrow::compute::cast;
 use arrow::datatypes::{DataType, Float64Type};
 use ndarray::Array2;
 
-use crate::classifier::{label_values, read_batch};
+use crate::classifier::{as_floats, finite, label_values, number, read_batch};
+use crate::engine::{Table, TableError};
 use crate::scene::objects::ObjectGeometry;
 use crate::vocabulary::registry::{self, MetricColumn, MetricGroup};
-use crate::vocabulary::{Shape, Size, did_you_mean};
+use crate::vocabulary::{Shape, Size};
 
-/// The label column the external dataset must have (as in `metrics.parquet`).
+/// The label column, whether a grasp held: the measured dataset must have it, and every table of
+/// attempts graspx writes calls it this (`episodes.parquet`, `metrics.parquet`,
+/// `replays.parquet`, `predictions.parquet`).
 pub const LABEL_COLUMN: &str = "success";
 /// The columns `fill_object_size` reads the object from.
 pub const SHAPE_COLUMN: &str = "shape";
@@ -113,15 +116,17 @@ impl MeasuredTable {
 #[derive(Debug, thiserror::Error)]
 pub enum MeasuredError {
     #[error(transparent)]
-    Table(#[from] crate::classifier::ClassifierError),
-    #[error(
-        "{path}: no column `{column}` for {key}.{column}{hint}; filter on a column the file has"
-    )]
-    FilterColumn {
-        path: PathBuf,
-        key: &'static str,
+    Read(#[from] crate::classifier::ClassifierError),
+    #[error(transparent)]
+    Table(#[from] TableError),
+    /// A table problem, with what needed the column.
+    #[error("{error}; {purpose} needs `{column}`{hint}")]
+    Needs {
         column: String,
+        purpose: &'static str,
+        /// What the column holds or how to fix it, e.g. ` (each grasp's outcome, true/false)`.
         hint: String,
+        error: TableError,
     },
     #[error(
         "{path}: no row matches {key} {filter} (values of the filtered columns: {seen}); correct the filter"
@@ -152,26 +157,6 @@ pub enum MeasuredError {
         rows: usize,
         row: usize,
     },
-    #[error("{path}: column `{column}`, row {row}: `{value}` is not a number")]
-    NotANumber {
-        path: PathBuf,
-        column: String,
-        row: usize,
-        value: String,
-    },
-    #[error("{path}: column `{column}`, row {row} is {value}; metrics must be finite numbers")]
-    NotFinite {
-        path: PathBuf,
-        column: String,
-        row: usize,
-        value: f64,
-    },
-    #[error("{path}: column `{column}` is {data_type}, not numeric")]
-    NotNumeric {
-        path: PathBuf,
-        column: String,
-        data_type: String,
-    },
     #[error("{path}: {purpose} needs a `{column}` column{hint}")]
     RequiredColumn {
         path: PathBuf,
@@ -179,16 +164,23 @@ pub enum MeasuredError {
         purpose: &'static str,
         hint: String,
     },
-    #[error(
-        "{path}: column `{column}`, row {row}: {problem}; {purpose} needs a value in every kept row"
-    )]
-    BadCell {
-        path: PathBuf,
-        column: &'static str,
-        row: usize,
-        problem: String,
+}
+
+impl MeasuredError {
+    /// `error`, saying that `purpose` needs `column` (and, in `hint`, what for).
+    pub fn needs(
         purpose: &'static str,
-    },
+        column: &str,
+        hint: &str,
+    ) -> impl FnOnce(TableError) -> MeasuredError {
+        let (column, hint) = (column.to_owned(), hint.to_owned());
+        move |error| MeasuredError::Needs {
+            column,
+            purpose,
+            hint,
+            error,
+        }
+    }
 }
 
 /// Reads the dataset at `path` (CSV with a header row, or Parquet).
@@ -206,15 +198,14 @@ pub fn measured_from_batch(
     batch: &RecordBatch,
     options: MeasuredOptions<'_>,
 ) -> Result<MeasuredTable, MeasuredError> {
-    let kept = kept_rows(path, batch, options.filter, options.filter_key)?;
-    let label = batch.column_by_name(LABEL_COLUMN).ok_or_else(|| {
-        crate::classifier::ClassifierError::MissingColumn {
-            path: path.to_path_buf(),
-            column: LABEL_COLUMN.to_owned(),
-            hint: " (the outcome of each measured grasp, true/false)".to_owned(),
-        }
-    })?;
-    let all_labels = label_values(path, LABEL_COLUMN, label)?;
+    let file = path.display().to_string();
+    let table = Table::supplied(&file, batch);
+    let kept = kept_rows(&table, options.filter, options.filter_key)?;
+    let all_labels = label_values(&table, LABEL_COLUMN).map_err(MeasuredError::needs(
+        "the measured dataset",
+        LABEL_COLUMN,
+        " (the outcome of each measured grasp, true/false)",
+    ))?;
     let labels: Vec<bool> = kept.iter().map(|&row| all_labels[row]).collect();
     let successes = labels.iter().filter(|&&l| l).count();
     if successes == 0 || successes == labels.len() {
@@ -234,7 +225,7 @@ pub fn measured_from_batch(
     let mut cells: Vec<Option<Vec<f64>>> = registry::all_columns()
         .iter()
         .map(|column| match batch.column_by_name(column.name) {
-            Some(array) => measured_cells(path, options.filter_key, column.name, array, &kept),
+            Some(array) => measured_cells(&table, options.filter_key, column.name, array, &kept),
             None => Ok(None),
         })
         .collect::<Result<_, _>>()?;
@@ -246,7 +237,7 @@ pub fn measured_from_batch(
             .zip(&cells)
             .all(|(column, cells)| !is_size(column) || cells.is_none());
     if object_size_filled {
-        let dimensions = object_dimensions(path, batch, &kept)?;
+        let dimensions = object_dimensions(&table, &kept)?;
         let sizes = registry::all_columns().iter().zip(cells.iter_mut());
         for (axis, (_, cells)) in sizes.filter(|(column, _)| is_size(column)).enumerate() {
             *cells = Some(dimensions.iter().map(|d| d[axis]).collect());
@@ -268,17 +259,15 @@ pub fn measured_from_batch(
     })
 }
 
-/// Text of each cell of `array` (`None` for an empty cell).
+/// Text of each cell of `array` (`None` for an empty cell), for columns of any type that reads
+/// as text (text, numbers, booleans).
 fn cell_texts(
-    path: &Path,
+    table: &Table<'_>,
     column: &str,
     array: &ArrayRef,
-) -> Result<Vec<Option<String>>, MeasuredError> {
-    let text = cast(array, &DataType::Utf8).map_err(|_| MeasuredError::NotNumeric {
-        path: path.to_path_buf(),
-        column: column.to_owned(),
-        data_type: array.data_type().to_string(),
-    })?;
+) -> Result<Vec<Option<String>>, TableError> {
+    let text = cast(array, &DataType::Utf8)
+        .map_err(|_| table.wrong_type(column, "text (or numbers)", array))?;
     let text = text.as_string::<i32>();
     Ok((0..text.len())
         .map(|row| {
@@ -291,23 +280,19 @@ fn cell_texts(
 
 /// The 0-based rows every filter pair matches, in file order.
 pub fn kept_rows(
-    path: &Path,
-    batch: &RecordBatch,
+    table: &Table<'_>,
     filter: &BTreeMap<String, String>,
     key: &'static str,
 ) -> Result<Vec<usize>, MeasuredError> {
-    let mut keep = vec![true; batch.num_rows()];
+    let mut keep = vec![true; table.rows()];
     let mut seen = Vec::new();
     for (column, wanted) in filter {
-        let array = batch
-            .column_by_name(column)
-            .ok_or_else(|| MeasuredError::FilterColumn {
-                path: path.to_path_buf(),
-                key,
-                column: column.clone(),
-                hint: column_hint(batch, column),
-            })?;
-        let cells = cell_texts(path, column, array)?;
+        let array = table.any(column).map_err(MeasuredError::needs(
+            key,
+            column,
+            " (filter on a column the file has)",
+        ))?;
+        let cells = cell_texts(table, column, array)?;
         let mut values: Vec<&str> = cells.iter().flatten().map(String::as_str).collect();
         values.sort_unstable();
         values.dedup();
@@ -319,7 +304,7 @@ pub fn kept_rows(
     let kept: Vec<usize> = (0..keep.len()).filter(|&row| keep[row]).collect();
     if kept.is_empty() {
         return Err(MeasuredError::NoRows {
-            path: path.to_path_buf(),
+            path: PathBuf::from(table.file()),
             key,
             filter: filter
                 .iter()
@@ -336,62 +321,33 @@ pub fn kept_rows(
     Ok(kept)
 }
 
-fn column_hint(batch: &RecordBatch, column: &str) -> String {
-    let schema = batch.schema();
-    let names: Vec<&str> = schema.fields().iter().map(|f| f.name().as_str()).collect();
-    match did_you_mean(column, names.iter().copied()) {
-        Some(near) => format!(" (did you mean `{near}`?)"),
-        None => format!(" (the columns are: {})", names.join(", ")),
-    }
-}
-
 /// The kept cells of a registry column: `Some` when every one has a value, `None` when none
 /// has; an error when only some have, or a value is not a finite number.
 fn measured_cells(
-    path: &Path,
+    table: &Table<'_>,
     key: &'static str,
     column: &str,
     array: &ArrayRef,
     kept: &[usize],
 ) -> Result<Option<Vec<f64>>, MeasuredError> {
-    let located = |row: usize| row + 1;
     let numbers: Vec<Option<f64>> = match array.data_type() {
-        data_type if data_type.is_numeric() => {
-            let floats =
-                cast(array, &DataType::Float64).map_err(|_| MeasuredError::NotNumeric {
-                    path: path.to_path_buf(),
-                    column: column.to_owned(),
-                    data_type: data_type.to_string(),
-                })?;
-            let floats = floats.as_primitive::<Float64Type>();
-            kept.iter()
-                .map(|&row| (!floats.is_null(row)).then(|| floats.value(row)))
-                .collect()
-        }
         DataType::Utf8 | DataType::LargeUtf8 | DataType::Null => {
-            let cells = cell_texts(path, column, array)?;
+            let cells = cell_texts(table, column, array)?;
             kept.iter()
                 .map(|&row| {
                     cells[row]
                         .as_deref()
-                        .map(|text| {
-                            text.parse::<f64>().map_err(|_| MeasuredError::NotANumber {
-                                path: path.to_path_buf(),
-                                column: column.to_owned(),
-                                row: located(row),
-                                value: text.to_owned(),
-                            })
-                        })
+                        .map(|text| number(table, column, row, text))
                         .transpose()
                 })
                 .collect::<Result<_, _>>()?
         }
-        other => {
-            return Err(MeasuredError::NotNumeric {
-                path: path.to_path_buf(),
-                column: column.to_owned(),
-                data_type: other.to_string(),
-            });
+        _ => {
+            let floats = as_floats(table, column, array)?;
+            let floats = floats.as_primitive::<Float64Type>();
+            kept.iter()
+                .map(|&row| (!floats.is_null(row)).then(|| floats.value(row)))
+                .collect()
         }
     };
     let empty: Vec<usize> = (0..kept.len()).filter(|&i| numbers[i].is_none()).collect();
@@ -400,35 +356,26 @@ fn measured_cells(
     }
     if let Some(&first) = empty.first() {
         return Err(MeasuredError::PartlyEmpty {
-            path: path.to_path_buf(),
+            path: PathBuf::from(table.file()),
             key,
             column: column.to_owned(),
             empty: empty.len(),
             rows: kept.len(),
-            row: located(kept[first]),
+            row: table.origin().row_number(kept[first]),
         });
     }
     let values: Vec<f64> = numbers.into_iter().flatten().collect();
-    if let Some(i) = values.iter().position(|v| !v.is_finite()) {
-        return Err(MeasuredError::NotFinite {
-            path: path.to_path_buf(),
-            column: column.to_owned(),
-            row: located(kept[i]),
-            value: values[i],
-        });
+    for (&row, &value) in kept.iter().zip(&values) {
+        finite(table, column, row, value)?;
     }
     Ok(Some(values))
 }
 
 /// The simulated object's bounding-box extents (what the simulation writes into `obj_size`)
 /// for each kept row's `shape` and `size`.
-fn object_dimensions(
-    path: &Path,
-    batch: &RecordBatch,
-    kept: &[usize],
-) -> Result<Vec<[f64; 3]>, MeasuredError> {
+fn object_dimensions(table: &Table<'_>, kept: &[usize]) -> Result<Vec<[f64; 3]>, MeasuredError> {
     let purpose = "[evaluate] fill_object_size (or set fill_object_size = false)";
-    Ok(row_objects(path, batch, kept, purpose)?
+    Ok(row_objects(table, kept, purpose)?
         .into_iter()
         .map(|(shape, size)| ObjectGeometry::new(shape, size).dimensions)
         .collect())
@@ -437,50 +384,37 @@ fn object_dimensions(
 /// The (shape, size) each kept row names in its `shape` and `size` columns; `purpose` says in
 /// messages what needs them.
 pub fn row_objects(
-    path: &Path,
-    batch: &RecordBatch,
+    table: &Table<'_>,
     kept: &[usize],
     purpose: &'static str,
 ) -> Result<Vec<(Shape, Size)>, MeasuredError> {
-    let shapes: Vec<Shape> = parsed_cells(path, batch, kept, SHAPE_COLUMN, purpose)?;
-    let sizes: Vec<Size> = parsed_cells(path, batch, kept, SIZE_COLUMN, purpose)?;
+    let shapes: Vec<Shape> = parsed_cells(table, kept, SHAPE_COLUMN, purpose)?;
+    let sizes: Vec<Size> = parsed_cells(table, kept, SIZE_COLUMN, purpose)?;
     Ok(shapes.into_iter().zip(sizes).collect())
 }
 
 /// The text of `column` in each kept row, every cell required.
 pub fn required_cells(
-    path: &Path,
-    batch: &RecordBatch,
+    table: &Table<'_>,
     kept: &[usize],
     column: &'static str,
     purpose: &'static str,
 ) -> Result<Vec<String>, MeasuredError> {
-    let array = batch
-        .column_by_name(column)
-        .ok_or_else(|| MeasuredError::RequiredColumn {
-            path: path.to_path_buf(),
-            column,
-            purpose,
-            hint: column_hint(batch, column),
-        })?;
-    let cells = cell_texts(path, column, array)?;
+    let needs = || MeasuredError::needs(purpose, column, " in every kept row");
+    let array = table.any(column).map_err(needs())?;
+    let cells = cell_texts(table, column, array).map_err(needs())?;
     kept.iter()
         .map(|&row| {
-            cells[row].clone().ok_or_else(|| MeasuredError::BadCell {
-                path: path.to_path_buf(),
-                column,
-                row: row + 1,
-                problem: "empty".to_owned(),
-                purpose,
-            })
+            cells[row]
+                .clone()
+                .ok_or_else(|| needs()(table.null(column, row)))
         })
         .collect()
 }
 
 /// [`required_cells`] parsed as a vocabulary name (shape, size, orientation).
 pub fn parsed_cells<T>(
-    path: &Path,
-    batch: &RecordBatch,
+    table: &Table<'_>,
     kept: &[usize],
     column: &'static str,
     purpose: &'static str,
@@ -488,18 +422,15 @@ pub fn parsed_cells<T>(
 where
     T: std::str::FromStr<Err = crate::vocabulary::UnknownName>,
 {
-    let cells = required_cells(path, batch, kept, column, purpose)?;
+    let cells = required_cells(table, kept, column, purpose)?;
     kept.iter()
         .zip(cells)
         .map(|(&row, cell)| {
-            cell.parse()
-                .map_err(|e: crate::vocabulary::UnknownName| MeasuredError::BadCell {
-                    path: path.to_path_buf(),
-                    column,
-                    row: row + 1,
-                    problem: e.to_string(),
-                    purpose,
-                })
+            cell.parse().map_err(|e: crate::vocabulary::UnknownName| {
+                MeasuredError::needs(purpose, column, " in every kept row")(
+                    table.invalid(column, row, e),
+                )
+            })
         })
         .collect()
 }

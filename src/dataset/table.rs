@@ -5,10 +5,12 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use arrow::array::{Array, BooleanArray, Float64Array, RecordBatch, StringArray, UInt64Array};
+use arrow::array::RecordBatch;
 use ndarray::{Array1, Array2, ArrayView2};
 
 use super::error::DatasetError;
+use crate::dataset::measured::LABEL_COLUMN;
+use crate::engine::Table;
 use crate::engine::parquet_io::read_parquet;
 use crate::vocabulary::features::{FeatureItem, feature_columns};
 use crate::vocabulary::registry::{self, MetricColumn, MetricGroup};
@@ -46,21 +48,13 @@ impl MetricsTable {
 
     /// The table of a metrics batch (`path` only labels messages).
     pub fn from_batch(batch: &RecordBatch, path: &Path) -> Result<MetricsTable, DatasetError> {
-        let columns = Columns { batch, path };
-        let unstable = columns.typed::<BooleanArray>("unstable", "Boolean")?;
-        let success = columns.typed::<BooleanArray>("success", "Boolean")?;
-        let episode = columns.typed::<UInt64Array>("episode", "UInt64")?;
-        let shape = columns.typed::<StringArray>("shape", "Utf8")?;
-        let size = columns.typed::<StringArray>("size", "Utf8")?;
-        for (name, array) in [
-            ("unstable", unstable as &dyn Array),
-            ("success", success),
-            ("episode", episode),
-            ("shape", shape),
-            ("size", size),
-        ] {
-            columns.no_nulls(name, array)?;
-        }
+        let file = path.display().to_string();
+        let table = Table::new(&file, batch);
+        let unstable = table.bools("unstable")?.complete()?;
+        let success = table.bools(LABEL_COLUMN)?.complete()?;
+        let episode = table.u64s("episode")?.complete()?;
+        let shape = table.strings("shape")?.complete()?;
+        let size = table.strings("size")?.complete()?;
         let kept: Vec<usize> = (0..batch.num_rows())
             .filter(|&row| !unstable.value(row))
             .collect();
@@ -74,22 +68,22 @@ impl MetricsTable {
 
         let metric_columns: Vec<&'static MetricColumn> = registry::all_columns()
             .iter()
-            .filter(|column| batch.column_by_name(column.name).is_some())
+            .filter(|column| table.has(column.name))
             .collect();
         let mut features = Array2::<f64>::zeros((kept.len(), metric_columns.len()));
         for (j, column) in metric_columns.iter().enumerate() {
-            let values = columns.typed::<Float64Array>(column.name, "Float64")?;
-            columns.no_nulls(column.name, values)?;
+            let values = table.f64s(column.name)?.complete()?;
             for (i, &row) in kept.iter().enumerate() {
                 let value = values.value(row);
                 if !value.is_finite() {
-                    return Err(DatasetError::NotFinite {
-                        path: path.to_path_buf(),
-                        column: column.name.to_owned(),
-                        row,
-                        episode: episode.value(row),
-                        value: value.to_string(),
-                    });
+                    let episode = episode.value(row);
+                    return Err(table
+                        .invalid(
+                            column.name,
+                            row,
+                            format!("{value} (episode {episode}); metrics must be finite numbers"),
+                        )
+                        .into());
                 }
                 features[[i, j]] = value;
             }
@@ -189,41 +183,4 @@ pub fn gather(matrix: ArrayView2<f64>, rows: &[usize], columns: &[usize]) -> Arr
     Array2::from_shape_fn((rows.len(), columns.len()), |(i, j)| {
         matrix[[rows[i], columns[j]]]
     })
-}
-
-struct Columns<'a> {
-    batch: &'a RecordBatch,
-    path: &'a Path,
-}
-
-impl<'a> Columns<'a> {
-    fn typed<T: Array + 'static>(&self, name: &str, expected: &str) -> Result<&'a T, DatasetError> {
-        let array = self
-            .batch
-            .column_by_name(name)
-            .ok_or_else(|| DatasetError::MissingColumn {
-                path: self.path.to_path_buf(),
-                column: name.to_owned(),
-            })?;
-        array
-            .as_any()
-            .downcast_ref::<T>()
-            .ok_or_else(|| DatasetError::WrongType {
-                path: self.path.to_path_buf(),
-                column: name.to_owned(),
-                found: array.data_type().to_string(),
-                expected: expected.to_owned(),
-            })
-    }
-
-    fn no_nulls(&self, name: &str, array: &dyn Array) -> Result<(), DatasetError> {
-        match (0..array.len()).find(|&row| array.is_null(row)) {
-            Some(row) => Err(DatasetError::Null {
-                path: self.path.to_path_buf(),
-                column: name.to_owned(),
-                row,
-            }),
-            None => Ok(()),
-        }
-    }
 }

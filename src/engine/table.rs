@@ -1,10 +1,11 @@
 //! Typed, located reading of Arrow tables: the one place where a column is looked up by name,
 //! checked for its type and read row by row.
 //!
-//! Every artifact reader goes through [`Table`], so a missing column, a column of the wrong type,
+//! Every table reader goes through [`Table`], so a missing column, a column of the wrong type,
 //! an empty cell or a name that is not in the vocabulary all come back as one [`TableError`] that
-//! names the file, the column and (where it applies) the row, with the fix: re-run the stage that
-//! writes the file. Writers build their batches from the same row types (see each artifact's
+//! names the file, the column and (where it applies) the row, with the fix. What the fix is, and
+//! how rows are numbered, depends on who wrote the table ([`Origin`]): for an artifact, re-run
+//! the stage that writes the file; for a table the user supplied, edit it. Writers build their batches from the same row types (see each artifact's
 //! module); this module only reads.
 //!
 //! `serde_arrow` would derive this mapping, but its newest release (0.15) supports Arrow up to
@@ -19,31 +20,91 @@ use arrow::array::{
     StringArray, UInt32Array, UInt64Array,
 };
 
-/// Why a table could not be read.
+use crate::suggest::did_you_mean;
+
+/// Who wrote a table: decides how its errors number rows and which fix they suggest.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Origin {
+    /// An artifact a graspx stage wrote. Rows are numbered by their index from 0 (as `episode`
+    /// and `config_index` are); the fix is to re-run the stage that writes the file.
+    Artifact,
+    /// A table the user supplied (a CSV or Parquet file given on the command line or in the
+    /// manifest). Rows are numbered from 1, the first data line below the header, as a
+    /// spreadsheet shows them; the fix is to edit the file or what is asked of it.
+    Supplied,
+}
+
+impl Origin {
+    /// How messages number the row at `index`.
+    pub fn row_number(self, index: usize) -> usize {
+        match self {
+            Origin::Artifact => index,
+            Origin::Supplied => index + 1,
+        }
+    }
+
+    fn missing_fix(self) -> &'static str {
+        match self {
+            Origin::Artifact => {
+                "the file was written by another graspx version or another stage: re-run the stage that writes it (`graspx run --force <stage>`)"
+            }
+            Origin::Supplied => "add the column to the file, or name a column it has",
+        }
+    }
+
+    fn type_fix(self) -> &'static str {
+        match self {
+            Origin::Artifact => {
+                "the file is from an incompatible graspx version: re-run the stage that writes it (`graspx run --force <stage>`)"
+            }
+            Origin::Supplied => "convert the column, or select only columns of that type",
+        }
+    }
+
+    fn null_fix(self) -> &'static str {
+        match self {
+            Origin::Artifact => "it must always have a value",
+            Origin::Supplied => "fill or drop the row",
+        }
+    }
+}
+
+/// Why a table could not be read. Rows are numbered as the table's [`Origin`] says.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TableError {
     #[error(
-        "{file}: column `{column}` is missing (found: {found}); the file was written by another graspx version or another stage: re-run the stage that writes it (`graspx run --force <stage>`)"
+        "{file}: column `{column}` is missing (found: {found}){hint}; {fix}",
+        hint = suggestion.as_ref().map(|near| format!(" (did you mean `{near}`?)")).unwrap_or_default(),
+        fix = origin.missing_fix()
     )]
     MissingColumn {
         file: String,
         column: String,
         found: String,
+        /// The found column closest to `column`, if one is close enough to be a typo.
+        suggestion: Option<String>,
+        origin: Origin,
     },
     #[error(
-        "{file}: column `{column}` is {found}, expected {expected}; the file is from an incompatible graspx version: re-run the stage that writes it (`graspx run --force <stage>`)"
+        "{file}: column `{column}` is {found}, expected {expected}; {fix}",
+        fix = origin.type_fix()
     )]
     WrongType {
         file: String,
         column: String,
         expected: String,
         found: String,
+        origin: Origin,
     },
-    #[error("{file}: column `{column}` is empty (null) in row {row}; it must always have a value")]
+    #[error(
+        "{file}: column `{column}` is empty (null) in row {row}; {fix}",
+        fix = origin.null_fix()
+    )]
     Null {
         file: String,
         column: String,
         row: usize,
+        origin: Origin,
     },
     #[error("{file}: column `{column}`, row {row}: {problem}")]
     Invalid {
@@ -59,12 +120,30 @@ pub enum TableError {
 pub struct Table<'a> {
     file: &'a str,
     batch: &'a RecordBatch,
+    origin: Origin,
 }
 
 impl<'a> Table<'a> {
-    /// `file` is how errors name the table: usually its path, or an artifact's file name.
+    /// An artifact graspx wrote; `file` is how errors name the table: usually its path, or
+    /// the artifact's file name.
     pub fn new(file: &'a str, batch: &'a RecordBatch) -> Self {
-        Self { file, batch }
+        Self {
+            file,
+            batch,
+            origin: Origin::Artifact,
+        }
+    }
+
+    /// A table the user supplied (rows numbered from 1, fixes that say to edit the file).
+    pub fn supplied(file: &'a str, batch: &'a RecordBatch) -> Self {
+        Self {
+            origin: Origin::Supplied,
+            ..Self::new(file, batch)
+        }
+    }
+
+    pub fn origin(&self) -> Origin {
+        self.origin
     }
 
     pub fn file(&self) -> &'a str {
@@ -84,22 +163,29 @@ impl<'a> Table<'a> {
         self.batch.column_by_name(column).is_some()
     }
 
+    /// The table's column names, in order.
+    pub fn names(&self) -> Vec<&'a str> {
+        let fields = self.batch.schema_ref().fields();
+        fields.iter().map(|f| f.name().as_str()).collect()
+    }
+
     /// The column's array, of any type (for readers that accept several types).
     pub fn any(&self, column: &str) -> Result<&'a ArrayRef, TableError> {
         self.batch
             .column_by_name(column)
-            .ok_or_else(|| TableError::MissingColumn {
-                file: self.file.to_owned(),
-                column: column.to_owned(),
-                found: self
-                    .batch
-                    .schema_ref()
-                    .fields()
-                    .iter()
-                    .map(|f| f.name().as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            })
+            .ok_or_else(|| self.missing(column))
+    }
+
+    /// The error for a column the table does not have.
+    pub fn missing(&self, column: &str) -> TableError {
+        let names = self.names();
+        TableError::MissingColumn {
+            file: self.file.to_owned(),
+            column: column.to_owned(),
+            suggestion: did_you_mean(column, names.iter().copied()).map(str::to_owned),
+            found: names.join(", "),
+            origin: self.origin,
+        }
     }
 
     /// The column's array as `A`, or a located type error.
@@ -117,6 +203,7 @@ impl<'a> Table<'a> {
             file: self.file,
             name: Cow::Owned(column.to_owned()),
             array: self.array::<A>(column)?,
+            origin: self.origin,
         })
     }
 
@@ -172,15 +259,27 @@ impl<'a> Table<'a> {
             column: column.to_owned(),
             expected: expected.to_owned(),
             found: found.data_type().to_string(),
+            origin: self.origin,
         }
     }
 
-    /// The error for a cell whose value is present but not acceptable.
+    /// The error for an empty cell (`row` is the row's index).
+    pub fn null(&self, column: &str, row: usize) -> TableError {
+        TableError::Null {
+            file: self.file.to_owned(),
+            column: column.to_owned(),
+            row: self.origin.row_number(row),
+            origin: self.origin,
+        }
+    }
+
+    /// The error for a cell whose value is present but not acceptable (`row` is the row's
+    /// index).
     pub fn invalid(&self, column: &str, row: usize, problem: impl Display) -> TableError {
         TableError::Invalid {
             file: self.file.to_owned(),
             column: column.to_owned(),
-            row,
+            row: self.origin.row_number(row),
             problem: problem.to_string(),
         }
     }
@@ -228,6 +327,7 @@ pub struct Column<'a, A> {
     file: &'a str,
     name: Cow<'a, str>,
     array: &'a A,
+    origin: Origin,
 }
 
 impl<'a, A: TypedArray> Column<'a, A> {
@@ -249,7 +349,8 @@ impl<'a, A: TypedArray> Column<'a, A> {
             Err(TableError::Null {
                 file: self.file.to_owned(),
                 column: self.name.clone().into_owned(),
-                row,
+                row: self.origin.row_number(row),
+                origin: self.origin,
             })
         } else {
             Ok(self.array.value_at(row))
@@ -261,17 +362,27 @@ impl<'a, A: TypedArray> Column<'a, A> {
         (!self.array.is_null(row)).then(|| self.array.value_at(row))
     }
 
+    /// The whole array, once no cell is empty (the first empty one is the error): for readers
+    /// that then take values at rows they pick.
+    pub fn complete(&self) -> Result<&'a A, TableError> {
+        match (0..self.array.len()).find(|&row| self.array.is_null(row)) {
+            Some(row) => self.get(row).map(|_| self.array),
+            None => Ok(self.array),
+        }
+    }
+
     /// Every cell's value; any empty cell is an error.
     pub fn values(&self) -> Result<Vec<A::Value<'a>>, TableError> {
         (0..self.array.len()).map(|row| self.get(row)).collect()
     }
 
-    /// The error for a cell whose value is present but not acceptable.
+    /// The error for a cell whose value is present but not acceptable (`row` is the row's
+    /// index).
     pub fn invalid(&self, row: usize, problem: impl Display) -> TableError {
         TableError::Invalid {
             file: self.file.to_owned(),
             column: self.name.clone().into_owned(),
-            row,
+            row: self.origin.row_number(row),
             problem: problem.to_string(),
         }
     }
@@ -357,7 +468,8 @@ mod tests {
             TableError::Null {
                 file: "x.parquet".into(),
                 column: "count".into(),
-                row: 1
+                row: 1,
+                origin: Origin::Artifact,
             }
         );
 
@@ -376,5 +488,33 @@ mod tests {
             &[1.0, 2.0, 3.0, 4.0]
         );
         assert!(table.fixed_f64_lists("pair", 3).is_err());
+    }
+
+    #[test]
+    fn a_supplied_table_numbers_rows_from_one_and_suggests_the_column_meant() {
+        let batch = batch();
+        let table = Table::supplied("grasps.csv", &batch);
+        let missing = table.strings("shap").unwrap_err().to_string();
+        assert!(
+            missing.starts_with(
+                "grasps.csv: column `shap` is missing (found: shape, count, pair) (did you mean `shape`?); add the column"
+            ),
+            "{missing}"
+        );
+        let null = table.u32s("count").unwrap().get(1).unwrap_err().to_string();
+        assert_eq!(
+            null,
+            "grasps.csv: column `count` is empty (null) in row 2; fill or drop the row"
+        );
+        let invalid = table.strings("shape").unwrap().parse::<Shape>(1).unwrap_err();
+        assert!(
+            invalid.to_string().starts_with("grasps.csv: column `shape`, row 2:"),
+            "{invalid}"
+        );
+        let wrong = table.bools("shape").unwrap_err().to_string();
+        assert!(
+            wrong.contains("`shape` is Utf8, expected Boolean; convert the column"),
+            "{wrong}"
+        );
     }
 }

@@ -26,7 +26,7 @@ use crate::dataset::measured::{MeasuredFile, MeasuredOptions, read_measured};
 use crate::dataset::model::classifier_parameters;
 use crate::engine::atomic::write_file_atomic;
 use crate::engine::parquet_io::{read_parquet, write_parquet_atomic};
-use crate::engine::{Stage, StageContext, StageId, StageOutput, StageRecord};
+use crate::engine::{self, Stage, StageContext, StageId, StageOutput, StageRecord};
 use crate::extract::stage::METRICS_FILE;
 use crate::manifest::{
     ClassifierSection, EvaluateSection, Manifest, NoiseSection, PlotFormat, SelectSection,
@@ -359,8 +359,9 @@ impl EvaluateStage {
         }
         .design();
         let episodes = ctx.input_file(StageId::Simulate, EPISODES_FILE)?;
-        let candidates = gallery::candidates(&read_parquet(&episodes)?)
-            .with_context(|| format!("{}", episodes.display()))?;
+        let batch = read_parquet(&episodes)?;
+        let file = episodes.display().to_string();
+        let candidates = gallery::candidates(&engine::Table::new(&file, &batch))?;
         let picked = gallery::pick(&self.simulate.shapes, &candidates);
         let drawable = picked.iter().filter(|(_, _, pick)| pick.is_some()).count();
         let progress = ctx.progress("pictures", drawable as u64);
@@ -557,7 +558,8 @@ impl Stage for EvaluateStage {
         }
         if self.simulate.replay.dataset.is_some() {
             let path = ctx.input_file(StageId::Simulate, REPLAYS_FILE)?;
-            let outcomes = replay::read_outcomes(&read_parquet(&path)?)?;
+            let (batch, file) = (read_parquet(&path)?, path.display().to_string());
+            let outcomes = replay::read_outcomes(&engine::Table::new(&file, &batch))?;
             let (table, summary) =
                 replays::replay_table(&outcomes, self.simulate.replay.closing_speed);
             evaluation.tables.insert(table.stem.clone(), table);

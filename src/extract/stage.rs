@@ -5,10 +5,9 @@ use anyhow::Context;
 use serde_json::json;
 
 use crate::engine::parquet_io::{read_parquet, write_parquet_atomic};
-use crate::engine::{Stage, StageContext, StageId, StageOutput};
+use crate::engine::{Stage, StageContext, StageId, StageOutput, Table};
 use crate::extract::table::{canonical_groups, metrics_batch, metrics_schema};
 use crate::manifest::{ExtractSection, Moment};
-use crate::simulate::table::bool_column;
 
 /// The file the simulate stage writes and this stage reads.
 pub const EPISODES_FILE: &str = "episodes.parquet";
@@ -47,13 +46,17 @@ impl Stage for ExtractStage {
         let all = read_parquet(&input)?;
         // Attempts the class balance did not record are kept in episodes.parquet for the
         // natural success rates; they are not data.
-        let recorded = bool_column(&all, "recorded")?;
-        let episodes = arrow::compute::filter_record_batch(&all, recorded)?;
+        let file = input.display().to_string();
+        let recorded = Table::new(&file, &all).bools("recorded")?;
+        let episodes = arrow::compute::filter_record_batch(&all, recorded.array())?;
         let metrics = metrics_batch(&episodes, &self.section.groups, self.section.moment)
             .with_context(|| format!("computing metrics from {}", input.display()))?;
         let schema = metrics_schema(&self.section.groups);
         let rows = write_parquet_atomic(&ctx.output_file(METRICS_FILE), &schema, &[metrics])?;
-        let near_missing = bool_column(&episodes, "near_found")?.false_count();
+        let near_missing = Table::new(&file, &episodes)
+            .bools("near_found")?
+            .array()
+            .false_count();
         if self.section.moment == Moment::NearContact && near_missing > 0 {
             ctx.note(&format!(
                 "extract: {near_missing} of {rows} attempts never came within the near-contact \

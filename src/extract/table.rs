@@ -12,9 +12,13 @@ use arrow::array::{Array, ArrayRef, Float64Array, RecordBatch};
 use arrow::datatypes::{DataType, Field, Schema, SchemaRef};
 use rayon::prelude::*;
 
+use crate::dataset::measured::LABEL_COLUMN;
+use crate::engine::{Table, TableError};
 use crate::extract::metrics::{self, RowContext};
+use crate::geometry::{mat3_at, vec3_at};
 use crate::manifest::Moment;
-use crate::simulate::table::{self as episodes, TableError};
+use crate::simulate::stage::EPISODES_FILE;
+use crate::simulate::table::read_moments;
 use crate::vocabulary::registry::{MetricColumn, MetricGroup};
 
 /// The columns copied unchanged from `episodes.parquet`, with their types.
@@ -24,7 +28,7 @@ pub const IDENTITY_COLUMNS: [(&str, DataType); 8] = [
     ("size", DataType::Utf8),
     ("orientation", DataType::Utf8),
     ("config_index", DataType::UInt32),
-    ("success", DataType::Boolean),
+    (LABEL_COLUMN, DataType::Boolean),
     ("unstable", DataType::Boolean),
     ("near_found", DataType::Boolean),
 ];
@@ -34,12 +38,6 @@ pub const IDENTITY_COLUMNS: [(&str, DataType); 8] = [
 pub enum MetricsTableError {
     #[error(transparent)]
     Episodes(#[from] TableError),
-    #[error("episodes column {column:?} has type {found}, expected {expected}")]
-    WrongType {
-        column: &'static str,
-        found: String,
-        expected: String,
-    },
     #[error("extract needs at least one metric group (check [extract] groups in the manifest)")]
     NoGroups,
     // Carries the Arrow error's text, so not also as `source()` (it would print twice).
@@ -93,43 +91,32 @@ fn column_metadata(group: MetricGroup, column: &MetricColumn) -> HashMap<String,
 }
 
 fn identity_column(
-    batch: &RecordBatch,
+    table: &Table<'_>,
     name: &'static str,
     expected: &DataType,
-) -> Result<ArrayRef, MetricsTableError> {
-    let array = batch
-        .column_by_name(name)
-        .ok_or_else(|| TableError::MissingColumn(name.to_owned()))?;
+) -> Result<ArrayRef, TableError> {
+    let array = table.any(name)?;
     if array.data_type() != expected {
-        return Err(MetricsTableError::WrongType {
-            column: name,
-            found: array.data_type().to_string(),
-            expected: expected.to_string(),
-        });
+        return Err(table.wrong_type(name, &expected.to_string(), array));
     }
     Ok(Arc::clone(array))
 }
 
-fn row_contexts(batch: &RecordBatch) -> Result<Vec<RowContext>, MetricsTableError> {
-    let sizes = episodes::list_values(batch, "object_size", 3)?;
-    let positions = episodes::list_values(batch, "start_palm_pos", 3)?;
-    let rotations = episodes::list_values(batch, "start_palm_mat", 9)?;
-    let vec3 =
-        |values: &[f64], row: usize| [values[3 * row], values[3 * row + 1], values[3 * row + 2]];
-    Ok((0..batch.num_rows())
-        .map(|row| {
-            let mut start_palm_mat = [0.0; 9];
-            start_palm_mat.copy_from_slice(&rotations[9 * row..9 * row + 9]);
-            RowContext {
-                object_size: vec3(sizes, row),
-                start_palm_pos: vec3(positions, row),
-                start_palm_mat,
-            }
+fn row_contexts(table: &Table<'_>) -> Result<Vec<RowContext>, TableError> {
+    let sizes = table.fixed_f64_lists("object_size", 3)?;
+    let positions = table.fixed_f64_lists("start_palm_pos", 3)?;
+    let rotations = table.fixed_f64_lists("start_palm_mat", 9)?;
+    Ok((0..table.rows())
+        .map(|row| RowContext {
+            object_size: vec3_at(sizes, row),
+            start_palm_pos: vec3_at(positions, row),
+            start_palm_mat: mat3_at(rotations, row),
         })
         .collect())
 }
 
-/// Computes the metrics of `groups` at `moment` for every row of an episodes batch.
+/// Computes the metrics of `groups` at `moment` for every row of an episodes batch (errors name
+/// it `episodes.parquet`).
 pub fn metrics_batch(
     episodes_batch: &RecordBatch,
     groups: &[MetricGroup],
@@ -139,12 +126,13 @@ pub fn metrics_batch(
     if groups.is_empty() {
         return Err(MetricsTableError::NoGroups);
     }
+    let table = Table::new(EPISODES_FILE, episodes_batch);
     let mut columns: Vec<ArrayRef> = IDENTITY_COLUMNS
         .iter()
-        .map(|(name, data_type)| identity_column(episodes_batch, name, data_type))
+        .map(|(name, data_type)| identity_column(&table, name, data_type))
         .collect::<Result<_, _>>()?;
-    let moments = episodes::read_moments(episodes_batch, moment_prefix(moment))?;
-    let contexts = row_contexts(episodes_batch)?;
+    let moments = read_moments(&table, moment_prefix(moment))?;
+    let contexts = row_contexts(&table)?;
     let width: usize = groups.iter().map(|group| group.value_count()).sum();
     let rows: Vec<Vec<f64>> = moments
         .par_iter()

@@ -7,12 +7,12 @@ use std::fmt::Write as _;
 use super::camera::CameraView;
 use super::offscreen::{Offscreen, RenderError};
 use super::state::{RenderMoment, attempt_state};
+use crate::dataset::measured::LABEL_COLUMN;
+use crate::engine::{Table, TableError};
 use crate::geometry;
-use arrow::record_batch::RecordBatch;
 
 use crate::simulate::design::Design;
 use crate::simulate::plan::{AttemptKey, AttemptPlan, FingerMotion};
-use crate::simulate::table;
 use crate::vocabulary::Shape;
 
 /// Image size of the gallery's pictures (px).
@@ -57,31 +57,28 @@ pub struct Candidate {
 
 /// The recorded, stable attempts of an `episodes.parquet` batch, in episode order: the rows the
 /// metrics table and the classifiers are made of.
-pub fn candidates(batch: &RecordBatch) -> anyhow::Result<Vec<Candidate>> {
-    let episode = table::u64_column(batch, "episode")?;
-    let (shape, size) = (
-        table::string_column(batch, "shape")?,
-        table::string_column(batch, "size")?,
-    );
-    let orientation = table::string_column(batch, "orientation")?;
-    let attempt = table::u32_column(batch, "attempt_in_config")?;
-    let success = table::bool_column(batch, "success")?;
-    let unstable = table::bool_column(batch, "unstable")?;
-    let recorded = table::bool_column(batch, "recorded")?;
+pub fn candidates(table: &Table<'_>) -> Result<Vec<Candidate>, TableError> {
+    let episode = table.u64s("episode")?;
+    let (shape, size) = (table.strings("shape")?, table.strings("size")?);
+    let orientation = table.strings("orientation")?;
+    let attempt = table.u32s("attempt_in_config")?;
+    let success = table.bools(LABEL_COLUMN)?;
+    let unstable = table.bools("unstable")?;
+    let recorded = table.bools("recorded")?;
     let mut out = Vec::new();
-    for row in 0..batch.num_rows() {
-        if !recorded.value(row) || unstable.value(row) {
+    for row in 0..table.rows() {
+        if !recorded.get(row)? || unstable.get(row)? {
             continue;
         }
         out.push(Candidate {
-            episode: episode.value(row),
+            episode: episode.get(row)?,
             key: AttemptKey {
-                shape: shape.value(row).parse()?,
-                size: size.value(row).parse()?,
-                orientation: orientation.value(row).parse()?,
-                attempt: u64::from(attempt.value(row)),
+                shape: shape.parse(row)?,
+                size: size.parse(row)?,
+                orientation: orientation.parse(row)?,
+                attempt: u64::from(attempt.get(row)?),
             },
-            success: success.value(row),
+            success: success.get(row)?,
         });
     }
     out.sort_by_key(|c| c.episode);

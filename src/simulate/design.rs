@@ -17,6 +17,8 @@ use std::ops::Range;
 
 use arrow::record_batch::RecordBatch;
 
+use crate::dataset::measured::LABEL_COLUMN;
+use crate::engine::Table;
 use crate::scene::objects::ObjectGeometry;
 use crate::simulate::attempt::{self, Protocol};
 use crate::simulate::plan::{AttemptKey, AttemptPlan, PlanRanges};
@@ -354,10 +356,10 @@ impl StreamOutcomes {
             return Ok(());
         }
         let key = (self.file.shape, self.file.size, self.orientation);
+        let file = format!("the attempt cache of {} {} {}", key.0, key.1, key.2);
         for batch in store.attempts(design, key, self.len()..count, tick)? {
-            let success = table::bool_column(&batch, "success")?;
-            self.success
-                .extend(success.iter().map(|v| v.unwrap_or(false)));
+            let success = Table::new(&file, &batch).bools(LABEL_COLUMN)?.values()?;
+            self.success.extend(success);
             self.batches.push(batch);
         }
         Ok(())

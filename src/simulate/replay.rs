@@ -19,7 +19,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use arrow::array::{
-    Array, ArrayRef, BooleanArray, Float64Array, RecordBatch, StringArray, UInt32Array,
+    ArrayRef, BooleanArray, Float64Array, RecordBatch, StringArray, UInt32Array,
 };
 use arrow::datatypes::{DataType, Field, Schema, SchemaRef};
 use rayon::prelude::*;
@@ -29,13 +29,13 @@ use crate::dataset::measured::{
     self, LABEL_COLUMN, MeasuredError, MeasuredOptions, kept_rows, parsed_cells, required_cells,
     row_objects,
 };
+use crate::engine::{Table, TableError};
 use crate::geometry::{self, Vec3};
 use crate::manifest::ReplaySection;
 use crate::scene::pose;
 use crate::simulate::attempt::{self, Episode};
 use crate::simulate::design::Design;
 use crate::simulate::plan::{AttemptKey, AttemptPlan, FingerCommand, FingerMotion};
-use crate::simulate::table::{self, TableError};
 use crate::simulate::world::World;
 use crate::vocabulary::{Orientation, Shape, Size};
 
@@ -109,11 +109,12 @@ pub fn read_start_poses(
                 })
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let objects = row_objects(path, &batch, &kept, PURPOSE)?;
-    let orientations: Vec<Orientation> =
-        parsed_cells(path, &batch, &kept, ORIENTATION_COLUMN, PURPOSE)?;
-    let trials = required_cells(path, &batch, &kept, TRIAL_COLUMN, PURPOSE)?;
-    let reference = reference_outcomes(path, &batch, section)?;
+    let file = path.display().to_string();
+    let data = Table::supplied(&file, &batch);
+    let objects = row_objects(&data, &kept, PURPOSE)?;
+    let orientations: Vec<Orientation> = parsed_cells(&data, &kept, ORIENTATION_COLUMN, PURPOSE)?;
+    let trials = required_cells(&data, &kept, TRIAL_COLUMN, PURPOSE)?;
+    let reference = reference_outcomes(&data, section)?;
     Ok((0..kept.len())
         .map(|i| {
             let (shape, size) = objects[i];
@@ -137,26 +138,18 @@ pub fn read_start_poses(
 
 /// (shape, size, trial, success) of the reference simulator's rows, if `reference_filter` is set.
 fn reference_outcomes(
-    path: &Path,
-    batch: &RecordBatch,
+    data: &Table<'_>,
     section: &ReplaySection,
 ) -> Result<Vec<(Shape, Size, String, bool)>, MeasuredError> {
     if section.reference_filter.is_empty() {
         return Ok(Vec::new());
     }
-    let kept = kept_rows(path, batch, &section.reference_filter, REFERENCE_FILTER_KEY)?;
-    let objects = row_objects(path, batch, &kept, PURPOSE)?;
-    let trials = required_cells(path, batch, &kept, TRIAL_COLUMN, PURPOSE)?;
-    let label =
-        batch
-            .column_by_name(LABEL_COLUMN)
-            .ok_or_else(|| MeasuredError::RequiredColumn {
-                path: path.to_path_buf(),
-                column: LABEL_COLUMN,
-                purpose: PURPOSE,
-                hint: " (each grasp's outcome, true/false)".to_owned(),
-            })?;
-    let labels = crate::classifier::label_values(path, LABEL_COLUMN, label)?;
+    let kept = kept_rows(data, &section.reference_filter, REFERENCE_FILTER_KEY)?;
+    let objects = row_objects(data, &kept, PURPOSE)?;
+    let trials = required_cells(data, &kept, TRIAL_COLUMN, PURPOSE)?;
+    let labels = crate::classifier::label_values(data, LABEL_COLUMN).map_err(
+        MeasuredError::needs(PURPOSE, LABEL_COLUMN, " (each grasp's outcome, true/false)"),
+    )?;
     Ok(kept
         .iter()
         .zip(objects)
@@ -255,7 +248,7 @@ pub fn replays_schema() -> SchemaRef {
         palm_m("placed_obj_pos.y"),
         palm_m("placed_obj_pos.z"),
         f64_field("back_off"),
-        Field::new("success", DataType::Boolean, false),
+        Field::new(LABEL_COLUMN, DataType::Boolean, false),
         text("lift_end"),
         f64_field("object_peak_height"),
         Field::new("closed.finger_contacts", DataType::UInt32, false),
@@ -316,34 +309,23 @@ pub struct ReplayOutcome {
     pub back_off: f64,
 }
 
-/// Reads the rows of a `replays.parquet` batch.
-pub fn read_outcomes(batch: &RecordBatch) -> Result<Vec<ReplayOutcome>, TableError> {
-    let shapes = table::string_column(batch, "shape")?;
-    let sizes = table::string_column(batch, "size")?;
-    let real = table::bool_column(batch, "real_success")?;
-    let reference = table::bool_column(batch, "reference_success")?;
-    let success = table::bool_column(batch, "success")?;
-    let back_off = table::f64_column(batch, "back_off")?;
-    let name = |column: &str, text: &str| TableError::WrongType {
-        column: column.to_owned(),
-        found: format!("`{text}`"),
-        expected: format!("a {column} name"),
-    };
-    (0..batch.num_rows())
+/// Reads the rows of a `replays.parquet` table.
+pub fn read_outcomes(table: &Table<'_>) -> Result<Vec<ReplayOutcome>, TableError> {
+    let shapes = table.strings("shape")?;
+    let sizes = table.strings("size")?;
+    let real = table.bools("real_success")?;
+    let reference = table.bools("reference_success")?;
+    let success = table.bools(LABEL_COLUMN)?;
+    let back_off = table.f64s("back_off")?;
+    (0..table.rows())
         .map(|row| {
             Ok(ReplayOutcome {
-                shape: shapes
-                    .value(row)
-                    .parse()
-                    .map_err(|_| name("shape", shapes.value(row)))?,
-                size: sizes
-                    .value(row)
-                    .parse()
-                    .map_err(|_| name("size", sizes.value(row)))?,
-                real_success: real.value(row),
-                reference_success: (!reference.is_null(row)).then(|| reference.value(row)),
-                success: success.value(row),
-                back_off: back_off.value(row),
+                shape: shapes.parse(row)?,
+                size: sizes.parse(row)?,
+                real_success: real.get(row)?,
+                reference_success: reference.optional(row),
+                success: success.get(row)?,
+                back_off: back_off.get(row)?,
             })
         })
         .collect()

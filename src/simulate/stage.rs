@@ -11,9 +11,9 @@
 use rayon::prelude::*;
 use serde_json::json;
 
-use crate::dataset::measured::MeasuredFile;
+use crate::dataset::measured::{LABEL_COLUMN, MeasuredFile};
 use crate::engine::parquet_io::{read_parquet, write_parquet_atomic};
-use crate::engine::{Chunking, Stage, StageContext, StageId, StageOutput};
+use crate::engine::{Chunking, Stage, StageContext, StageId, StageOutput, Table};
 use crate::manifest::Manifest;
 use crate::manifest::SimulateSection;
 use crate::simulate::attempt::Protocol;
@@ -288,18 +288,23 @@ struct Summary {
 
 fn summarise(path: &std::path::Path) -> anyhow::Result<Summary> {
     let batch = crate::engine::parquet_io::read_parquet(path)?;
-    let count = |name: &str| -> anyhow::Result<u64> {
-        Ok(table::bool_column(&batch, name)?.true_count() as u64)
+    let file = path.display().to_string();
+    let table = Table::new(&file, &batch);
+    let success = table.bools(LABEL_COLUMN)?;
+    let recorded = table.bools("recorded")?;
+    let unstable = table.bools("unstable")?;
+    let mut summary = Summary {
+        successes: 0,
+        recorded: 0,
+        recorded_successes: 0,
+        unstable: 0,
     };
-    let success = table::bool_column(&batch, "success")?;
-    let recorded = table::bool_column(&batch, "recorded")?;
-    let recorded_successes = (0..batch.num_rows())
-        .filter(|&row| recorded.value(row) && success.value(row))
-        .count() as u64;
-    Ok(Summary {
-        successes: count("success")?,
-        recorded: count("recorded")?,
-        recorded_successes,
-        unstable: count("unstable")?,
-    })
+    for row in 0..table.rows() {
+        let (success, recorded) = (success.get(row)?, recorded.get(row)?);
+        summary.successes += u64::from(success);
+        summary.recorded += u64::from(recorded);
+        summary.recorded_successes += u64::from(recorded && success);
+        summary.unstable += u64::from(unstable.get(row)?);
+    }
+    Ok(summary)
 }

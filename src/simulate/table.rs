@@ -13,12 +13,14 @@
 use std::sync::Arc;
 
 use arrow::array::{
-    Array, ArrayRef, BooleanArray, FixedSizeListArray, Float64Array, RecordBatch, StringArray,
+    ArrayRef, BooleanArray, FixedSizeListArray, Float64Array, RecordBatch, StringArray,
     UInt32Array, UInt64Array,
 };
 use arrow::datatypes::{DataType, Field, Schema, SchemaRef};
 
-use crate::geometry::{Mat3, Vec3};
+use crate::dataset::measured::LABEL_COLUMN;
+use crate::engine::{Table, TableError};
+use crate::geometry::{Mat3, Vec3, mat3_at, vec3_at};
 use crate::simulate::attempt::{Episode, Moment};
 
 /// The two saved moments, as column prefixes.
@@ -81,7 +83,7 @@ pub fn attempt_schema(nq: usize, nv: usize) -> SchemaRef {
         Field::new("object_size", fsl(3), false),
         Field::new("start_palm_pos", fsl(3), false),
         Field::new("start_palm_mat", fsl(9), false),
-        Field::new("success", DataType::Boolean, false),
+        Field::new(LABEL_COLUMN, DataType::Boolean, false),
         Field::new("lift_end", DataType::Utf8, false),
         Field::new("lift_time", DataType::Float64, false),
         Field::new("object_peak_height", DataType::Float64, false),
@@ -312,95 +314,6 @@ impl From<&Moment> for SavedMoment {
     }
 }
 
-/// Why a table could not be read as episodes.
-#[derive(Debug, thiserror::Error)]
-pub enum TableError {
-    #[error(
-        "simulate table (episodes or replays) has no column {0:?} (was it written by this graspx version?)"
-    )]
-    MissingColumn(String),
-    #[error("simulate table column {column:?} has type {found}, expected {expected}")]
-    WrongType {
-        column: String,
-        found: String,
-        expected: String,
-    },
-}
-
-fn column<'a, T: 'static>(
-    batch: &'a RecordBatch,
-    name: &str,
-    expected: &str,
-) -> Result<&'a T, TableError> {
-    let array = batch
-        .column_by_name(name)
-        .ok_or_else(|| TableError::MissingColumn(name.to_owned()))?;
-    array
-        .as_any()
-        .downcast_ref::<T>()
-        .ok_or_else(|| TableError::WrongType {
-            column: name.to_owned(),
-            found: array.data_type().to_string(),
-            expected: expected.to_owned(),
-        })
-}
-
-/// Reads a fixed-size list column as rows of `width` values.
-pub fn list_values<'a>(
-    batch: &'a RecordBatch,
-    name: &str,
-    width: usize,
-) -> Result<&'a [f64], TableError> {
-    let list: &FixedSizeListArray = column(batch, name, "FixedSizeList<Float64>")?;
-    let wrong = || TableError::WrongType {
-        column: name.to_owned(),
-        found: list.data_type().to_string(),
-        expected: format!("FixedSizeList<Float64, {width}>"),
-    };
-    if list.value_length() as usize != width {
-        return Err(wrong());
-    }
-    let values = list
-        .values()
-        .as_any()
-        .downcast_ref::<Float64Array>()
-        .ok_or_else(wrong)?;
-    Ok(&values.values()[list.offset() * width..(list.offset() + list.len()) * width])
-}
-
-pub fn string_column<'a>(
-    batch: &'a RecordBatch,
-    name: &str,
-) -> Result<&'a StringArray, TableError> {
-    column(batch, name, "Utf8")
-}
-
-pub fn u32_column<'a>(batch: &'a RecordBatch, name: &str) -> Result<&'a UInt32Array, TableError> {
-    column(batch, name, "UInt32")
-}
-
-pub fn u64_column<'a>(batch: &'a RecordBatch, name: &str) -> Result<&'a UInt64Array, TableError> {
-    column(batch, name, "UInt64")
-}
-
-pub fn f64_column<'a>(batch: &'a RecordBatch, name: &str) -> Result<&'a Float64Array, TableError> {
-    column(batch, name, "Float64")
-}
-
-pub fn bool_column<'a>(batch: &'a RecordBatch, name: &str) -> Result<&'a BooleanArray, TableError> {
-    column(batch, name, "Boolean")
-}
-
-fn vec3(values: &[f64], row: usize) -> Vec3 {
-    [values[3 * row], values[3 * row + 1], values[3 * row + 2]]
-}
-
-fn mat3(values: &[f64], row: usize) -> Mat3 {
-    let mut m = [0.0; 9];
-    m.copy_from_slice(&values[9 * row..9 * row + 9]);
-    m
-}
-
 fn links(values: &[f64], row: usize) -> [[Vec3; 2]; 3] {
     let base = 18 * row;
     let mut out = [[[0.0; 3]; 2]; 3];
@@ -413,9 +326,10 @@ fn links(values: &[f64], row: usize) -> [[Vec3; 2]; 3] {
     out
 }
 
-/// Reads the moment `prefix` ("closed" or "near") of every row.
-pub fn read_moments(batch: &RecordBatch, prefix: &str) -> Result<Vec<SavedMoment>, TableError> {
-    let c = |name: &str, width| list_values(batch, &format!("{prefix}.{name}"), width);
+/// Reads the moment `prefix` ("closed" or "near") of every row of an episodes (or replays)
+/// table.
+pub fn read_moments(table: &Table<'_>, prefix: &str) -> Result<Vec<SavedMoment>, TableError> {
+    let c = |name: &str, width| table.fixed_f64_lists(&format!("{prefix}.{name}"), width);
     let (palm_pos, palm_mat) = (c("palm_pos", 3)?, c("palm_mat", 9)?);
     let (object_pos, object_mat) = (c("object_pos", 3)?, c("object_mat", 9)?);
     let (slides, proximal, distal) = (c("slides", 3)?, c("proximal", 3)?, c("distal", 3)?);
@@ -424,18 +338,18 @@ pub fn read_moments(batch: &RecordBatch, prefix: &str) -> Result<Vec<SavedMoment
         c("link_tips", 18)?,
         c("rangefinders", 17)?,
     );
-    Ok((0..batch.num_rows())
+    Ok((0..table.rows())
         .map(|row| {
             let mut rangefinders = [0.0; 17];
             rangefinders.copy_from_slice(&ranges[17 * row..17 * row + 17]);
             SavedMoment {
-                palm_pos: vec3(palm_pos, row),
-                palm_mat: mat3(palm_mat, row),
-                object_pos: vec3(object_pos, row),
-                object_mat: mat3(object_mat, row),
-                slides: vec3(slides, row),
-                proximal: vec3(proximal, row),
-                distal: vec3(distal, row),
+                palm_pos: vec3_at(palm_pos, row),
+                palm_mat: mat3_at(palm_mat, row),
+                object_pos: vec3_at(object_pos, row),
+                object_mat: mat3_at(object_mat, row),
+                slides: vec3_at(slides, row),
+                proximal: vec3_at(proximal, row),
+                distal: vec3_at(distal, row),
                 link_centres: links(centres, row),
                 link_tips: links(tips, row),
                 rangefinders,
