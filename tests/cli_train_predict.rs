@@ -322,7 +322,7 @@ fn predict_needs_the_models_columns() {
     ]);
     assert_eq!(out.status.code(), Some(2));
     assert!(
-        stderr(&out).contains("no column `noise`"),
+        stderr(&out).contains("other.csv: column `noise` is missing (found: a, b)"),
         "{}",
         stderr(&out)
     );

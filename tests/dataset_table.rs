@@ -79,3 +79,42 @@ fn a_missing_group_and_a_non_finite_stable_value_are_reported_by_name() {
         "{text}"
     );
 }
+
+#[test]
+fn a_missing_label_and_an_empty_metric_cell_are_located_table_errors() {
+    let batch = dataset_synthetic::metrics_batch(60, 1);
+    let without: Vec<usize> = (0..batch.num_columns())
+        .filter(|&i| batch.schema().field(i).name() != "success")
+        .collect();
+    let error = MetricsTable::from_batch(&batch.project(&without).unwrap(), Path::new("m.parquet"))
+        .unwrap_err();
+    assert!(matches!(error, DatasetError::Table(_)), "{error}");
+    let text = error.to_string();
+    assert!(
+        text.starts_with("m.parquet: column `success` is missing (found: "),
+        "{text}"
+    );
+    assert!(text.contains("graspx run --force"), "{text}");
+
+    let mut columns = batch.columns().to_vec();
+    let metric = batch.schema().index_of("obj_pos.x").unwrap();
+    let mut values: Vec<Option<f64>> = vec![Some(0.0); 60];
+    values[3] = None;
+    columns[metric] = std::sync::Arc::new(arrow::array::Float64Array::from(values));
+    let schema = arrow::datatypes::Schema::new(
+        batch
+            .schema()
+            .fields()
+            .iter()
+            .map(|f| f.as_ref().clone().with_nullable(true))
+            .collect::<Vec<_>>(),
+    );
+    let holed = arrow::array::RecordBatch::try_new(std::sync::Arc::new(schema), columns).unwrap();
+    let text = MetricsTable::from_batch(&holed, Path::new("m.parquet"))
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        text,
+        "m.parquet: column `obj_pos.x` is empty (null) in row 3; it must always have a value"
+    );
+}

@@ -10,6 +10,7 @@ use std::path::Path;
 use std::sync::OnceLock;
 
 use arrow::array::{Array, RecordBatch};
+use graspx::engine::Table;
 use graspx::engine::parquet_io::{read_parquet, write_parquet_atomic};
 use graspx::engine::{
     Pipeline, ProgressFactory, RunOptions, Stage, StageContext, StageId, StageOutput,
@@ -20,7 +21,6 @@ use graspx::manifest::Manifest;
 use graspx::manifest::{ExtractSection, Moment};
 use graspx::simulate::design::Design;
 use graspx::simulate::stage::SimulateStage;
-use graspx::engine::Table;
 use graspx::vocabulary::registry::{COLUMN_COUNT, MetricGroup};
 
 /// Two shapes that both succeed and fail under the paper's protocol, at the large size, from

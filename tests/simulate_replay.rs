@@ -14,7 +14,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use graspx::engine::parquet_io::read_parquet;
-use graspx::engine::{ProgressFactory, RunOptions};
+use graspx::engine::{ProgressFactory, RunOptions, Table};
 use graspx::manifest::{Manifest, ReplaySection};
 use graspx::pipeline;
 use graspx::simulate::replay::{self, read_outcomes, read_start_poses, replay_all};
@@ -174,8 +174,8 @@ fn the_smoke_experiment_replays_the_real_start_poses_and_reports_the_agreement()
         })
         .unwrap();
     let output = base.path().join(manifest.output_dir());
-    let outcomes =
-        read_outcomes(&read_parquet(&output.join(replay::REPLAYS_FILE)).unwrap()).unwrap();
+    let replays = read_parquet(&output.join(replay::REPLAYS_FILE)).unwrap();
+    let outcomes = read_outcomes(&Table::new(replay::REPLAYS_FILE, &replays)).unwrap();
     assert_eq!(outcomes.len(), 10, "the 10 small boxes");
     assert!(
         outcomes

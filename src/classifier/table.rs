@@ -126,7 +126,12 @@ pub(crate) fn read_batch(path: &Path) -> Result<RecordBatch, ClassifierError> {
 const NUMERIC: &str = "numeric (a number type, or numbers as text)";
 
 /// A cell's text as a number (surrounding blanks ignored).
-pub(crate) fn number(table: &Table<'_>, column: &str, row: usize, text: &str) -> Result<f64, TableError> {
+pub(crate) fn number(
+    table: &Table<'_>,
+    column: &str,
+    row: usize,
+    text: &str,
+) -> Result<f64, TableError> {
     let text = text.trim();
     text.parse::<f64>()
         .map_err(|_| table.invalid(column, row, format!("`{text}` is not a number")))
@@ -134,20 +139,31 @@ pub(crate) fn number(table: &Table<'_>, column: &str, row: usize, text: &str) ->
 
 /// `value`, unless it is not finite (NaN, ±inf): the classifier and the metrics need finite
 /// numbers.
-pub(crate) fn finite(table: &Table<'_>, column: &str, row: usize, value: f64) -> Result<f64, TableError> {
+pub(crate) fn finite(
+    table: &Table<'_>,
+    column: &str,
+    row: usize,
+    value: f64,
+) -> Result<f64, TableError> {
     if value.is_finite() {
         Ok(value)
     } else {
         Err(table.invalid(
             column,
             row,
-            format!("{value} is not a finite number; metrics must be finite (drop or impute the row)"),
+            format!(
+                "{value} is not a finite number; metrics must be finite (drop or impute the row)"
+            ),
         ))
     }
 }
 
 /// A numeric column cast to Float64, or the located type error.
-pub(crate) fn as_floats(table: &Table<'_>, column: &str, array: &ArrayRef) -> Result<ArrayRef, TableError> {
+pub(crate) fn as_floats(
+    table: &Table<'_>,
+    column: &str,
+    array: &ArrayRef,
+) -> Result<ArrayRef, TableError> {
     if !array.data_type().is_numeric() {
         return Err(table.wrong_type(column, NUMERIC, array));
     }
@@ -214,8 +230,9 @@ pub(crate) fn label_values(table: &Table<'_>, column: &str) -> Result<Vec<bool>,
                 .collect()
         }
         _ => {
-            let floats = as_floats(table, column, array)
-                .map_err(|_| table.wrong_type(column, "a label (Boolean, 0/1 or true/false text)", array))?;
+            let floats = as_floats(table, column, array).map_err(|_| {
+                table.wrong_type(column, "a label (Boolean, 0/1 or true/false text)", array)
+            })?;
             floats
                 .as_primitive::<Float64Type>()
                 .values()

@@ -544,4 +544,48 @@ mod tests {
         .to_string();
         assert!(error.contains("did you mean `source`"), "{error}");
     }
+
+    #[test]
+    fn a_missing_or_unreadable_label_is_located_and_says_what_needs_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let none = BTreeMap::new();
+        let options = MeasuredOptions {
+            filter_key: "[evaluate] external_filter",
+            filter: &none,
+            fill_object_size: false,
+        };
+        let path = write(
+            dir.path(),
+            "shape,size,succes,obj_pos.x\nbox,small,true,0.1\n",
+        );
+        let error = read_measured(&path, options).unwrap_err().to_string();
+        assert!(
+            error.contains("column `success` is missing (found: shape, size, succes, obj_pos.x) (did you mean `succes`?)"),
+            "{error}"
+        );
+        assert!(
+            error.contains("the measured dataset needs `success`"),
+            "{error}"
+        );
+
+        let path = write(
+            dir.path(),
+            "shape,size,success,obj_pos.x\nbox,small,true,0.1\nbox,small,maybe,0.2\n",
+        );
+        let error = read_measured(&path, options).unwrap_err().to_string();
+        assert!(
+            error.contains("measured.csv: column `success`, row 2: `maybe` is not a label"),
+            "{error}"
+        );
+
+        let path = write(
+            dir.path(),
+            "shape,size,success,obj_pos.x\nbox,small,true,0.1\nbox,small,false,inf\n",
+        );
+        let error = read_measured(&path, options).unwrap_err().to_string();
+        assert!(
+            error.contains("column `obj_pos.x`, row 2: inf is not a finite number"),
+            "{error}"
+        );
+    }
 }

@@ -484,6 +484,13 @@ mod tests {
         );
 
         assert_eq!(
+            counts.complete().unwrap_err(),
+            counts.get(1).unwrap_err(),
+            "the first empty cell is the error"
+        );
+        assert_eq!(table.strings("shape").unwrap().complete().unwrap().len(), 2);
+
+        assert_eq!(
             table.fixed_f64_lists("pair", 2).unwrap(),
             &[1.0, 2.0, 3.0, 4.0]
         );
@@ -506,9 +513,15 @@ mod tests {
             null,
             "grasps.csv: column `count` is empty (null) in row 2; fill or drop the row"
         );
-        let invalid = table.strings("shape").unwrap().parse::<Shape>(1).unwrap_err();
+        let invalid = table
+            .strings("shape")
+            .unwrap()
+            .parse::<Shape>(1)
+            .unwrap_err();
         assert!(
-            invalid.to_string().starts_with("grasps.csv: column `shape`, row 2:"),
+            invalid
+                .to_string()
+                .starts_with("grasps.csv: column `shape`, row 2:"),
             "{invalid}"
         );
         let wrong = table.bools("shape").unwrap_err().to_string();

@@ -11,6 +11,7 @@ use arrow::datatypes::{DataType, Field, Schema, SchemaRef};
 use arrow::error::ArrowError;
 
 use super::external::Prediction;
+use crate::dataset::measured::LABEL_COLUMN;
 use crate::dataset::score::predicts_success;
 
 pub const PREDICTIONS_FILE: &str = "external_predictions.parquet";
@@ -40,7 +41,11 @@ pub fn predictions_schema() -> SchemaRef {
             DataType::UInt64,
             "The external dataset's data row, counted from 1 below the header.",
         ),
-        field("success", DataType::Boolean, "The row's measured outcome."),
+        field(
+            LABEL_COLUMN,
+            DataType::Boolean,
+            "The row's measured outcome.",
+        ),
         field(
             "p_success",
             DataType::Float64,

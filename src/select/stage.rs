@@ -38,7 +38,7 @@ use crate::stats::MeanSd;
 use crate::vocabulary::registry::MetricGroup;
 
 /// The label every model predicts.
-pub const LABEL: &str = "success";
+pub const LABEL: &str = crate::dataset::measured::LABEL_COLUMN;
 /// Groups the forward selection starts from: the elimination's last two.
 const FORWARD_SEED_GROUPS: usize = 2;
 /// The `eliminated_first` set: the first groups the elimination removed.

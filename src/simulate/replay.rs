@@ -18,9 +18,7 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use arrow::array::{
-    ArrayRef, BooleanArray, Float64Array, RecordBatch, StringArray, UInt32Array,
-};
+use arrow::array::{ArrayRef, BooleanArray, Float64Array, RecordBatch, StringArray, UInt32Array};
 use arrow::datatypes::{DataType, Field, Schema, SchemaRef};
 use rayon::prelude::*;
 
@@ -329,4 +327,65 @@ pub fn read_outcomes(table: &Table<'_>) -> Result<Vec<ReplayOutcome>, TableError
             })
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn outcomes_batch(shape: &str, reference: Option<bool>) -> RecordBatch {
+        RecordBatch::try_from_iter([
+            (
+                "shape",
+                Arc::new(StringArray::from(vec![shape])) as ArrayRef,
+            ),
+            (
+                "size",
+                Arc::new(StringArray::from(vec!["small"])) as ArrayRef,
+            ),
+            (
+                "real_success",
+                Arc::new(BooleanArray::from(vec![true])) as ArrayRef,
+            ),
+            (
+                "reference_success",
+                Arc::new(BooleanArray::from(vec![reference])) as ArrayRef,
+            ),
+            (
+                LABEL_COLUMN,
+                Arc::new(BooleanArray::from(vec![false])) as ArrayRef,
+            ),
+            (
+                "back_off",
+                Arc::new(Float64Array::from(vec![0.002])) as ArrayRef,
+            ),
+        ])
+        .unwrap()
+    }
+
+    #[test]
+    fn outcomes_read_back_and_an_unknown_shape_is_located() {
+        let batch = outcomes_batch("box", None);
+        let outcomes = read_outcomes(&Table::new(REPLAYS_FILE, &batch)).unwrap();
+        assert_eq!(
+            outcomes,
+            [ReplayOutcome {
+                shape: Shape::Box,
+                size: Size::Small,
+                real_success: true,
+                reference_success: None,
+                success: false,
+                back_off: 0.002,
+            }]
+        );
+        let batch = outcomes_batch("bx", Some(true));
+        let error = read_outcomes(&Table::new(REPLAYS_FILE, &batch))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            error.starts_with("replays.parquet: column `shape`, row 0: unknown shape \"bx\""),
+            "{error}"
+        );
+        assert!(error.contains("did you mean \"box\""), "{error}");
+    }
 }
