@@ -224,7 +224,7 @@ pub fn measured_from_batch(
     // Every registry column's kept cells, or None where the dataset did not measure it.
     let mut cells: Vec<Option<Vec<f64>>> = registry::all_columns()
         .iter()
-        .map(|column| match batch.column_by_name(column.name) {
+        .map(|column| match table.any(column.name).ok() {
             Some(array) => measured_cells(&table, options.filter_key, column.name, array, &kept),
             None => Ok(None),
         })

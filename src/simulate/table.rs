@@ -314,16 +314,11 @@ impl From<&Moment> for SavedMoment {
     }
 }
 
+/// Row `row` of an 18-wide links column: per finger, its two links' points.
 fn links(values: &[f64], row: usize) -> [[Vec3; 2]; 3] {
-    let base = 18 * row;
-    let mut out = [[[0.0; 3]; 2]; 3];
-    for (f, finger) in out.iter_mut().enumerate() {
-        for (l, point) in finger.iter_mut().enumerate() {
-            let i = base + 6 * f + 3 * l;
-            *point = [values[i], values[i + 1], values[i + 2]];
-        }
-    }
-    out
+    std::array::from_fn(|finger| {
+        std::array::from_fn(|link| vec3_at(values, 6 * row + 2 * finger + link))
+    })
 }
 
 /// Reads the moment `prefix` ("closed" or "near") of every row of an episodes (or replays)
