@@ -120,13 +120,12 @@ pub enum MeasuredError {
     #[error(transparent)]
     Table(#[from] TableError),
     /// A table problem, with what needed the column.
-    #[error("{error}; {purpose} needs `{column}`{hint}")]
+    #[error("{error}; {purpose} needs `{column}`{hint}", column = error.column())]
     Needs {
-        column: String,
         purpose: &'static str,
         /// What the column holds or how to fix it, e.g. ` (each grasp's outcome, true/false)`.
-        hint: String,
-        error: TableError,
+        hint: &'static str,
+        error: Box<TableError>,
     },
     #[error(
         "{path}: no row matches {key} {filter} (values of the filtered columns: {seen}); correct the filter"
@@ -167,18 +166,15 @@ pub enum MeasuredError {
 }
 
 impl MeasuredError {
-    /// `error`, saying that `purpose` needs `column` (and, in `hint`, what for).
+    /// `error`, saying that `purpose` needs its column (and, in `hint`, what for).
     pub fn needs(
         purpose: &'static str,
-        column: &str,
-        hint: &str,
-    ) -> impl FnOnce(TableError) -> MeasuredError {
-        let (column, hint) = (column.to_owned(), hint.to_owned());
+        hint: &'static str,
+    ) -> impl Fn(TableError) -> MeasuredError {
         move |error| MeasuredError::Needs {
-            column,
             purpose,
             hint,
-            error,
+            error: Box::new(error),
         }
     }
 }
@@ -203,7 +199,6 @@ pub fn measured_from_batch(
     let kept = kept_rows(&table, options.filter, options.filter_key)?;
     let all_labels = label_values(&table, LABEL_COLUMN).map_err(MeasuredError::needs(
         "the measured dataset",
-        LABEL_COLUMN,
         " (the outcome of each measured grasp, true/false)",
     ))?;
     let labels: Vec<bool> = kept.iter().map(|&row| all_labels[row]).collect();
@@ -289,7 +284,6 @@ pub fn kept_rows(
     for (column, wanted) in filter {
         let array = table.any(column).map_err(MeasuredError::needs(
             key,
-            column,
             " (filter on a column the file has)",
         ))?;
         let cells = cell_texts(table, column, array)?;
@@ -400,14 +394,14 @@ pub fn required_cells(
     column: &'static str,
     purpose: &'static str,
 ) -> Result<Vec<String>, MeasuredError> {
-    let needs = || MeasuredError::needs(purpose, column, " in every kept row");
-    let array = table.any(column).map_err(needs())?;
-    let cells = cell_texts(table, column, array).map_err(needs())?;
+    let needs = MeasuredError::needs(purpose, " in every kept row");
+    let array = table.any(column).map_err(&needs)?;
+    let cells = cell_texts(table, column, array).map_err(&needs)?;
     kept.iter()
         .map(|&row| {
             cells[row]
                 .clone()
-                .ok_or_else(|| needs()(table.null(column, row)))
+                .ok_or_else(|| needs(table.null(column, row)))
         })
         .collect()
 }
@@ -427,9 +421,7 @@ where
         .zip(cells)
         .map(|(&row, cell)| {
             cell.parse().map_err(|e: crate::vocabulary::UnknownName| {
-                MeasuredError::needs(purpose, column, " in every kept row")(
-                    table.invalid(column, row, e),
-                )
+                MeasuredError::needs(purpose, " in every kept row")(table.invalid(column, row, e))
             })
         })
         .collect()

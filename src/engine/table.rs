@@ -115,6 +115,18 @@ pub enum TableError {
     },
 }
 
+impl TableError {
+    /// The column the error is about.
+    pub fn column(&self) -> &str {
+        match self {
+            TableError::MissingColumn { column, .. }
+            | TableError::WrongType { column, .. }
+            | TableError::Null { column, .. }
+            | TableError::Invalid { column, .. } => column,
+        }
+    }
+}
+
 /// One Arrow batch and the file it came from (named in every error).
 #[derive(Debug, Clone, Copy)]
 pub struct Table<'a> {

@@ -146,7 +146,7 @@ fn reference_outcomes(
     let objects = row_objects(data, &kept, PURPOSE)?;
     let trials = required_cells(data, &kept, TRIAL_COLUMN, PURPOSE)?;
     let labels = crate::classifier::label_values(data, LABEL_COLUMN).map_err(
-        MeasuredError::needs(PURPOSE, LABEL_COLUMN, " (each grasp's outcome, true/false)"),
+        MeasuredError::needs(PURPOSE, " (each grasp's outcome, true/false)"),
     )?;
     Ok(kept
         .iter()
