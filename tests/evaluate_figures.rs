@@ -5,8 +5,8 @@
 use graspx::evaluate::figures::{SearchSpread, figure_5, figure_6};
 use graspx::evaluate::inputs::{NoiseRow, RepeatRow};
 use graspx::evaluate::plot::Figure;
-use graspx::evaluate::tables::{noise_points, repeated_sets};
 use graspx::stats::MeanSd;
+use graspx::evaluate::tables::{noise_points, repeated_sets};
 
 fn elimination() -> Vec<RepeatRow> {
     let mut rows = Vec::new();
