@@ -10,7 +10,7 @@
 //! above its own line, never from its own line's other modules or from below
 //! (`tests/layering.rs` reads this list and checks every `crate::` path in `src/`):
 //!
-//! 1. `geometry`, `stats`: 3-D vectors and rotations; mean ± sd.
+//! 1. `geometry`, `stats`, `suggest`: 3-D vectors and rotations; mean ± sd; did-you-mean.
 //! 2. `vocabulary`: the closed lists of names (shapes, sizes, orientations, metric groups and
 //!    their columns) and the hand's dimensions.
 //! 3. `manifest`, `engine`: what the user asks for; the cached stage engine, which knows no
@@ -46,6 +46,7 @@ pub mod scene;
 pub mod select;
 pub mod simulate;
 pub mod stats;
+pub mod suggest;
 pub mod vocabulary;
 
 pub use graspx_forest as forest;

@@ -1,6 +1,7 @@
 //! The shared vocabulary: names, order, parsing with did-you-mean, size scales.
 
-use graspx::vocabulary::{Orientation, Shape, Size, did_you_mean};
+use graspx::suggest::did_you_mean;
+use graspx::vocabulary::{Orientation, Shape, Size};
 
 #[test]
 fn shapes_sizes_and_orientations_have_the_papers_names_in_order() {

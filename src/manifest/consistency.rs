@@ -8,7 +8,7 @@ use super::diagnose::{self, KeyPath, Source};
 use super::evaluate::DEFAULT_EVALUATE_FEATURE_SET;
 use super::{Manifest, ManifestError};
 use crate::manifest::select::SelectRun;
-use crate::vocabulary::did_you_mean;
+use crate::suggest::did_you_mean;
 use crate::vocabulary::features::FeatureItem;
 use crate::vocabulary::hand::{SLIDE_CTRL_LIMIT, SLIDE_RANGES};
 use crate::vocabulary::registry::MetricGroup;

@@ -14,7 +14,7 @@ use toml::de::{DeTable, DeValue};
 
 use super::checks::ALLOWED_PREFIX;
 use super::error::{Diagnostic, ErrorKind, ManifestError};
-use crate::vocabulary::did_you_mean;
+use crate::suggest::did_you_mean;
 
 /// The manifest text with the label used in messages.
 #[derive(Clone, Copy)]
