@@ -47,11 +47,7 @@ fn main() {
     let manifest = Manifest::load(&repo.join("experiments/smoke.toml")).expect("smoke manifest");
     pipeline::pipeline(&manifest, dir.path(), ProgressFactory::silent())
         .expect("pipeline")
-        .run(&RunOptions {
-            until: Some(StageId::Extract),
-            force: vec![],
-            jobs: 2,
-        })
+        .run(&RunOptions::with_jobs(2).until(StageId::Extract))
         .expect("smoke run");
     let metrics = dir
         .path()

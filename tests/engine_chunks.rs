@@ -169,10 +169,7 @@ fn chunked_pipeline(
 }
 
 fn two_jobs() -> RunOptions {
-    RunOptions {
-        jobs: 2,
-        ..RunOptions::default()
-    }
+    RunOptions::with_jobs(2)
 }
 
 #[test]
@@ -214,10 +211,7 @@ fn interrupted_chunked_stage_resumes_with_only_the_missing_chunks() {
 
     let uninterrupted = dir.path().join("uninterrupted");
     chunked_pipeline(&uninterrupted, &budget, &computed)
-        .run(&RunOptions {
-            jobs: 1,
-            ..RunOptions::default()
-        })
+        .run(&RunOptions::with_jobs(1))
         .unwrap();
     let resumed_bytes = std::fs::read(interrupted.join("episodes.parquet")).unwrap();
     let clean_bytes = std::fs::read(uninterrupted.join("episodes.parquet")).unwrap();

@@ -45,11 +45,7 @@ fn smoke_until_select(base: &Path) -> PathBuf {
             .unwrap();
     pipeline::pipeline(&manifest, base, ProgressFactory::silent())
         .unwrap()
-        .run(&RunOptions {
-            until: Some(StageId::Select),
-            force: vec![],
-            jobs: 2,
-        })
+        .run(&RunOptions::with_jobs(2).until(StageId::Select))
         .unwrap();
     base.join(manifest.output_dir())
 }

@@ -52,11 +52,7 @@ fn smoke_metrics_are_complete_finite_and_inside_their_physical_ranges() {
     manifest.experiment.output = Some(dir.path().join("smoke"));
     let pipeline =
         pipeline::pipeline(&manifest, dir.path(), ProgressFactory::silent()).expect("pipeline");
-    let options = RunOptions {
-        until: Some(StageId::Extract),
-        force: vec![],
-        jobs: 2,
-    };
+    let options = RunOptions::with_jobs(2).until(StageId::Extract);
     let report = pipeline.run(&options).expect("simulate and extract");
     assert_eq!(report.ran(), [StageId::Simulate, StageId::Extract]);
 

@@ -65,11 +65,7 @@ fn run(dir: &Path, text: &str) -> RunReport {
     Pipeline::new(stages, output)
         .expect("pipeline")
         .with_progress(ProgressFactory::silent())
-        .run(&RunOptions {
-            until: None,
-            force: vec![],
-            jobs: 2,
-        })
+        .run(&RunOptions::with_jobs(2))
         .expect("run")
 }
 

@@ -39,11 +39,7 @@ fn every_smoke_artifact_reads_in_pandas_polars_and_duckdb() {
     let base = tempfile::tempdir().unwrap();
     pipeline::pipeline(&manifest, base.path(), ProgressFactory::silent())
         .unwrap()
-        .run(&RunOptions {
-            until: None,
-            force: vec![],
-            jobs: 2,
-        })
+        .run(&RunOptions::with_jobs(2))
         .unwrap();
     let output = base.path().join(manifest.output_dir());
     let run = std::process::Command::new(&python)

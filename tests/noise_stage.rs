@@ -43,11 +43,7 @@ fn run(dir: &Path, text: &str) -> RunReport {
     Pipeline::new(stages, dir.join("out"))
         .unwrap()
         .with_progress(ProgressFactory::silent())
-        .run(&RunOptions {
-            until: None,
-            force: vec![],
-            jobs: 2,
-        })
+        .run(&RunOptions::with_jobs(2))
         .unwrap()
 }
 

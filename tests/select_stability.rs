@@ -53,11 +53,7 @@ fn run(dir: &Path, manifest: &Manifest) {
     Pipeline::new(stages, dir.join("out"))
         .unwrap()
         .with_progress(ProgressFactory::silent())
-        .run(&RunOptions {
-            until: None,
-            force: vec![],
-            jobs: 2,
-        })
+        .run(&RunOptions::with_jobs(2))
         .unwrap();
 }
 

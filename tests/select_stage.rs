@@ -50,13 +50,7 @@ fn run(dir: &Path, text: &str, jobs: usize) -> RunReport {
     let pipeline = Pipeline::new(stages, dir.join("out"))
         .unwrap()
         .with_progress(ProgressFactory::silent());
-    pipeline
-        .run(&RunOptions {
-            until: None,
-            force: vec![],
-            jobs,
-        })
-        .unwrap()
+    pipeline.run(&RunOptions::with_jobs(jobs)).unwrap()
 }
 
 const OUTPUTS: [&str; 9] = [

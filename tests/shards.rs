@@ -31,11 +31,7 @@ fn pipeline_in(dir: &Path, text: &str) -> Pipeline {
 }
 
 fn until_simulate(jobs: usize) -> RunOptions {
-    RunOptions {
-        until: Some(StageId::Simulate),
-        force: vec![],
-        jobs,
-    }
+    RunOptions::with_jobs(jobs).until(StageId::Simulate)
 }
 
 fn run_shard(pipeline: &Pipeline, index: u64, count: u64) {

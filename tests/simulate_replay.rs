@@ -166,13 +166,7 @@ fn the_smoke_experiment_replays_the_real_start_poses_and_reports_the_agreement()
     let manifest = Manifest::from_str(&text, "smoke+replay.toml").unwrap();
     let base = tempfile::tempdir().unwrap();
     let pipeline = pipeline::pipeline(&manifest, base.path(), ProgressFactory::silent()).unwrap();
-    pipeline
-        .run(&RunOptions {
-            until: None,
-            force: vec![],
-            jobs: 2,
-        })
-        .unwrap();
+    pipeline.run(&RunOptions::with_jobs(2)).unwrap();
     let output = base.path().join(manifest.output_dir());
     let replays = read_parquet(&output.join(replay::REPLAYS_FILE)).unwrap();
     let outcomes = read_outcomes(&Table::new(replay::REPLAYS_FILE, &replays)).unwrap();

@@ -30,12 +30,8 @@ fn manifest(text: &str) -> Manifest {
 fn run(dir: &Path, text: &str, jobs: usize) -> graspx::engine::RunReport {
     let p = pipeline::pipeline(&manifest(text), dir, ProgressFactory::silent()).unwrap();
     // Only simulate: these tests are about it, and the later stages need more attempts.
-    p.run(&RunOptions {
-        until: Some(StageId::Simulate),
-        force: vec![],
-        jobs,
-    })
-    .unwrap()
+    p.run(&RunOptions::with_jobs(jobs).until(StageId::Simulate))
+        .unwrap()
 }
 
 fn episodes(dir: &Path) -> Vec<u8> {

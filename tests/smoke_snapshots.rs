@@ -33,13 +33,7 @@ fn smoke_manifest() -> Manifest {
 /// Runs every stage into `base` and returns the output directory.
 fn run(manifest: &Manifest, base: &Path, jobs: usize) -> PathBuf {
     let pipeline = pipeline::pipeline(manifest, base, ProgressFactory::silent()).unwrap();
-    pipeline
-        .run(&RunOptions {
-            until: None,
-            force: vec![],
-            jobs,
-        })
-        .unwrap();
+    pipeline.run(&RunOptions::with_jobs(jobs)).unwrap();
     base.join(manifest.output_dir())
 }
 

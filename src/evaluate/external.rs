@@ -27,24 +27,38 @@ use crate::dataset::{
 use crate::engine::StageProgress;
 use crate::manifest::{ClassifierSection, NoiseSection, SelectSection};
 use crate::stats::MeanSd;
+use crate::vocabulary::features::{FeatureItem, feature_columns, join_items};
 use crate::vocabulary::registry::MetricColumn;
 
 pub use crate::dataset::measured::LABEL_COLUMN;
 
-/// A feature set to score: its name, its groups or columns (comma-joined) and the columns
+/// A feature set to score: its name, its groups or columns (canonical order) and the columns
 /// they stand for.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SetSpec {
     pub name: String,
-    pub label: String,
+    pub items: Vec<FeatureItem>,
     pub columns: Vec<&'static MetricColumn>,
+}
+
+impl SetSpec {
+    pub fn new(name: impl Into<String>, items: &[FeatureItem]) -> Self {
+        let mut canonical = items.to_vec();
+        canonical.sort();
+        canonical.dedup();
+        Self {
+            name: name.into(),
+            columns: feature_columns(&canonical),
+            items: canonical,
+        }
+    }
 }
 
 /// A set restricted to the dataset's columns.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlannedSet {
     pub name: String,
-    pub label: String,
+    pub items: Vec<FeatureItem>,
     /// The set's columns the dataset measured, registry order: what the forests train on.
     pub used: Vec<&'static MetricColumn>,
     /// The set's columns the dataset does not hold.
@@ -85,7 +99,7 @@ pub fn plan_sets(
             .partition(|column| measured.position(column.name).is_some());
         PlannedSet {
             name: spec.name,
-            label: spec.label,
+            items: spec.items,
             used,
             dropped: dropped.iter().map(|column| column.name).collect(),
         }
@@ -94,7 +108,7 @@ pub fn plan_sets(
     if first.used.is_empty() {
         return Err(NothingMeasured {
             name: first.name,
-            label: first.label,
+            label: join_items(&first.items),
             dataset: measured.path.display().to_string(),
             measured: measured.column_names().join(", "),
         });
@@ -130,7 +144,7 @@ pub fn plan_sets(
 #[derive(Debug, Clone, PartialEq)]
 pub struct SetResult {
     pub name: String,
-    pub label: String,
+    pub items: Vec<FeatureItem>,
     pub used: Vec<&'static str>,
     pub dropped: Vec<&'static str>,
     /// Per training noise level: accuracy and AUC, mean ± sd over repeats.
@@ -352,7 +366,7 @@ pub fn evaluate_external(
         results.push(SetResult {
             used: set.used.iter().map(|c| c.name).collect(),
             name: set.name,
-            label: set.label,
+            items: set.items,
             dropped: set.dropped,
             points,
         });
@@ -374,7 +388,7 @@ pub fn evaluate_external(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::vocabulary::features::{FeatureItem, feature_columns};
+    use crate::vocabulary::features::FeatureItem;
 
     fn measured(columns: &[&str]) -> MeasuredTable {
         let columns: Vec<&'static MetricColumn> = crate::vocabulary::registry::all_columns()
@@ -393,11 +407,7 @@ mod tests {
 
     fn spec(name: &str, items: &[&str]) -> SetSpec {
         let items: Vec<FeatureItem> = items.iter().map(|i| i.parse().unwrap()).collect();
-        SetSpec {
-            name: name.into(),
-            label: crate::vocabulary::features::join_items(&items),
-            columns: feature_columns(&items),
-        }
+        SetSpec::new(name, &items)
     }
 
     #[test]

@@ -90,7 +90,11 @@ pub fn external_summary(run: &ExternalRun) -> ExternalSummary {
                 let (accuracy_by_level, auc_by_level) = by_level(set);
                 ExternalSetSummary {
                     name: set.name.clone(),
-                    groups: set.label.split(',').map(str::to_owned).collect(),
+                    groups: set
+                        .items
+                        .iter()
+                        .map(|item| item.name().to_owned())
+                        .collect(),
                     columns_used: names(&set.used),
                     columns_dropped: names(&set.dropped),
                     best_training_noise_level: set.best().map(|p| p.level),
@@ -192,7 +196,13 @@ pub fn external_columns_table(run: &ExternalRun) -> Table {
         .map(|set| {
             vec![
                 Cell::text(format!("`{}`", set.name)),
-                Cell::text(set.label.replace(',', ", ")),
+                Cell::text(
+                    set.items
+                        .iter()
+                        .map(|item| item.name())
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                ),
                 Cell::text(compact_columns(&set.used)),
                 Cell::text(if set.dropped.is_empty() {
                     "none".to_owned()

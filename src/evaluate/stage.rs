@@ -39,7 +39,7 @@ use crate::select::artifacts::{
 };
 use crate::simulate::replay::{self, REPLAYS_FILE};
 use crate::simulate::stage::{EPISODES_FILE, SimulateStage};
-use crate::vocabulary::features::{FeatureItem, feature_columns, join_items};
+use crate::vocabulary::features::FeatureItem;
 
 /// Files at the top of the stage's output.
 pub const REPORT_FILE: &str = "report.md";
@@ -371,11 +371,7 @@ impl EvaluateStage {
     ) -> anyhow::Result<SetSpec> {
         let name = &self.evaluate.external_feature_set;
         if let Some(items) = self.noise.feature_sets.get(name) {
-            return Ok(SetSpec {
-                name: name.clone(),
-                label: join_items(items),
-                columns: feature_columns(items),
-            });
+            return Ok(SetSpec::new(name.clone(), items));
         }
         let set = resolve_feature_set(&rows.feature_sets, "external_feature_set", name, notes)?;
         selected_spec(set)
@@ -451,11 +447,7 @@ pub const EXTERNAL_SELECTED_ROLES: [SetRole; 3] =
 /// A set of `feature_sets.parquet` as Figure 7 scores it.
 fn selected_spec(set: &FeatureSetRow) -> anyhow::Result<SetSpec> {
     let groups: Vec<FeatureItem> = set.groups.iter().copied().map(FeatureItem::Group).collect();
-    Ok(SetSpec {
-        name: set.name(),
-        label: join_items(&groups),
-        columns: feature_columns(&groups),
-    })
+    Ok(SetSpec::new(set.name(), &groups))
 }
 
 /// The part of the select stage's time that its extra search seeds took (the survival study),
