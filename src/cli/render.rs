@@ -14,7 +14,7 @@ use crate::render::{CameraView, Offscreen, RenderError, RenderMoment, attempt_st
 use crate::simulate::design::Design;
 use crate::simulate::plan::AttemptKey;
 use crate::simulate::stage::SimulateStage;
-use crate::vocabulary::{Orientation, Shape, Size};
+use crate::vocabulary::{GraspOutcome, Orientation, Shape, Size};
 
 #[derive(Debug, clap::Args)]
 pub struct RenderArgs {
@@ -78,11 +78,7 @@ pub fn run(args: &RenderArgs) -> Result<(), Failure> {
         key.attempt,
         args.moment.name(),
         args.camera.name(),
-        if state.episode.success {
-            "success"
-        } else {
-            "failure"
-        },
+        GraspOutcome::of(state.episode.success).name(),
         state.episode.end.description(),
         state.episode.end.name(),
         state.episode.object_peak_height,

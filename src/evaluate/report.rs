@@ -13,6 +13,7 @@ use super::table::Table;
 use crate::manifest::PlotFormat;
 use crate::render::CameraView;
 use crate::render::gallery::Gallery;
+use crate::vocabulary::GraspOutcome;
 
 /// Opens the block of wall times.
 pub const TIMINGS_BEGIN: &str = "<!-- timings:begin (differs between runs) -->";
@@ -105,7 +106,7 @@ fn gallery_section(out: &mut String, gallery: &Gallery) {
         let _ = writeln!(out, "### {}\n", shape.name());
         let header: Vec<&str> = of_shape
             .iter()
-            .map(|e| if e.success { "success" } else { "failure" })
+            .map(|e| GraspOutcome::of(e.success).name())
             .collect();
         let _ = writeln!(out, "| camera | {} |", header.join(" | "));
         let _ = writeln!(out, "|---|{}", "---|".repeat(of_shape.len()));
@@ -115,7 +116,7 @@ fn gallery_section(out: &mut String, gallery: &Gallery) {
                 .map(|e| {
                     format!(
                         "![{} {}]({})",
-                        header_word(e.success),
+                        GraspOutcome::of(e.success).name(),
                         camera.name(),
                         e.file(camera)
                     )
@@ -140,10 +141,6 @@ fn gallery_section(out: &mut String, gallery: &Gallery) {
         }
         let _ = writeln!(out);
     }
-}
-
-fn header_word(success: bool) -> &'static str {
-    if success { "success" } else { "failure" }
 }
 
 /// The report's Markdown.

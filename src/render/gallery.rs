@@ -13,7 +13,7 @@ use crate::geometry;
 
 use crate::simulate::design::Design;
 use crate::simulate::plan::{AttemptKey, AttemptPlan, FingerMotion};
-use crate::vocabulary::Shape;
+use crate::vocabulary::{GraspOutcome, Shape};
 
 /// Image size of the gallery's pictures (px).
 pub const WIDTH: u32 = 320;
@@ -38,7 +38,7 @@ pub struct GalleryEntry {
 impl GalleryEntry {
     /// The file of one picture, relative to the report: `figures/gallery/<shape>_<outcome>_<camera>.png`.
     pub fn file(&self, camera: CameraView) -> String {
-        let outcome = if self.success { "success" } else { "failure" };
+        let outcome = GraspOutcome::of(self.success).name();
         format!(
             "figures/gallery/{}_{outcome}_{}.png",
             self.shape.name(),

@@ -37,8 +37,6 @@ use crate::manifest::{
 use crate::stats::MeanSd;
 use crate::vocabulary::registry::MetricGroup;
 
-/// The label every model predicts.
-pub const LABEL: &str = crate::dataset::measured::LABEL_COLUMN;
 /// Groups the forward selection starts from: the elimination's last two.
 const FORWARD_SEED_GROUPS: usize = 2;
 /// The `eliminated_first` set: the first groups the elimination removed.
@@ -473,7 +471,7 @@ impl Stage for SelectStage {
             let file = artifacts::model_file(result.run.name());
             let classifier = TrainedClassifier {
                 columns: result.model_columns.clone(),
-                label: LABEL.to_owned(),
+                label: crate::dataset::measured::LABEL_COLUMN.to_owned(),
                 forest: result.model.clone(),
             };
             classifier

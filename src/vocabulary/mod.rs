@@ -216,6 +216,26 @@ named_enum! {
     }
 }
 
+named_enum! {
+    /// How a grasp attempt ended: the object reached the success height, or it did not.
+    pub enum GraspOutcome ("grasp outcome") {
+        /// The object reached the success height.
+        Success = "success",
+        /// The object stayed below it.
+        Failure = "failure",
+    }
+}
+
+impl GraspOutcome {
+    pub const fn of(success: bool) -> Self {
+        if success {
+            GraspOutcome::Success
+        } else {
+            GraspOutcome::Failure
+        }
+    }
+}
+
 /// One cell of the experimental design: a shape at a size, approached from an orientation.
 #[derive(
     Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
