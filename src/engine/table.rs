@@ -11,13 +11,12 @@
 //! `serde_arrow` would derive this mapping, but its newest release (0.15) supports Arrow up to
 //! 59 and graspx is on Arrow 60, so the accessors are written here, once.
 
-use std::borrow::Cow;
 use std::fmt::Display;
 use std::str::FromStr;
 
 use arrow::array::{
-    Array, ArrayRef, BooleanArray, FixedSizeListArray, Float64Array, Int64Array, RecordBatch,
-    StringArray, UInt32Array, UInt64Array,
+    Array, ArrayRef, BooleanArray, FixedSizeListArray, Float64Array, RecordBatch, StringArray,
+    UInt32Array, UInt64Array,
 };
 
 use crate::suggest::did_you_mean;
@@ -162,10 +161,6 @@ impl<'a> Table<'a> {
         self.file
     }
 
-    pub fn batch(&self) -> &'a RecordBatch {
-        self.batch
-    }
-
     pub fn rows(&self) -> usize {
         self.batch.num_rows()
     }
@@ -212,10 +207,9 @@ impl<'a> Table<'a> {
     /// The column, read row by row with located errors.
     pub fn column<A: TypedArray>(&self, column: &str) -> Result<Column<'a, A>, TableError> {
         Ok(Column {
-            file: self.file,
-            name: Cow::Owned(column.to_owned()),
+            table: *self,
+            name: column.to_owned(),
             array: self.array::<A>(column)?,
-            origin: self.origin,
         })
     }
 
@@ -232,10 +226,6 @@ impl<'a> Table<'a> {
     }
 
     pub fn u64s(&self, column: &str) -> Result<Column<'a, UInt64Array>, TableError> {
-        self.column(column)
-    }
-
-    pub fn i64s(&self, column: &str) -> Result<Column<'a, Int64Array>, TableError> {
         self.column(column)
     }
 
@@ -322,7 +312,6 @@ macro_rules! typed_array {
 typed_array!(Float64Array, "Float64", f64);
 typed_array!(UInt32Array, "UInt32", u32);
 typed_array!(UInt64Array, "UInt64", u64);
-typed_array!(Int64Array, "Int64", i64);
 typed_array!(BooleanArray, "Boolean", bool);
 
 impl TypedArray for StringArray {
@@ -336,10 +325,9 @@ impl TypedArray for StringArray {
 /// One column of a [`Table`], read cell by cell; errors name the file, column and row.
 #[derive(Debug, Clone)]
 pub struct Column<'a, A> {
-    file: &'a str,
-    name: Cow<'a, str>,
+    table: Table<'a>,
+    name: String,
     array: &'a A,
-    origin: Origin,
 }
 
 impl<'a, A: TypedArray> Column<'a, A> {
@@ -358,12 +346,7 @@ impl<'a, A: TypedArray> Column<'a, A> {
     /// The cell's value; an empty (null) cell is an error.
     pub fn get(&self, row: usize) -> Result<A::Value<'a>, TableError> {
         if self.array.is_null(row) {
-            Err(TableError::Null {
-                file: self.file.to_owned(),
-                column: self.name.clone().into_owned(),
-                row: self.origin.row_number(row),
-                origin: self.origin,
-            })
+            Err(self.table.null(&self.name, row))
         } else {
             Ok(self.array.value_at(row))
         }
@@ -391,12 +374,7 @@ impl<'a, A: TypedArray> Column<'a, A> {
     /// The error for a cell whose value is present but not acceptable (`row` is the row's
     /// index).
     pub fn invalid(&self, row: usize, problem: impl Display) -> TableError {
-        TableError::Invalid {
-            file: self.file.to_owned(),
-            column: self.name.clone().into_owned(),
-            row: self.origin.row_number(row),
-            problem: problem.to_string(),
-        }
+        self.table.invalid(&self.name, row, problem)
     }
 }
 
