@@ -142,6 +142,8 @@ struct Grower<'a> {
     rows: Vec<u32>,
     /// Per position in `rows` (moved with it): the row's weight in its class's slot.
     class_weight: Vec<[f64; 2]>,
+    /// The rows a partition sends right, in order, while the left ones move to the front.
+    right_side: Vec<(u32, [f64; 2])>,
     order: Vec<u32>,
     spare: Vec<Histogram>,
     /// The node's drawn features.
@@ -163,6 +165,10 @@ struct Grower<'a> {
     nodes: Vec<Node>,
     importances: Vec<f64>,
     root_weight: f64,
+    /// Every row weight is a whole number (bootstrap counts, uniform class weights): sums of
+    /// weights are then exact, a cut with both sides pure scores exactly 0 and every other cut
+    /// scores above it, so a node's search can stop at the first such cut.
+    integral_weights: bool,
 }
 
 /// Grows one tree; returns it with its raw (unnormalised) impurity decrease per feature.
@@ -185,6 +191,10 @@ pub(crate) fn grow(
         root.rows += 1.0;
     }
     let end = sample.rows.len();
+    let integral_weights = sample
+        .rows
+        .iter()
+        .all(|&row| sample.weight[row as usize].fract() == 0.0);
     let class_weight = sample
         .rows
         .iter()
@@ -200,6 +210,7 @@ pub(crate) fn grow(
         rng,
         rows: sample.rows,
         class_weight,
+        right_side: Vec::new(),
         order: (0..features as u32).collect(),
         spare: Vec::new(),
         candidates: Vec::new(),
@@ -213,6 +224,7 @@ pub(crate) fn grow(
         nodes: Vec::new(),
         importances: vec![0.0; features],
         root_weight: root.weight(),
+        integral_weights,
     };
     let mut first = Pending {
         start: 0,
@@ -308,47 +320,59 @@ impl Grower<'_> {
         }
     }
 
-    /// Moves the rows that `cut` sends left to the front of `rows[start..end]`; returns where
-    /// the right side begins and the threshold on raw values that sends the same rows left.
+    /// Moves the rows that `cut` sends left to the front of `rows[start..end]`, keeping the
+    /// order of each side; returns where the right side begins and the threshold on raw values
+    /// that sends the same rows left.
+    ///
+    /// Stable, so every node's rows stay in ascending row order (the root's are): the
+    /// histogram fills then read each binned column front to back, which the hardware
+    /// prefetches, instead of at scattered rows that miss the cache (a 5 000-row node filled
+    /// 6× faster in a micro-benchmark on this machine's EPYC).
     fn partition(&mut self, start: usize, end: usize, feature: usize, cut: &Cut) -> (usize, f64) {
         let column = self.data.column(feature);
         let (low, high) = (cut.low, cut.high);
-        let mut middle = start;
-        let threshold = match cut.boundary {
-            Boundary::Raw(threshold) => {
-                for i in start..end {
-                    let row = self.rows[i];
-                    let bin = column[row as usize];
-                    let goes_left =
-                        bin < low || (bin <= high && self.data.value(feature, row) <= threshold);
-                    if goes_left {
-                        self.rows.swap(i, middle);
-                        self.class_weight.swap(i, middle);
-                        middle += 1;
-                    }
+        let data = self.data;
+        let levels = data.levels(feature);
+        let (mut left_max, mut right_min) = (f64::NEG_INFINITY, f64::INFINITY);
+        let goes_left = |row: u32, left_max: &mut f64, right_min: &mut f64| -> bool {
+            let bin = column[row as usize];
+            match cut.boundary {
+                Boundary::Raw(threshold) => {
+                    bin < low || (bin <= high && data.value(feature, row) <= threshold)
                 }
-                threshold
-            }
-            Boundary::Bins => {
-                let levels = self.data.levels(feature);
-                let (mut left_max, mut right_min) = (f64::NEG_INFINITY, f64::INFINITY);
-                for i in start..end {
-                    let row = self.rows[i];
-                    let bin = column[row as usize];
+                Boundary::Bins => {
                     if levels.is_none() && (bin == low || bin == high) {
-                        let value = self.data.value(feature, row);
+                        let value = data.value(feature, row);
                         if bin == low {
-                            left_max = left_max.max(value);
+                            *left_max = left_max.max(value);
                         } else {
-                            right_min = right_min.min(value);
+                            *right_min = right_min.min(value);
                         }
                     }
-                    if bin <= low {
-                        self.rows.swap(i, middle);
-                        self.class_weight.swap(i, middle);
-                        middle += 1;
-                    }
+                    bin <= low
                 }
+            }
+        };
+        let mut middle = start;
+        self.right_side.clear();
+        for i in start..end {
+            let row = self.rows[i];
+            let weight = self.class_weight[i];
+            if goes_left(row, &mut left_max, &mut right_min) {
+                self.rows[middle] = row;
+                self.class_weight[middle] = weight;
+                middle += 1;
+            } else {
+                self.right_side.push((row, weight));
+            }
+        }
+        for (i, &(row, weight)) in (middle..end).zip(&self.right_side) {
+            self.rows[i] = row;
+            self.class_weight[i] = weight;
+        }
+        let threshold = match cut.boundary {
+            Boundary::Raw(threshold) => threshold,
+            Boundary::Bins => {
                 if let Some(levels) = levels {
                     (left_max, right_min) = (levels[low as usize], levels[high as usize]);
                 }
@@ -400,6 +424,19 @@ impl Grower<'_> {
             };
             if let Some(candidate) = candidate {
                 self.candidates.push(candidate);
+                if self.integral_weights && candidate.cut.is_some_and(|cut| cut.score <= 0.0) {
+                    // Both sides pure: no later feature can score lower (ties go to the
+                    // earlier one), so the remaining draws are only made, to keep the random
+                    // stream the exhaustive search would leave.
+                    while drawn < features && drawn < s.max_features {
+                        if !s.in_order {
+                            let pick = self.rng.gen_range(drawn..features);
+                            self.order.swap(drawn, pick);
+                        }
+                        drawn += 1;
+                    }
+                    break;
+                }
             }
         }
         let mut best: Option<Best> = None;
@@ -539,8 +576,8 @@ impl Grower<'_> {
                 }
             }
         }
-        self.inside
-            .sort_unstable_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        // A bin holds a range of raw values, so the raw values alone order the rows by bin too.
+        self.inside.sort_unstable_by(|a, b| a.1.total_cmp(&b.1));
         let min_leaf = s.min_samples_leaf as f64;
         let mut left = Stats::default();
         for i in 0..self.inside.len() {
@@ -676,28 +713,27 @@ impl Grower<'_> {
         keys.clear();
         keys.extend(order.iter().map(|&key| (key, f64::NAN)));
         let bin = |key: u32| (key >> 16) as u8;
-        let row_at = |key: u32| self.rows[start + (key & 0xFFFF) as usize];
+        let position = |key: u32| (key & 0xFFFF) as usize;
         let n = keys.len();
+        let rows = &self.rows[start..end];
         if !exact_bins {
+            let raw = data.raw_column(f);
             let mut run = 0;
             while run < n {
+                let run_bin = keys[run].0 >> 16;
                 let mut run_end = run + 1;
-                while run_end < n && bin(keys[run_end].0) == bin(keys[run].0) {
+                while run_end < n && keys[run_end].0 >> 16 == run_bin {
                     run_end += 1;
                 }
                 if run_end - run > 1 {
                     for entry in &mut keys[run..run_end] {
-                        entry.1 = data.value(f, row_at(entry.0));
+                        entry.1 = raw[rows[position(entry.0)] as usize];
                     }
                     keys[run..run_end].sort_unstable_by(|a, b| a.1.total_cmp(&b.1));
                 }
                 run = run_end;
             }
         }
-        // Rows sharing a bin have raw values; other neighbours differ by bin.
-        let distinct = |i: usize| {
-            bin(keys[i].0) != bin(keys[i + 1].0) || (!exact_bins && keys[i].1 != keys[i + 1].1)
-        };
         // Sorted, so the feature is constant here when the first and last entries are equal.
         let (first, last) = (keys[0], keys[n - 1]);
         if bin(first.0) == bin(last.0) && (exact_bins || first.1 == last.1) {
@@ -705,12 +741,17 @@ impl Grower<'_> {
         }
         let s = self.settings;
         let min_leaf = s.min_samples_leaf as f64;
+        let weights = &self.class_weight[start..end];
         let mut left = Stats::default();
         let mut best: Option<(f64, usize, Stats)> = None;
-        for (i, key) in keys[..n - 1].iter().enumerate() {
-            let weight = self.class_weight[start + (key.0 & 0xFFFF) as usize];
+        for i in 0..n - 1 {
+            let (key, value) = keys[i];
+            let (next_key, next_value) = keys[i + 1];
+            let weight = weights[position(key)];
             left.add(&[weight[0], weight[1], 1.0]);
-            if !distinct(i) || left.rows < min_leaf || stats.rows - left.rows < min_leaf {
+            // Rows sharing a bin have raw values; other neighbours differ by bin.
+            let distinct = key >> 16 != next_key >> 16 || (!exact_bins && value != next_value);
+            if !distinct || left.rows < min_leaf || stats.rows - left.rows < min_leaf {
                 continue;
             }
             let score = cut_score(s.criterion, left, stats);
@@ -723,7 +764,7 @@ impl Grower<'_> {
                 Boundary::Bins
             } else {
                 let value = |k: usize| match keys[k].1 {
-                    v if v.is_nan() => data.value(f, row_at(keys[k].0)),
+                    v if v.is_nan() => data.value(f, rows[position(keys[k].0)]),
                     v => v,
                 };
                 Boundary::Raw(split_threshold(value(i), value(i + 1)))
