@@ -1,13 +1,16 @@
 //! Accuracy suite: graspx-forest against scikit-learn's `RandomForestClassifier(n_estimators=20,
 //! max_features="sqrt")` on every synthetic family of `tests/common/families.rs` (wide tables of
 //! mostly noise, interactions, thresholds and few-level columns, periodic terms, correlated
-//! and duplicated columns, rare positives), five seeds each, one thread on both sides, plus
+//! and duplicated columns, rare positives), several seeds each, one thread on both sides, plus
 //! the paper run's metrics when `results/paper/metrics.parquet` exists. Per family: the mean
 //! held-out AUC over the seeds on each side and the fit speed-up: total scikit-learn fit CPU
 //! time over ours (the process's CPU time during each fit, so other jobs on a shared machine
 //! do not count; the two sides take turns fit by fit), wall times beside.
 //!
 //! Rows per table: `GRASPX_SUITE_ROWS` (default 100 000; 80 % train, 20 % test, in order).
+//! Seeds per family: `GRASPX_SUITE_SEEDS` (default 5). `GRASPX_SUITE_ONLY`: run only the
+//! families whose name contains it (the table is then written to `forest_suite.only.md`, so
+//! the committed full table stays).
 //! The paper metrics: `GRASPX_SUITE_PAPER_METRICS` (default `results/paper/metrics.parquet`).
 //! Python from `GRASPX_PYTHON` (or `python3`) with scikit-learn. The table goes to stdout and
 //! `results/benchmarks/forest_suite.md`.
@@ -28,7 +31,8 @@ use graspx_forest::{Fit, RandomForestParams};
 use ndarray::{Array1, Array2, s};
 use support::{DataSet, experiment_metrics, load_average, process_cpu_seconds, sklearn, write_set};
 
-const SEEDS: u64 = 5;
+/// Seeds per family unless `GRASPX_SUITE_SEEDS` says otherwise.
+const DEFAULT_SEEDS: u64 = 5;
 /// The paper metrics' split seed (as in `forest_vs_sklearn`).
 const PAPER_SEED: u64 = 20_240_611;
 
@@ -53,13 +57,22 @@ fn main() {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(100_000);
+    let seeds: u64 = std::env::var("GRASPX_SUITE_SEEDS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(DEFAULT_SEEDS);
+    let only = std::env::var("GRASPX_SUITE_ONLY").ok();
+    let settings = Settings { rows, seeds, only };
     let python = std::env::var("GRASPX_PYTHON").unwrap_or_else(|_| "python3".into());
     let load_at_start = load_average();
     let started = Instant::now();
     let mut lines = Vec::new();
     let mut notes = Vec::new();
     let mut version = String::from("?");
-    for family in &families::FAMILIES {
+    for family in families::FAMILIES
+        .iter()
+        .filter(|family| settings.includes(family.name))
+    {
         let mut line = Line {
             name: family.name.into(),
             about: family.about.into(),
@@ -71,7 +84,7 @@ fn main() {
             ours_cpu_s: 0.0,
             theirs_cpu_s: 0.0,
         };
-        for seed in 0..SEEDS {
+        for seed in 0..seeds {
             let (x, y) = (family.generate)(rows, seed);
             let set = split_in_order(family.name, &x, &y);
             line.shape = shape(&set);
@@ -80,7 +93,7 @@ fn main() {
                 Err(reason) => {
                     println!("scikit-learn: SKIPPED ({reason})");
                     notes.push(format!("scikit-learn could not run: {reason}"));
-                    write_report(&repo, &lines, &notes, rows);
+                    write_report(&repo, &lines, &notes, &settings);
                     return;
                 }
             }
@@ -91,12 +104,12 @@ fn main() {
     let paper = std::env::var_os("GRASPX_SUITE_PAPER_METRICS")
         .map(std::path::PathBuf::from)
         .unwrap_or_else(|| repo.join("results/paper/metrics.parquet"));
-    match experiment_metrics("paper", &paper, PAPER_SEED) {
+    match experiment_metrics("paper", &paper, PAPER_SEED).filter(|_| settings.includes("paper")) {
         Some(set) => {
             let mut line = Line {
                 name: set.name.clone(),
                 about: "the paper run's stable rows, label `success`, every metric column; \
-                        one seeded 80/20 split, five forest seeds"
+                        one seeded 80/20 split, one forest seed per suite seed"
                     .into(),
                 shape: shape(&set),
                 ours_auc: Vec::new(),
@@ -106,7 +119,7 @@ fn main() {
                 ours_cpu_s: 0.0,
                 theirs_cpu_s: 0.0,
             };
-            for seed in 0..SEEDS {
+            for seed in 0..seeds {
                 if let Err(reason) = compare(&set, seed, &python, &scratch, &mut line) {
                     notes.push(format!(
                         "paper metrics: scikit-learn could not run: {reason}"
@@ -127,7 +140,22 @@ fn main() {
         load_average(),
         started.elapsed().as_secs_f64()
     ));
-    write_report(&repo, &lines, &notes, rows);
+    write_report(&repo, &lines, &notes, &settings);
+}
+
+/// What the suite runs: rows per synthetic table, seeds per family, and a family filter.
+struct Settings {
+    rows: usize,
+    seeds: u64,
+    only: Option<String>,
+}
+
+impl Settings {
+    fn includes(&self, family: &str) -> bool {
+        self.only
+            .as_deref()
+            .is_none_or(|only| family.contains(only))
+    }
 }
 
 fn shape(set: &DataSet) -> String {
@@ -191,17 +219,31 @@ fn mean(values: &[f64]) -> f64 {
     values.iter().sum::<f64>() / values.len().max(1) as f64
 }
 
-fn write_report(repo: &Path, lines: &[Line], notes: &[String], rows: usize) {
+/// The mean of `values` and its standard error (sample standard deviation over √n).
+fn mean_and_error(values: &[f64]) -> (f64, f64) {
+    let m = mean(values);
+    let n = values.len() as f64;
+    if values.len() < 2 {
+        return (m, f64::NAN);
+    }
+    let variance = values.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (n - 1.0);
+    (m, (variance / n).sqrt())
+}
+
+fn write_report(repo: &Path, lines: &[Line], notes: &[String], settings: &Settings) {
+    let Settings { rows, seeds, .. } = settings;
     let mut md = String::new();
     writeln!(md, "# graspx-forest accuracy suite against scikit-learn\n").unwrap();
     writeln!(
         md,
         "20 trees, max_features = sqrt, gini, bootstrap, fully grown, one thread on both \
-         sides; {SEEDS} seeds per family (the seed makes the table and seeds both forests), \
+         sides; {seeds} seeds per family (the seed makes the table and seeds both forests), \
          {rows} rows per synthetic table, the first 80 % for training. Generated by \
          `cargo bench -p graspx-forest --bench forest_suite`; machine: {} logical CPUs, shared \
          with other jobs while measured (the two sides take turns fit by fit). AUC: mean over \
-         the seeds of the held-out AUC; Δ = ours − scikit-learn (target ≥ −0.003); speed-up: \
+         the seeds of the held-out AUC; Δ = ours − scikit-learn (target ≥ −0.003), ± its standard \
+         error over the seeds (each seed draws a new table and new forests on both sides, so \
+         per-seed Δ scatters by several thousandths even between two exact CART forests); speed-up: \
          scikit-learn's total fit CPU time (the process's, during the fits) over ours; wall \
          times beside.\n",
         std::thread::available_parallelism()
@@ -211,7 +253,7 @@ fn write_report(repo: &Path, lines: &[Line], notes: &[String], rows: usize) {
     .unwrap();
     writeln!(
         md,
-        "| family | table | AUC ours | AUC scikit-learn | Δ | per-seed Δ (min, max) | fit CPU ours (s) | fit CPU scikit-learn (s) | speed-up | fit wall ours / scikit-learn (s) |"
+        "| family | table | AUC ours | AUC scikit-learn | Δ ± s.e. | per-seed Δ (min, max) | fit CPU ours (s) | fit CPU scikit-learn (s) | speed-up | fit wall ours / scikit-learn (s) |"
     )
     .unwrap();
     writeln!(md, "|---|---|---:|---:|---:|---|---:|---:|---:|---:|").unwrap();
@@ -227,14 +269,16 @@ fn write_report(repo: &Path, lines: &[Line], notes: &[String], rows: usize) {
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &d| {
                 (l.min(d), h.max(d))
             });
+        let (delta, error) = mean_and_error(&deltas);
         writeln!(
             md,
-            "| {} | {} | {:.4} | {:.4} | {:+.4} | {:+.4}, {:+.4} | {:.2} | {:.2} | {:.1}× | {:.1} / {:.1} |",
+            "| {} | {} | {:.4} | {:.4} | {:+.4} ± {:.4} | {:+.4}, {:+.4} | {:.2} | {:.2} | {:.1}× | {:.1} / {:.1} |",
             line.name,
             line.shape,
             mean(&line.ours_auc),
             mean(&line.theirs_auc),
-            mean(&deltas),
+            delta,
+            error,
             low,
             high,
             line.ours_cpu_s,
@@ -253,7 +297,12 @@ fn write_report(repo: &Path, lines: &[Line], notes: &[String], rows: usize) {
     for note in notes {
         writeln!(md, "- {note}").unwrap();
     }
-    let out = repo.join("results/benchmarks/forest_suite.md");
+    let file = if settings.only.is_some() {
+        "forest_suite.only.md"
+    } else {
+        "forest_suite.md"
+    };
+    let out = repo.join("results/benchmarks").join(file);
     fs::create_dir_all(out.parent().unwrap()).expect("results/benchmarks");
     let temp = out.with_extension("md.tmp");
     fs::write(&temp, &md).expect("write the suite table");
