@@ -16,6 +16,12 @@
 //! version searched only the two bins next to the best cut between bins, and missed the best
 //! cut at about 2 % of the nodes, which cost 0.006–0.008 AUC on a table of 100 mostly-noise
 //! columns). Smaller nodes sort their rows, by bin and within a bin by raw value.
+//!
+//! Partitions are stable, so a node's rows stay in row order and its histogram fills read
+//! each binned column front to back. With whole-number weights (bootstrap counts, uniform
+//! class weights) every sum is exact, so a cut with both sides pure scores exactly 0 and
+//! ends the node's search; the remaining feature draws are still made, so the trees are the
+//! exhaustive search's.
 
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;

@@ -41,8 +41,11 @@ mod tree;
 /// Stages that train forests put it into their cache keys, so results of an older algorithm are
 /// recomputed; `tests/algorithm_version.rs` fails when a forest changes without a bump.
 /// 1: histogram splits; 2: cuts refined between a node's raw values next to the best bin edge;
-/// 3: every bin whose bound could beat the best cut searched on raw values (exact search).
-pub const ALGORITHM_VERSION: u32 = 3;
+/// 3: every bin whose bound could beat the best cut searched on raw values (exact search);
+/// 4: every node keeps its rows in row order (a stable partition), which changes the order in
+/// which weights are summed: forests with whole-number weights (uniform class weights) are
+/// identical to version 3's, `balanced` ones may differ in the last bits of their sums.
+pub const ALGORITHM_VERSION: u32 = 4;
 
 pub use error::ForestError;
 pub use forest::{FORMAT_VERSION, OutOfBag, RandomForest};
