@@ -332,8 +332,10 @@ impl Grower<'_> {
     ///
     /// Stable, so every node's rows stay in ascending row order (the root's are): the
     /// histogram fills then read each binned column front to back, which the hardware
-    /// prefetches, instead of at scattered rows that miss the cache (a 5 000-row node filled
-    /// 6× faster in a micro-benchmark on this machine's EPYC).
+    /// prefetches, instead of at scattered rows that miss the cache. In a micro-benchmark on
+    /// this machine a 5 000-row node's histogram took 2.0 ns a row from rows in order against
+    /// 12.5 ns from scattered ones; on a whole 20-tree fit the gain is a few per cent, as most
+    /// nodes are small and their rows sparse in any order.
     fn partition(&mut self, start: usize, end: usize, feature: usize, cut: &Cut) -> (usize, f64) {
         let column = self.data.column(feature);
         let (low, high) = (cut.low, cut.high);
