@@ -416,6 +416,10 @@ impl Grower<'_> {
         self.candidates.clear();
         self.local_used = 0;
         let mut drawn = 0;
+        // Set by a cut with both sides pure: no later feature can score lower (ties go to the
+        // earlier one), so later features are only drawn, to keep the random stream the
+        // exhaustive search would leave.
+        let mut settled = false;
         while drawn < features && (drawn < s.max_features || self.candidates.is_empty()) {
             let feature = if s.in_order {
                 drawn as u32
@@ -425,6 +429,9 @@ impl Grower<'_> {
                 self.order[drawn]
             };
             drawn += 1;
+            if settled {
+                continue;
+            }
             let candidate = if rows < SMALL_NODE {
                 self.scan_sorted(start, end, feature, stats)
             } else {
@@ -432,19 +439,8 @@ impl Grower<'_> {
             };
             if let Some(candidate) = candidate {
                 self.candidates.push(candidate);
-                if self.integral_weights && candidate.cut.is_some_and(|cut| cut.score <= 0.0) {
-                    // Both sides pure: no later feature can score lower (ties go to the
-                    // earlier one), so the remaining draws are only made, to keep the random
-                    // stream the exhaustive search would leave.
-                    while drawn < features && drawn < s.max_features {
-                        if !s.in_order {
-                            let pick = self.rng.gen_range(drawn..features);
-                            self.order.swap(drawn, pick);
-                        }
-                        drawn += 1;
-                    }
-                    break;
-                }
+                settled =
+                    self.integral_weights && candidate.cut.is_some_and(|cut| cut.score <= 0.0);
             }
         }
         let mut best: Option<Best> = None;
