@@ -38,7 +38,7 @@ pub use schema::json_schema;
 pub use select::{CandidateScoring, SelectRun, SelectSection, SetRole};
 pub use simulate::{
     ObjectOffsetSection, PAPER_TILT_NOISE_CLIP, PAPER_TILT_NOISE_SIGMA, ReplaySection,
-    SimulateSection,
+    SimulateSection, CompletionMode,
 };
 
 use crate::vocabulary::Configuration;

@@ -212,13 +212,50 @@ pub struct SimulateSection {
     #[serde(deserialize_with = "positive_seconds")]
     #[schemars(transform = &POSITIVE_SECONDS)]
     pub close_duration: f64,
-    /// How long the same finger commands go on after the save, completing the grasp, in s
-    /// (default 6.04: the reference commands the fingers for 4.04 s of first phase and 3 s of
-    /// closing before its lift, `data_collection_modified_weight.py`:212-229, and we give them
-    /// the same 7.04 s in all, one before the save and the rest after).
+    /// Longest completion after the save, in s (default 6.04): the fingers close for at most
+    /// this long before the lift. The reference commands the fingers for 4.04 s of first phase
+    /// and 3 s of closing before its lift (`data_collection_modified_weight.py`:212-229 @
+    /// 6e58e23); we give them the same 7.04 s in all, one before the save and the rest after.
+    /// With `completion_ends_at_rest` the completion usually ends much sooner.
     #[serde(deserialize_with = "nonnegative_seconds")]
     #[schemars(transform = &NONNEGATIVE_SECONDS)]
     pub grasp_duration: f64,
+    /// What the fingers do between the saved state and the lift (default `common`):
+    /// - `common`: every finger of every attempt closes at `completion_speed`, whatever the
+    ///   attempt drew, so the saved state alone decides the outcome. The paper's future is the
+    ///   same for every attempt ("After 1 second of motion, the state was saved and the hand
+    ///   would try to lift the object", Section III-C; the reference's lift command is the same
+    ///   for all, `data_collection_modified_weight.py`:230-232 @ 6e58e23; the real robot closed
+    ///   every grasp with one controller, Section III-F).
+    /// - `continue`: each attempt's own random measured-motion commands go on for
+    ///   `grasp_duration` (graspx before 2026-12; kept for the protocol study, since with it the
+    ///   saved joint angles read out the commands that decide the grasp).
+    pub completion: CompletionMode,
+    /// Closing speed of every finger during a `common` completion, in rad/s (default 0.3: the
+    /// speed of the authors' own replay, `teleop.py` @ 1a1fb870, `action=np.array([0,0,0,0.3,
+    /// 0.3, 0.3])`, which `[simulate.replay]` also uses).
+    #[serde(deserialize_with = "completion_speed")]
+    #[schemars(transform = &COMPLETION_SPEED)]
+    pub completion_speed: f64,
+    /// End a `common` completion once the hand and the object are at rest (default true):
+    /// every finger joint slower than `rest_finger_speed` and the object's centre slower than
+    /// `rest_object_speed` for `rest_duration` without a break (the fingers stalled on the
+    /// object, on each other or at their limits). Labels agree with running the full
+    /// `grasp_duration` (study in models/jaco2_3f/README.md); only time is saved.
+    pub completion_ends_at_rest: bool,
+    /// rad/s (default 0.1: a free finger closes at 0.27 rad/s under the 0.3 rad/s command, while
+    /// one pressing on the object, on another finger or on its limit creeps at under 0.07).
+    #[serde(deserialize_with = "rest_speed")]
+    #[schemars(transform = &REST_SPEED)]
+    pub rest_finger_speed: f64,
+    /// m/s (default 0.01: an object squeezed between stalled fingers creeps at a few mm/s).
+    #[serde(deserialize_with = "rest_speed")]
+    #[schemars(transform = &REST_SPEED)]
+    pub rest_object_speed: f64,
+    /// s (default 0.2).
+    #[serde(deserialize_with = "positive_seconds")]
+    #[schemars(transform = &POSITIVE_SECONDS)]
+    pub rest_duration: f64,
     /// Fraction of attempts whose fingers, instead of closing, each move at a random speed in
     /// or out (uniform in ±`random_motion_speed`), in [0, 1] (default 0.2, the paper's 20 %).
     /// The others close at random speeds from `closing_speed`. Drawn once per attempt for all
@@ -321,6 +358,12 @@ impl Default for SimulateSection {
             settle_duration: 0.0,
             close_duration: 1.0,
             grasp_duration: 6.04,
+            completion: CompletionMode::Common,
+            completion_speed: 0.3,
+            completion_ends_at_rest: true,
+            rest_finger_speed: 0.1,
+            rest_object_speed: 0.01,
+            rest_duration: 0.2,
             random_motion_fraction: 0.2,
             closing_speed: [0.0, 0.4],
             random_motion_speed: 0.4,
@@ -350,6 +393,28 @@ impl SimulateSection {
             self.finger_start_duration
         }
     }
+}
+
+/// What the fingers do between the saved state and the lift (see `SimulateSection::completion`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum CompletionMode {
+    /// Every attempt closes its fingers at the same speed: the saved state decides.
+    Common,
+    /// Each attempt's own random commands go on.
+    Continue,
+}
+
+const COMPLETION_SPEED: Interval = Interval::closed(0.0, FINGER_CTRL_LIMIT, "rad/s");
+
+fn completion_speed<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
+    checks::number(deserializer, COMPLETION_SPEED)
+}
+
+const REST_SPEED: Interval = Interval::above(0.0, "");
+
+fn rest_speed<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
+    checks::number(deserializer, REST_SPEED)
 }
 
 const AT_LEAST_ONE: Integers = Integers::at_least(1);

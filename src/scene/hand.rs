@@ -125,6 +125,17 @@ pub fn body_xml(mount: [f64; 3], palm_quat: [f64; 4]) -> String {
     out
 }
 
+/// The `<contact>` section excluding the hand's body pairs that never touch (see
+/// [`self_collision_excludes`]).
+pub fn contact_excludes_xml() -> String {
+    let mut out = String::from("  <contact>\n");
+    for (a, b) in self_collision_excludes() {
+        out.push_str(&format!("    <exclude body1=\"{a}\" body2=\"{b}\"/>\n"));
+    }
+    out.push_str("  </contact>\n");
+    out
+}
+
 /// Coupling tendons, their equalities, the actuators and the rangefinder sensors.
 pub fn mechanics_xml() -> String {
     let mut tendons = String::from("  <tendon>\n");

@@ -60,16 +60,23 @@ fn header(model: &str, timestep: f64, sensor_stage: bool) -> String {
 impl SceneSpec {
     /// The complete scene, with the hand at its nominal (untilted, zero-offset) start.
     pub fn xml(&self) -> String {
-        self.xml_with(true)
+        self.xml_with(true, true)
     }
 
     /// The same scene with MuJoCo's sensor stage disabled: what attempts step, since sensors are
     /// read only at captured moments.
     pub fn xml_without_sensor_stage(&self) -> String {
-        self.xml_with(false)
+        self.xml_with(false, true)
     }
 
-    fn xml_with(&self, sensor_stage: bool) -> String {
+    /// The scene as stepped, but colliding every pair of hand bodies that is not parent and
+    /// child (MuJoCo's default): for the contact study and the benchmark of what the
+    /// exclusions save, never for results.
+    pub fn xml_colliding_every_hand_pair(&self) -> String {
+        self.xml_with(false, false)
+    }
+
+    fn xml_with(&self, sensor_stage: bool, hand_excludes: bool) -> String {
         let object = ObjectGeometry::new(self.shape, self.size);
         let pose = pose::place_palm(self.orientation, object.dimensions, [0.0; 3], [0.0; 3], 0.0);
         let quat = crate::geometry::mat_to_quat(&pose.rotation);
@@ -102,6 +109,9 @@ impl SceneSpec {
         xml.push_str(&hand::body_xml(pose.position, quat));
         xml.push_str(&object.body_xml([0.0, 0.0, object.dimensions[2] / 2.0]));
         xml.push_str("  </worldbody>\n");
+        if hand_excludes {
+            xml.push_str(&hand::contact_excludes_xml());
+        }
         xml.push_str(&hand::mechanics_xml());
         xml.push_str("</mujoco>\n");
         xml
@@ -114,6 +124,7 @@ pub fn hand_only_xml() -> String {
     xml.push_str("  <worldbody>\n");
     xml.push_str(&hand::body_xml([0.0, 0.0, 0.3], [1.0, 0.0, 0.0, 0.0]));
     xml.push_str("  </worldbody>\n");
+    xml.push_str(&hand::contact_excludes_xml());
     xml.push_str(&hand::mechanics_xml());
     xml.push_str("</mujoco>\n");
     xml

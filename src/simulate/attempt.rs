@@ -7,7 +7,13 @@
 //! 2. *settle*: every finger command is zero.
 //! 3. *measured motion*: the fingers move at the plan's closing speeds for `close_duration`
 //!    (the paper: "after 1 second of motion, the state was saved"); the state is saved.
-//! 4. *grasp*: the same commands go on for `grasp_duration`, completing the grasp.
+//! 4. *completion*: the simulation restarts from the saved state alone (positions and
+//!    velocities; the hand's mount pose is the model's), so nothing the attempt drew can act
+//!    after the save. With [`Completion::Common`] (the default) every finger of every attempt
+//!    closes at the same speed until the fingers and the object are at rest, at most
+//!    `grasp_duration`; with [`Completion::Continue`] the attempt's own measured-motion
+//!    commands go on for `grasp_duration` (the protocol before the saved state was made to
+//!    decide; kept for the protocol study).
 //! 5. *lift*: the hand rises at `lift_speed` while the fingers keep a gentle closing command.
 //!    The attempt ends as soon as its outcome is decided: success when the object's centre
 //!    reaches `success_height` above the table; failure when the reference's wrist point rises
@@ -30,7 +36,8 @@ use crate::simulate::world::World;
 use crate::vocabulary::Orientation;
 use crate::vocabulary::hand;
 
-type Data<'a> = MjData<&'a MjModel>;
+/// The simulation state of a world's stepping model.
+pub type Data<'a> = MjData<&'a MjModel>;
 
 /// Rounds and tolerance (m) of backing the hand off to its start clearance.
 const BACK_OFF_ROUNDS: usize = 8;
@@ -58,12 +65,59 @@ pub struct Protocol {
     /// Height (m above the table) of the wrist point past which a lift has failed.
     pub lift_end_height: f64,
     pub end_when_decided: bool,
+    /// What every attempt does between the save and the lift.
+    pub completion: Completion,
     pub near_contact_distance: f64,
     /// Smallest distance (m) between any part of the open hand and the object at the start.
     pub start_clearance: f64,
     /// Largest depth offset toward the palm the experiment draws for this object and
     /// orientation; the stand-off absorbs it.
     pub max_depth_offset: f64,
+}
+
+/// What the fingers are commanded between the saved state and the lift.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Completion {
+    /// Every finger closes at `finger_speed` (rad/s), whatever the attempt drew, so the saved
+    /// state alone decides the outcome; with `rest`, the completion ends once the hand and the
+    /// object are at rest.
+    Common {
+        finger_speed: f64,
+        rest: Option<Rest>,
+    },
+    /// The measured motion's own random commands go on for the whole `grasp_duration`.
+    Continue,
+}
+
+/// When a completion counts as at rest: every finger joint slower than `finger_speed`
+/// (rad/s) and the object's centre slower than `object_speed` (m/s), for `duration` (s) without
+/// a break. A finger at rest has stalled on the object, on another finger or at its limit; the
+/// lift's command then meets the same state it would meet later.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rest {
+    pub finger_speed: f64,
+    pub object_speed: f64,
+    pub duration: f64,
+}
+
+/// How an attempt's completion ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CompletionEnd {
+    /// The fingers and the object came to rest.
+    Rest,
+    /// `grasp_duration` ran out.
+    TimeLimit,
+}
+
+impl CompletionEnd {
+    pub const ALL: [CompletionEnd; 2] = [CompletionEnd::Rest, CompletionEnd::TimeLimit];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            CompletionEnd::Rest => "rest",
+            CompletionEnd::TimeLimit => "time_limit",
+        }
+    }
 }
 
 /// The saved state at one moment: what the extract stage turns into metrics. World frame unless
@@ -156,6 +210,9 @@ pub struct Episode {
     pub object_peak_height: f64,
     pub success: bool,
     pub end: LiftEnd,
+    /// How the completion ended and how long it took (s).
+    pub completion_end: CompletionEnd,
+    pub completion_time: f64,
     /// Duration of the lift until the outcome was decided (s).
     pub lift_time: f64,
     /// The simulation produced non-finite values or MuJoCo warnings.
@@ -170,7 +227,8 @@ fn steps_for(duration: f64, timestep: f64) -> u64 {
     (duration / timestep).round().max(0.0) as u64
 }
 
-fn contacts<'d>(data: &'d Data<'_>) -> &'d [mjContact] {
+/// The contacts MuJoCo found in the last step.
+pub fn contacts<'d>(data: &'d Data<'_>) -> &'d [mjContact] {
     let raw = data.ffi();
     let count = raw.ncon.max(0) as usize;
     if count == 0 || raw.contact.is_null() {
@@ -368,64 +426,136 @@ pub fn start_state(
     capture(world, &mut data)
 }
 
-/// Steps `data` `count` times, stopping early (returning false) once the state is not finite.
+/// Steps `data` `count` times, calling `each` before and `observe` after every step.
 fn run_phase(
     data: &mut Data<'_>,
     count: u64,
     steps: &mut u64,
     mut each: impl FnMut(&mut Data<'_>),
+    observe: &mut dyn FnMut(&Data<'_>),
 ) {
     for _ in 0..count {
         each(data);
         data.step();
+        observe(data);
         *steps += 1;
     }
 }
 
-/// Runs one attempt of `orientation` in `world` (whose models are adjusted to the attempt's pose).
-pub fn run_attempt(
-    world: &mut World,
-    orientation: Orientation,
-    plan: &AttemptPlan,
+/// What happened from a saved state on: the completion and the lift.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    pub success: bool,
+    pub end: LiftEnd,
+    pub completion_end: CompletionEnd,
+    pub completion_time: f64,
+    pub lift_time: f64,
+    pub object_peak_height: f64,
+    /// The state stayed finite throughout.
+    pub finite: bool,
+    pub warnings: u32,
+    pub steps: u64,
+    /// qpos at the end of the lift.
+    pub lifted_qpos: Vec<f64>,
+}
+
+/// A fresh simulation state holding only `qpos` and `qvel`: what a saved state is. Everything
+/// else MuJoCo carries from step to step (the solver's warm start, the last contacts) starts
+/// from its default, so the continuation is a function of the saved values alone.
+fn resume<'w>(world: &'w World, qpos: &[f64], qvel: &[f64], time: f64) -> Data<'w> {
+    let mut data = MjData::new(&world.model);
+    data.qpos_mut().copy_from_slice(qpos);
+    data.qvel_mut().copy_from_slice(qvel);
+    // SAFETY: `time` is a plain number MuJoCo reads only to report and to evaluate
+    // time-dependent inputs; writing it leaves every array as allocated.
+    unsafe { data.ffi_mut().time = time };
+    data
+}
+
+/// The grasp's completion and lift from a saved state (`qpos`, `qvel` at `time`), with the hand
+/// mounted at `palm_mat`'s orientation (already set on `world`). `own_command` is the
+/// attempt's measured-motion command, used only by [`Completion::Continue`].
+pub fn complete_and_lift(
+    world: &World,
+    qpos: &[f64],
+    qvel: &[f64],
+    time: f64,
+    palm_mat: &Mat3,
+    own_command: Vec3,
     protocol: &Protocol,
-) -> Episode {
-    let start = place_hand(world, orientation, plan, protocol);
-    let world: &World = world;
+) -> Outcome {
+    let saved = SavedState {
+        qpos,
+        qvel,
+        time,
+        palm_mat,
+    };
+    complete_and_lift_observed(world, &saved, own_command, protocol, &mut |_| {})
+}
+
+/// A saved state as [`complete_and_lift`] takes it.
+struct SavedState<'s> {
+    qpos: &'s [f64],
+    qvel: &'s [f64],
+    time: f64,
+    palm_mat: &'s Mat3,
+}
+
+/// [`complete_and_lift`], calling `observe` after every step (for studies of the physics).
+fn complete_and_lift_observed(
+    world: &World,
+    saved: &SavedState<'_>,
+    own_command: Vec3,
+    protocol: &Protocol,
+    observe: &mut dyn FnMut(&Data<'_>),
+) -> Outcome {
+    let (qpos, qvel, time, palm_mat) = (saved.qpos, saved.qvel, saved.time, saved.palm_mat);
     let ids = &world.ids;
     let timestep = world.model.opt().timestep;
-    let mut data = MjData::new(&world.model);
-    data.forward();
-    let mut steps = 0;
-    let mut near = None;
+    let mut data = resume(world, qpos, qvel, time);
     let set_fingers = |data: &mut Data<'_>, speed: Vec3| {
         for (f, &v) in speed.iter().enumerate() {
             data.ctrl_mut()[ids.finger_actuators[f]] = v;
         }
     };
-    let mut watch_near = |data: &mut Data<'_>| {
-        if near.is_none() && distal_within(world, data, protocol.near_contact_distance) {
-            near = Some(capture(world, data));
-        }
-    };
-
-    set_fingers(&mut data, plan.start.speed);
-    let start_steps = steps_for(protocol.finger_start_duration, timestep);
-    run_phase(&mut data, start_steps, &mut steps, &mut watch_near);
-    set_fingers(&mut data, [0.0; 3]);
-    let settle_steps = steps_for(protocol.settle_duration, timestep);
-    run_phase(&mut data, settle_steps, &mut steps, &mut watch_near);
-    set_fingers(&mut data, plan.closing.speed);
-    let close_steps = steps_for(protocol.close_duration, timestep);
-    run_phase(&mut data, close_steps, &mut steps, &mut watch_near);
-    let closed = capture(world, &mut data);
-    let mut finite = closed.qpos.iter().all(|v| v.is_finite());
-
+    let mut steps = 0;
     let grasp_steps = steps_for(protocol.grasp_duration, timestep);
-    run_phase(&mut data, grasp_steps, &mut steps, |_| {});
+    let mut completion_end = CompletionEnd::TimeLimit;
+    let mut completion_steps = 0;
+    match protocol.completion {
+        Completion::Continue => {
+            set_fingers(&mut data, own_command);
+            run_phase(&mut data, grasp_steps, &mut steps, |_| {}, observe);
+            completion_steps = grasp_steps;
+        }
+        Completion::Common { finger_speed, rest } => {
+            set_fingers(&mut data, [finger_speed; 3]);
+            let rest_steps = rest.map(|r| steps_for(r.duration, timestep).max(1));
+            let mut still = 0;
+            for _ in 0..grasp_steps {
+                data.step();
+                observe(&data);
+                steps += 1;
+                completion_steps += 1;
+                if let (Some(rest), Some(needed)) = (rest, rest_steps) {
+                    if at_rest(world, &data, &rest) {
+                        still += 1;
+                        if still >= needed {
+                            completion_end = CompletionEnd::Rest;
+                            break;
+                        }
+                    } else {
+                        still = 0;
+                    }
+                }
+            }
+        }
+    }
+    let mut finite = data.qpos().iter().all(|v| v.is_finite());
 
     set_fingers(&mut data, [protocol.lift_finger_speed; 3]);
     data.ctrl_mut()[ids.slide_actuators[2]] = protocol.lift_speed;
-    let approach = [start.rotation[1], start.rotation[4], start.rotation[7]];
+    let approach = [palm_mat[1], palm_mat[4], palm_mat[7]];
     let wrist_below_palm = hand::WRIST_BEHIND_PALM * approach[2];
     let mut peak = f64::NEG_INFINITY;
     let mut end = LiftEnd::TimeLimit;
@@ -433,6 +563,7 @@ pub fn run_attempt(
     let mut lift_taken = 0;
     for _ in 0..lift_steps {
         data.step();
+        observe(&data);
         steps += 1;
         lift_taken += 1;
         let height = data.xpos()[ids.object_body][2];
@@ -458,7 +589,126 @@ pub fn run_attempt(
         }
     }
     finite &= data.qpos().iter().all(|v| v.is_finite());
-    let warnings = warning_count(&data);
+    Outcome {
+        success: finite && end == LiftEnd::Success,
+        end,
+        completion_end,
+        completion_time: completion_steps as f64 * timestep,
+        lift_time: lift_taken as f64 * timestep,
+        object_peak_height: peak,
+        finite,
+        warnings: warning_count(&data),
+        steps,
+        lifted_qpos: data.qpos().to_vec(),
+    }
+}
+
+/// A saved state as `episodes.parquet` stores it: the hand's mount in the world (the palm's
+/// start position and orientation; the carriage's slides are in `qpos`) and the saved moment's
+/// positions, velocities and time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StoredState {
+    pub palm_pos: Vec3,
+    pub palm_mat: Mat3,
+    pub qpos: Vec<f64>,
+    pub qvel: Vec<f64>,
+    pub time: f64,
+}
+
+/// The outcome from a stored saved state alone: the hand mounted where the attempt had it,
+/// then the completion and the lift, with no draw of the attempt (a `continue` completion gets
+/// no command of its own, so it cannot reproduce its attempts: that is the point of `common`).
+pub fn outcome_from_stored(world: &mut World, stored: &StoredState, protocol: &Protocol) -> Outcome {
+    world.set_hand_pose(stored.palm_pos, geometry::mat_to_quat(&stored.palm_mat));
+    complete_and_lift(
+        world,
+        &stored.qpos,
+        &stored.qvel,
+        stored.time,
+        &stored.palm_mat,
+        [0.0; 3],
+        protocol,
+    )
+}
+
+/// Whether every finger joint and the object move slower than `rest`'s bounds.
+fn at_rest(world: &World, data: &Data<'_>, rest: &Rest) -> bool {
+    let ids = &world.ids;
+    let qvel = data.qvel();
+    let fingers_still = ids
+        .proximal_dof
+        .iter()
+        .chain(&ids.distal_dof)
+        .all(|&d| qvel[d].abs() < rest.finger_speed);
+    let v = &qvel[ids.object_dof..ids.object_dof + 3];
+    fingers_still && geometry::norm([v[0], v[1], v[2]]) < rest.object_speed
+}
+
+/// Runs one attempt of `orientation` in `world` (whose models are adjusted to the attempt's pose).
+pub fn run_attempt(
+    world: &mut World,
+    orientation: Orientation,
+    plan: &AttemptPlan,
+    protocol: &Protocol,
+) -> Episode {
+    run_attempt_observed(world, orientation, plan, protocol, &mut |_, _| {})
+}
+
+/// [`run_attempt`], calling `observe` with the simulation state after every physics step: for
+/// studies of the physics (which contacts occur, how the solver converges), never for results.
+pub fn run_attempt_observed(
+    world: &mut World,
+    orientation: Orientation,
+    plan: &AttemptPlan,
+    protocol: &Protocol,
+    observe: &mut dyn FnMut(&World, &Data<'_>),
+) -> Episode {
+    let start = place_hand(world, orientation, plan, protocol);
+    // The mount exactly as stored, so a stored saved state reproduces the attempt bit for bit.
+    world.set_hand_pose(start.position, geometry::mat_to_quat(&start.rotation));
+    let world: &World = world;
+    let observe = &mut |data: &Data<'_>| observe(world, data);
+    let ids = &world.ids;
+    let timestep = world.model.opt().timestep;
+    let mut data = MjData::new(&world.model);
+    data.forward();
+    let mut steps = 0;
+    let mut near = None;
+    let set_fingers = |data: &mut Data<'_>, speed: Vec3| {
+        for (f, &v) in speed.iter().enumerate() {
+            data.ctrl_mut()[ids.finger_actuators[f]] = v;
+        }
+    };
+    let mut watch_near = |data: &mut Data<'_>| {
+        if near.is_none() && distal_within(world, data, protocol.near_contact_distance) {
+            near = Some(capture(world, data));
+        }
+    };
+
+    set_fingers(&mut data, plan.start.speed);
+    let start_steps = steps_for(protocol.finger_start_duration, timestep);
+    run_phase(&mut data, start_steps, &mut steps, &mut watch_near, observe);
+    set_fingers(&mut data, [0.0; 3]);
+    let settle_steps = steps_for(protocol.settle_duration, timestep);
+    run_phase(&mut data, settle_steps, &mut steps, &mut watch_near, observe);
+    set_fingers(&mut data, plan.closing.speed);
+    let close_steps = steps_for(protocol.close_duration, timestep);
+    run_phase(&mut data, close_steps, &mut steps, &mut watch_near, observe);
+    let closed = capture(world, &mut data);
+    let saved_finite = closed.qpos.iter().all(|v| v.is_finite());
+    let saved_warnings = warning_count(&data);
+    drop(data);
+
+    let saved = SavedState {
+        qpos: &closed.qpos,
+        qvel: &closed.qvel,
+        time: closed.time,
+        palm_mat: &start.rotation,
+    };
+    let outcome =
+        complete_and_lift_observed(world, &saved, plan.closing.speed, protocol, observe);
+    let finite = saved_finite && outcome.finite;
+    let warnings = saved_warnings + outcome.warnings;
     let near_found = near.is_some();
     Episode {
         plan: *plan,
@@ -467,13 +717,15 @@ pub fn run_attempt(
         near: near.unwrap_or_else(|| closed.clone()),
         closed,
         near_found,
-        object_peak_height: peak,
-        success: finite && end == LiftEnd::Success,
-        end,
-        lift_time: lift_taken as f64 * timestep,
+        object_peak_height: outcome.object_peak_height,
+        success: finite && outcome.success,
+        end: outcome.end,
+        completion_end: outcome.completion_end,
+        completion_time: outcome.completion_time,
+        lift_time: outcome.lift_time,
         unstable: !finite || warnings > 0,
         warnings,
-        steps,
-        lifted_qpos: data.qpos().to_vec(),
+        steps: steps + outcome.steps,
+        lifted_qpos: outcome.lifted_qpos,
     }
 }

@@ -15,8 +15,8 @@ use crate::dataset::measured::{LABEL_COLUMN, MeasuredFile};
 use crate::engine::parquet_io::{read_parquet, write_parquet_atomic};
 use crate::engine::{Chunking, Stage, StageContext, StageId, StageOutput, Table};
 use crate::manifest::Manifest;
-use crate::manifest::SimulateSection;
-use crate::simulate::attempt::Protocol;
+use crate::manifest::{CompletionMode, SimulateSection};
+use crate::simulate::attempt::{Completion, Protocol, Rest};
 use crate::simulate::design::{Balance, Design, NQ, NV};
 use crate::simulate::plan::{ObjectOffsetModel, PlanRanges};
 use crate::simulate::replay::{self, REPLAYS_FILE};
@@ -27,7 +27,7 @@ use crate::simulate::table;
 pub const EPISODES_FILE: &str = "episodes.parquet";
 
 /// The stage's code version; part of both the stage key and the attempt cache's key.
-const CODE_VERSION: u32 = 3;
+const CODE_VERSION: u32 = 4;
 
 /// The simulate stage of one experiment.
 pub struct SimulateStage {
@@ -81,6 +81,17 @@ impl SimulateStage {
                 success_height: s.success_height,
                 lift_end_height: s.lift_end_height,
                 end_when_decided: s.end_when_decided,
+                completion: match s.completion {
+                    CompletionMode::Continue => Completion::Continue,
+                    CompletionMode::Common => Completion::Common {
+                        finger_speed: s.completion_speed,
+                        rest: s.completion_ends_at_rest.then_some(Rest {
+                            finger_speed: s.rest_finger_speed,
+                            object_speed: s.rest_object_speed,
+                            duration: s.rest_duration,
+                        }),
+                    },
+                },
                 near_contact_distance: s.near_contact_distance,
                 start_clearance: s.start_clearance,
                 max_depth_offset: 0.0,
@@ -136,6 +147,9 @@ impl Stage for SimulateStage {
     fn code_version(&self) -> u32 {
         // 3: the reference's protocol (first phase, measured motion, grasp, early-ending lift),
         // hand and offsets; attempts keyed by configuration; files as chunks; class balance.
+        // 4: the completion restarts from the saved state alone and is common to every attempt
+        // (ending at rest); the bowls rebuilt from the reference's pieces; hand self-pairs that
+        // never touch excluded from collision.
         CODE_VERSION
     }
 

@@ -21,7 +21,7 @@ use arrow::datatypes::{DataType, Field, Schema, SchemaRef};
 use crate::dataset::measured::LABEL_COLUMN;
 use crate::engine::{Table, TableError};
 use crate::geometry::{Mat3, Vec3, mat3_at, vec3_at};
-use crate::simulate::attempt::{Episode, Moment};
+use crate::simulate::attempt::{Episode, Moment, StoredState};
 
 /// The two saved moments, as column prefixes.
 pub const MOMENTS: [&str; 2] = ["closed", "near"];
@@ -84,6 +84,8 @@ pub fn attempt_schema(nq: usize, nv: usize) -> SchemaRef {
         Field::new("start_palm_pos", fsl(3), false),
         Field::new("start_palm_mat", fsl(9), false),
         Field::new(LABEL_COLUMN, DataType::Boolean, false),
+        Field::new("completion_end", DataType::Utf8, false),
+        Field::new("completion_time", DataType::Float64, false),
         Field::new("lift_end", DataType::Utf8, false),
         Field::new("lift_time", DataType::Float64, false),
         Field::new("object_peak_height", DataType::Float64, false),
@@ -263,6 +265,8 @@ pub fn to_attempt_batch(
         list_column(3, rows.iter().map(|r| r.episode.start_palm_pos.to_vec())),
         list_column(9, rows.iter().map(|r| r.episode.start_palm_mat.to_vec())),
         bools(&|r| r.episode.success),
+        strings(&|r| r.episode.completion_end.name()),
+        floats(&|r| r.episode.completion_time),
         strings(&|r| r.episode.end.name()),
         floats(&|r| r.episode.lift_time),
         floats(&|r| r.episode.object_peak_height),
@@ -349,6 +353,30 @@ pub fn read_moments(table: &Table<'_>, prefix: &str) -> Result<Vec<SavedMoment>,
                 link_tips: links(tips, row),
                 rangefinders,
             }
+        })
+        .collect())
+}
+
+/// What the completion and the lift start from, read back from `episodes.parquet`: the hand's
+/// mount (`start_palm_pos`, `start_palm_mat`) and the saved moment's positions, velocities and
+/// time. No column of the attempt's draws is read.
+pub fn read_stored_states(
+    table: &Table<'_>,
+    nq: usize,
+    nv: usize,
+) -> Result<Vec<StoredState>, TableError> {
+    let palm_pos = table.fixed_f64_lists("start_palm_pos", 3)?;
+    let palm_mat = table.fixed_f64_lists("start_palm_mat", 9)?;
+    let qpos = table.fixed_f64_lists("closed.qpos", nq)?;
+    let qvel = table.fixed_f64_lists("closed.qvel", nv)?;
+    let time = table.f64s("closed.time")?.values()?;
+    Ok((0..table.rows())
+        .map(|row| StoredState {
+            palm_pos: vec3_at(palm_pos, row),
+            palm_mat: mat3_at(palm_mat, row),
+            qpos: qpos[nq * row..nq * (row + 1)].to_vec(),
+            qvel: qvel[nv * row..nv * (row + 1)].to_vec(),
+            time: time[row],
         })
         .collect())
 }

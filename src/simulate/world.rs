@@ -41,6 +41,9 @@ pub struct WorldIds {
     /// qpos addresses of proximal (f1..f3) and distal (f1..f3) joints.
     pub proximal_qpos: [usize; 3],
     pub distal_qpos: [usize; 3],
+    /// dof (qvel) addresses of the same joints.
+    pub proximal_dof: [usize; 3],
+    pub distal_dof: [usize; 3],
     /// Actuator indices: slides x, y, z and fingers f1..f3.
     pub slide_actuators: [usize; 3],
     pub finger_actuators: [usize; 3],
@@ -121,6 +124,25 @@ impl World {
         Self::build(shape, size, timestep, true)
     }
 
+    /// The same scene, but colliding every pair of hand bodies (MuJoCo's default): for the
+    /// contact study and the benchmark of what the scene's exclusions save.
+    pub fn colliding_every_hand_pair(
+        shape: Shape,
+        size: Size,
+        timestep: f64,
+    ) -> Result<World, WorldError> {
+        let mut world = Self::build(shape, size, timestep, false)?;
+        let spec = scene_spec(shape, size, Orientation::Normal, timestep);
+        world.model = MjModel::from_xml_string(&spec.xml_colliding_every_hand_pair()).map_err(
+            |e| WorldError::Compile {
+                shape: shape.name(),
+                size: size.name(),
+                message: e.to_string(),
+            },
+        )?;
+        Ok(world)
+    }
+
     fn build(
         shape: Shape,
         size: Size,
@@ -174,6 +196,10 @@ impl World {
             let j = id(model, O::mjOBJ_JOINT, "joint", n)?;
             Ok(model.jnt_qposadr()[j] as usize)
         };
+        let joint_dof = |n: &str| -> Result<usize, WorldError> {
+            let j = id(model, O::mjOBJ_JOINT, "joint", n)?;
+            Ok(model.jnt_dofadr()[j] as usize)
+        };
         let sensor_adr = |n: &str| -> Result<usize, WorldError> {
             let s = id(model, O::mjOBJ_SENSOR, "sensor", n)?;
             Ok(model.sensor_adr()[s] as usize)
@@ -187,6 +213,8 @@ impl World {
         }
         let mut proximal_qpos = [0; 3];
         let mut distal_qpos = [0; 3];
+        let mut proximal_dof = [0; 3];
+        let mut distal_dof = [0; 3];
         let mut finger_actuators = [0; 3];
         let mut link_centre_sites = [[0; 2]; 3];
         let mut link_tip_sites = [[0; 2]; 3];
@@ -195,6 +223,8 @@ impl World {
         for f in 0..3 {
             proximal_qpos[f] = joint_qpos(&hand::link_name(f, 0))?;
             distal_qpos[f] = joint_qpos(&hand::link_name(f, 1))?;
+            proximal_dof[f] = joint_dof(&hand::link_name(f, 0))?;
+            distal_dof[f] = joint_dof(&hand::link_name(f, 1))?;
             finger_actuators[f] = actuator(hand::FINGERS[f])?;
             distal_geoms[f] = geom(&hand::link_name(f, 1))?;
             finger_geoms[2 * f] = geom(&hand::link_name(f, 0))?;
@@ -227,6 +257,8 @@ impl World {
             slide_qpos,
             proximal_qpos,
             distal_qpos,
+            proximal_dof,
+            distal_dof,
             slide_actuators,
             finger_actuators,
             link_centre_sites,

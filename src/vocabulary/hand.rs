@@ -179,3 +179,61 @@ pub fn rangefinder_names() -> Vec<String> {
     }
     names
 }
+
+/// The pairs of hand bodies (not parent and child, which MuJoCo never collides) that touched
+/// each other in the contact study of models/jaco2_3f/README.md ("Collision pairs"): only they
+/// are collided. Every other pair never produced a contact in that sample, so it is excluded
+/// (`<contact><exclude>`), which spares MuJoCo's narrow phase the test at every step.
+pub const SELF_CONTACT_PAIRS: &[(&str, &str)] = &[
+    ("f1_distal", "f2_distal"),
+    ("f1_distal", "f3_distal"),
+    ("f1_proximal", "f2_distal"),
+    ("f1_proximal", "f3_distal"),
+];
+
+/// The hand's bodies that carry geometry: the palm, then each finger's links from the palm.
+pub fn geom_bodies() -> Vec<String> {
+    let mut bodies = vec!["palm".to_owned()];
+    for finger in 0..FINGERS.len() {
+        for link in 0..LINKS.len() {
+            bodies.push(link_name(finger, link));
+        }
+    }
+    bodies
+}
+
+/// Whether body `a` is `b`'s parent or child in the hand's tree.
+fn parent_and_child(a: &str, b: &str) -> bool {
+    let parent_of = |body: &str| -> Option<String> {
+        for finger in 0..FINGERS.len() {
+            if body == link_name(finger, 0) {
+                return Some("palm".to_owned());
+            }
+            if body == link_name(finger, 1) {
+                return Some(link_name(finger, 0));
+            }
+        }
+        None
+    };
+    parent_of(a).as_deref() == Some(b) || parent_of(b).as_deref() == Some(a)
+}
+
+/// The hand body pairs excluded from collision: every pair of geometry-carrying bodies that is
+/// neither parent and child nor in [`SELF_CONTACT_PAIRS`], in a fixed order.
+pub fn self_collision_excludes() -> Vec<(String, String)> {
+    let bodies = geom_bodies();
+    let kept = |a: &str, b: &str| {
+        SELF_CONTACT_PAIRS
+            .iter()
+            .any(|&(x, y)| (x == a && y == b) || (x == b && y == a))
+    };
+    let mut pairs = Vec::new();
+    for (i, a) in bodies.iter().enumerate() {
+        for b in &bodies[i + 1..] {
+            if !parent_and_child(a, b) && !kept(a, b) {
+                pairs.push((a.clone(), b.clone()));
+            }
+        }
+    }
+    pairs
+}
