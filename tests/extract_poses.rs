@@ -63,8 +63,7 @@ fn place(
 ) -> Placed {
     let mut world = World::new(shape, Size::Large, 0.002).expect("scene compiles");
     let dims = world.object.dimensions;
-    let approach = geometry::mat_vec(&pose::nominal_rotation(orientation), [0.0, 1.0, 0.0]);
-    let half_depth = 0.5 * (0..3).map(|i| approach[i].abs() * dims[i]).sum::<f64>();
+    let depth = pose::nominal_depth(orientation, &world.object);
     let still = FingerCommand {
         motion: FingerMotion::Closing,
         speed: [0.0; 3],
@@ -78,7 +77,7 @@ fn place(
             attempt: 0,
         },
         tilt,
-        offset: [across, ahead - half_depth - pose::CLEARANCE, 0.0],
+        offset: [across, ahead - depth, 0.0],
         start: still,
         closing: still,
     };

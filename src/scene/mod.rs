@@ -71,7 +71,7 @@ impl SceneSpec {
 
     fn xml_with(&self, sensor_stage: bool) -> String {
         let object = ObjectGeometry::new(self.shape, self.size);
-        let pose = pose::place_palm(self.orientation, object.dimensions, [0.0; 3], [0.0; 3], 0.0);
+        let pose = pose::place_palm(self.orientation, &object, [0.0; 3], [0.0; 3], 0.0);
         let quat = crate::geometry::mat_to_quat(&pose.rotation);
         let t = TABLE_HALF;
         let mut xml = header(
@@ -84,6 +84,7 @@ impl SceneSpec {
             self.timestep,
             sensor_stage,
         );
+        xml.push_str(&object.asset_xml());
         xml.push_str("  <worldbody>\n");
         xml.push_str(
             "    <light name=\"top\" pos=\"0 0 1.5\" dir=\"0 0 -1\" directional=\"true\"/>\n",

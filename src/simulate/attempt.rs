@@ -316,7 +316,7 @@ fn place_hand(
 ) -> pose::PalmPose {
     let start = pose::place_palm(
         orientation,
-        world.object.dimensions,
+        &world.object,
         plan.tilt,
         plan.offset,
         protocol.max_depth_offset,
@@ -326,13 +326,21 @@ fn place_hand(
     let mut position = start.position;
     // Back the open hand off along the approach until every part of it clears the object by
     // `start_clearance`. Distances change at most one-for-one with the hand's displacement, so
-    // each correction is at most what is needed and a few rounds converge.
-    for _ in 0..BACK_OFF_ROUNDS {
+    // each correction is at most what is needed and a few rounds converge. Top down the start is
+    // the reference's height (`pose::TOP_DOWN_PALM_HEIGHT`), kept unless it touches the object:
+    // a hand geom within the contact margin, where MuJoCo would already make a contact. A start
+    // clear of the object by less than `start_clearance` is the reference's own (its open
+    // fingertips start 3.5-3.8 cm above a bowl's rim), so only an actual touch moves the hand.
+    for round in 0..BACK_OFF_ROUNDS {
         world.set_hand_pose(position, quat);
         let mut data = MjData::new(&world.model);
         data.forward();
-        let gap = hand_object_gap(world, &mut data, protocol.start_clearance);
-        if gap >= protocol.start_clearance - BACK_OFF_TOLERANCE {
+        let cutoff = protocol.start_clearance.max(TOP_DOWN_TOUCH);
+        let gap = hand_object_gap(world, &mut data, cutoff);
+        let reference_start = round == 0 && orientation == Orientation::TopDown;
+        if gap >= protocol.start_clearance - BACK_OFF_TOLERANCE
+            || (reference_start && gap > TOP_DOWN_TOUCH)
+        {
             break;
         }
         let step = protocol.start_clearance - gap + BACK_OFF_TOLERANCE;
@@ -343,6 +351,9 @@ fn place_hand(
         rotation: start.rotation,
     }
 }
+
+/// The gap (m) below which a top-down start touches the object: the contact margin.
+const TOP_DOWN_TOUCH: f64 = crate::scene::CONTACT_MARGIN;
 
 /// The smallest distance (m) between any hand geom and the object, capped at `cutoff`.
 fn hand_object_gap(world: &World, data: &mut Data<'_>, cutoff: f64) -> f64 {

@@ -159,8 +159,8 @@ fn reference_outcomes(
 /// The attempt plan that starts the object at `pose`'s measured position, fingers open and
 /// closing at `closing_speed`. `index` only names the attempt.
 fn plan_of(design: &Design, pose: &StartPose, index: u64, closing_speed: f64) -> AttemptPlan {
-    let dimensions = crate::scene::objects::ObjectGeometry::new(pose.shape, pose.size).dimensions;
-    let depth = pose::nominal_depth(pose.orientation, dimensions);
+    let object = crate::scene::objects::ObjectGeometry::new(pose.shape, pose.size);
+    let depth = pose::nominal_depth(pose.orientation, &object);
     let still = FingerCommand {
         motion: FingerMotion::Closing,
         speed: [0.0; 3],

@@ -27,7 +27,7 @@ use crate::simulate::table;
 pub const EPISODES_FILE: &str = "episodes.parquet";
 
 /// The stage's code version; part of both the stage key and the attempt cache's key.
-const CODE_VERSION: u32 = 3;
+const CODE_VERSION: u32 = 4;
 
 /// The simulate stage of one experiment.
 pub struct SimulateStage {
@@ -136,6 +136,7 @@ impl Stage for SimulateStage {
     fn code_version(&self) -> u32 {
         // 3: the reference's protocol (first phase, measured motion, grasp, early-ending lift),
         // hand and offsets; attempts keyed by configuration; files as chunks; class balance.
+        // 4: the bowls as the reference's pieces; top down, the reference's start height.
         CODE_VERSION
     }
 
