@@ -71,7 +71,8 @@ fn run_sample(
             } else {
                 World::new
             };
-            let mut world = build(first.shape, first.size, design.timestep).expect("the scene compiles");
+            let mut world =
+                build(first.shape, first.size, design.timestep).expect("the scene compiles");
             chunk
                 .iter()
                 .map(|&key| {
@@ -138,7 +139,11 @@ fn contacts_study(design: &Design) {
 }
 
 fn agreement(a: &[Episode], b: &[Episode]) -> (usize, usize) {
-    let same = a.iter().zip(b).filter(|(x, y)| x.success == y.success).count();
+    let same = a
+        .iter()
+        .zip(b)
+        .filter(|(x, y)| x.success == y.success)
+        .count();
     (same, a.len())
 }
 

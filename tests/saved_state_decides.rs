@@ -56,8 +56,13 @@ fn every_label_follows_from_its_stored_saved_state() {
         "the sample needs both outcomes: {successes} of {}",
         pairs.len()
     );
-    let differing: Vec<usize> = (0..pairs.len()).filter(|&i| pairs[i].0 != pairs[i].1).collect();
-    assert!(differing.is_empty(), "rows whose re-run differs: {differing:?}");
+    let differing: Vec<usize> = (0..pairs.len())
+        .filter(|&i| pairs[i].0 != pairs[i].1)
+        .collect();
+    assert!(
+        differing.is_empty(),
+        "rows whose re-run differs: {differing:?}"
+    );
 }
 
 #[test]
@@ -84,7 +89,14 @@ fn ending_the_completion_at_rest_changes_no_label_and_saves_steps() {
     let (ta, tb) = (Table::new("a", &a), Table::new("b", &b));
     let labels = |t: &Table<'_>| t.bools("success").unwrap().values().unwrap();
     assert_eq!(labels(&ta), labels(&tb));
-    let steps = |t: &Table<'_>| t.u64s("steps").unwrap().array().values().iter().sum::<u64>();
+    let steps = |t: &Table<'_>| {
+        t.u64s("steps")
+            .unwrap()
+            .array()
+            .values()
+            .iter()
+            .sum::<u64>()
+    };
     assert!(steps(&ta) < steps(&tb), "{} vs {}", steps(&ta), steps(&tb));
     let ends = ta.strings("completion_end").unwrap().values().unwrap();
     assert!(ends.contains(&"rest"), "no completion ended at rest");

@@ -37,8 +37,8 @@ pub use noise::{NoiseMode, NoiseSection};
 pub use schema::json_schema;
 pub use select::{CandidateScoring, SelectRun, SelectSection, SetRole};
 pub use simulate::{
-    ObjectOffsetSection, PAPER_TILT_NOISE_CLIP, PAPER_TILT_NOISE_SIGMA, ReplaySection,
-    SimulateSection, CompletionMode,
+    CompletionMode, ObjectOffsetSection, PAPER_TILT_NOISE_CLIP, PAPER_TILT_NOISE_SIGMA,
+    ReplaySection, SimulateSection,
 };
 
 use crate::vocabulary::Configuration;

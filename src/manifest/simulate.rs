@@ -243,16 +243,18 @@ pub struct SimulateSection {
     /// object, on each other or at their limits). Labels agree with running the full
     /// `grasp_duration` (study in models/jaco2_3f/README.md); only time is saved.
     pub completion_ends_at_rest: bool,
-    /// rad/s (default 0.1: a free finger closes at 0.27 rad/s under the 0.3 rad/s command, while
-    /// one pressing on the object, on another finger or on its limit creeps at under 0.07).
+    /// rad/s (default 0.02: a free finger closes at 0.27 rad/s under the 0.3 rad/s command; one
+    /// squeezing an object that still turns or slides creeps at 0.04-0.07 rad/s, and such creep
+    /// can still change the outcome (with 0.1 rad/s, 12 of 432 labels changed), so only a finger
+    /// that has truly stopped counts).
     #[serde(deserialize_with = "rest_speed")]
     #[schemars(transform = &REST_SPEED)]
     pub rest_finger_speed: f64,
-    /// m/s (default 0.01: an object squeezed between stalled fingers creeps at a few mm/s).
+    /// m/s (default 0.005).
     #[serde(deserialize_with = "rest_speed")]
     #[schemars(transform = &REST_SPEED)]
     pub rest_object_speed: f64,
-    /// s (default 0.2).
+    /// s (default 0.1).
     #[serde(deserialize_with = "positive_seconds")]
     #[schemars(transform = &POSITIVE_SECONDS)]
     pub rest_duration: f64,
@@ -361,9 +363,9 @@ impl Default for SimulateSection {
             completion: CompletionMode::Common,
             completion_speed: 0.3,
             completion_ends_at_rest: true,
-            rest_finger_speed: 0.1,
-            rest_object_speed: 0.01,
-            rest_duration: 0.2,
+            rest_finger_speed: 0.02,
+            rest_object_speed: 0.005,
+            rest_duration: 0.1,
             random_motion_fraction: 0.2,
             closing_speed: [0.0, 0.4],
             random_motion_speed: 0.4,

@@ -148,7 +148,7 @@ impl Stage for SimulateStage {
         // 3: the reference's protocol (first phase, measured motion, grasp, early-ending lift),
         // hand and offsets; attempts keyed by configuration; files as chunks; class balance.
         // 4: the completion restarts from the saved state alone and is common to every attempt
-        // (ending at rest); the bowls rebuilt from the reference's pieces; hand self-pairs that
+        // (ending at rest); the bowls as the reference's pieces and, top down, its start height; hand self-pairs that
         // never touch excluded from collision.
         CODE_VERSION
     }

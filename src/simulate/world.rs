@@ -133,13 +133,14 @@ impl World {
     ) -> Result<World, WorldError> {
         let mut world = Self::build(shape, size, timestep, false)?;
         let spec = scene_spec(shape, size, Orientation::Normal, timestep);
-        world.model = MjModel::from_xml_string(&spec.xml_colliding_every_hand_pair()).map_err(
-            |e| WorldError::Compile {
-                shape: shape.name(),
-                size: size.name(),
-                message: e.to_string(),
-            },
-        )?;
+        world.model =
+            MjModel::from_xml_string(&spec.xml_colliding_every_hand_pair()).map_err(|e| {
+                WorldError::Compile {
+                    shape: shape.name(),
+                    size: size.name(),
+                    message: e.to_string(),
+                }
+            })?;
         Ok(world)
     }
 
