@@ -1,6 +1,8 @@
 //! Benchmark, side by side in one run (alternating rounds, medians): the attempt loop's attempts
-//! per second per core against the same loop without this version's shortcuts (sensors only at
-//! captured moments, failed lifts ending once decided), and the framework's overhead: the
+//! per second per core and steps per attempt against the same loop before this round (the
+//! completion continuing each attempt's commands for the whole `grasp_duration`, every hand
+//! body pair collided) and without the older shortcuts (sensors only at captured moments,
+//! failed lifts ending once decided), and the framework's overhead: the
 //! simulate stage and the attempt loop against bare physics on the same attempts (each attempt
 //! placed as the loop places it, then `mj_step` with the same finger and lift commands for the
 //! same number of steps the loop took, without its per-step checks, captures, tables, files or
@@ -12,7 +14,7 @@ use std::time::Instant;
 use graspx::engine::{ProgressFactory, RunOptions, StageId};
 use graspx::manifest::Manifest;
 use graspx::pipeline;
-use graspx::simulate::attempt::{run_attempt, start_state};
+use graspx::simulate::attempt::{Completion, run_attempt, start_state};
 use graspx::simulate::plan::AttemptKey;
 use graspx::simulate::stage::SimulateStage;
 use graspx::simulate::world::World;
@@ -85,6 +87,20 @@ fn keys(manifest: &Manifest) -> Vec<AttemptKey> {
 /// decided); without, the loop as it was before them (sensors at every step, every failed lift
 /// run until the wrist limit or the time limit).
 fn loop_rate(manifest: &Manifest, shortcuts: bool) -> (f64, f64, Vec<u64>) {
+    loop_rate_of(manifest, shortcuts, false)
+}
+
+/// The loop as it was before this round: the completion continues each attempt's own commands
+/// for the whole `grasp_duration` and every hand body pair is collided.
+fn loop_rate_before_round(manifest: &Manifest) -> (f64, f64, Vec<u64>) {
+    loop_rate_of(manifest, true, true)
+}
+
+fn loop_rate_of(
+    manifest: &Manifest,
+    shortcuts: bool,
+    before_round: bool,
+) -> (f64, f64, Vec<u64>) {
     let design = SimulateStage::new(manifest).design();
     let keys = keys(manifest);
     let started = Instant::now();
@@ -95,7 +111,10 @@ fn loop_rate(manifest: &Manifest, shortcuts: bool) -> (f64, f64, Vec<u64>) {
             .as_ref()
             .is_some_and(|w| w.object.shape == key.shape && w.object.size == key.size);
         if !fits {
-            world = Some(if shortcuts {
+            world = Some(if before_round {
+                World::colliding_every_hand_pair(key.shape, key.size, design.timestep)
+                    .expect("scene")
+            } else if shortcuts {
                 World::new(key.shape, key.size, design.timestep).expect("scene")
             } else {
                 World::sensing_every_step(key.shape, key.size, design.timestep).expect("scene")
@@ -103,6 +122,9 @@ fn loop_rate(manifest: &Manifest, shortcuts: bool) -> (f64, f64, Vec<u64>) {
         }
         let (plan, mut protocol) = design.setup(*key);
         protocol.end_when_decided = shortcuts;
+        if before_round {
+            protocol.completion = Completion::Continue;
+        }
         let w = world.as_mut().expect("set above");
         per_attempt.push(run_attempt(w, key.orientation, &plan, &protocol).steps);
     }
@@ -138,9 +160,20 @@ fn bare_rate(manifest: &Manifest, loop_steps: &[u64]) -> f64 {
         for (f, &v) in plan.closing.speed.iter().enumerate() {
             data.ctrl_mut()[ids.finger_actuators[f]] = v;
         }
+        // The measured motion, then the completion's common command (the loop's completion
+        // may end at rest sooner; the bare loop spends those steps lifting instead).
+        let save = (protocol.close_duration / design.timestep).round() as u64;
+        for _ in 0..save.min(steps) {
+            data.step();
+        }
+        if let Completion::Common { finger_speed, .. } = protocol.completion {
+            for &a in &ids.finger_actuators {
+                data.ctrl_mut()[a] = finger_speed;
+            }
+        }
         let before_lift =
             ((protocol.close_duration + protocol.grasp_duration) / design.timestep).round() as u64;
-        for _ in 0..before_lift.min(steps) {
+        for _ in save.min(steps)..before_lift.min(steps) {
             data.step();
         }
         for &a in &ids.finger_actuators {
@@ -154,6 +187,10 @@ fn bare_rate(manifest: &Manifest, loop_steps: &[u64]) -> f64 {
     loop_steps.iter().sum::<u64>() as f64 / started.elapsed().as_secs_f64()
 }
 
+fn mean(steps: &[u64]) -> f64 {
+    steps.iter().sum::<u64>() as f64 / steps.len().max(1) as f64
+}
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
@@ -165,6 +202,9 @@ fn main() {
     let mut stage = Vec::new();
     let (mut new_attempts, mut new_steps) = (Vec::new(), Vec::new());
     let (mut old_attempts, mut old_steps) = (Vec::new(), Vec::new());
+    let (mut round_attempts, mut round_steps, mut round_per_attempt) =
+        (Vec::new(), Vec::new(), Vec::new());
+    let mut new_per_attempt = Vec::new();
     let mut bare = Vec::new();
     for round in 0..rounds {
         let (rate, steps) = stage_rate(&manifest);
@@ -173,6 +213,11 @@ fn main() {
         let (a, s, per_attempt) = loop_rate(&manifest, true);
         new_attempts.push(a);
         new_steps.push(s);
+        new_per_attempt.push(mean(&per_attempt));
+        let (a, s, before) = loop_rate_before_round(&manifest);
+        round_attempts.push(a);
+        round_steps.push(s);
+        round_per_attempt.push(mean(&before));
         let (a, s, _) = loop_rate(&manifest, false);
         old_attempts.push(a);
         old_steps.push(s);
@@ -190,7 +235,20 @@ fn main() {
     let (n, o) = (median(new_attempts), median(old_attempts));
     let (ns, os) = (median(new_steps), median(old_steps));
     let (s, b) = (median(stage), median(bare));
-    println!("attempt loop, this version      : {n:>7.2} attempts/s per core ({ns:.0} steps/s)");
+    let (r, rs) = (median(round_attempts), median(round_steps));
+    let (np, rp) = (median(new_per_attempt), median(round_per_attempt));
+    println!(
+        "attempt loop, this version      : {n:>7.2} attempts/s per core ({ns:.0} steps/s, {np:.0} steps per attempt)"
+    );
+    println!(
+        "attempt loop, before this round : {r:>7.2} attempts/s per core ({rs:.0} steps/s, {rp:.0} steps per attempt: completion continued, every hand pair collided)"
+    );
+    println!(
+        "this round: {:.2}x attempts/s, {:.2}x steps/s, {:.2}x steps per attempt",
+        n / r,
+        ns / rs,
+        np / rp
+    );
     println!("attempt loop, before its shortcuts: {o:>7.2} attempts/s per core ({os:.0} steps/s)");
     println!(
         "speed-up of the loop = {:.2}x (median of {rounds} alternating rounds)",

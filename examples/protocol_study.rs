@@ -1,0 +1,179 @@
+//! The protocol study: the same design under both completions (`common`: every attempt closes
+//! the same way after the save; `continue`: each attempt's own random commands go on), side by
+//! side. Reads two finished runs' `episodes.parquet`, `metrics.parquet` and `summary.json` and
+//! prints Markdown: natural and recorded positives, the 3-group selection's accuracy and AUC,
+//! and what the commands that no sensor sees are worth: 20-tree forests (5 stratified repeats
+//! of an 80/20 split, mean AUC) on `obj_pos` + `obj_size` + the pre-save commanded finger speeds,
+//! against `obj_pos` + `obj_size` + `joint_proximal` and + `finger_obj_dist_distal`.
+//!
+//! Run with `cargo run --release --example protocol_study -- results/A results/B`.
+
+use std::path::Path;
+
+use arrow::array::{Array, FixedSizeListArray, Float64Array, UInt64Array};
+use graspx::dataset::model::fit_and_score;
+use graspx::dataset::seed::keyed_rng;
+use graspx::dataset::split::stratified_split;
+use graspx::engine::Table;
+use graspx::engine::parquet_io::read_parquet;
+use graspx::forest::RandomForestParams;
+use ndarray::{Array1, Array2};
+
+struct Run {
+    name: String,
+    natural: (u64, u64),
+    recorded: (u64, u64),
+    /// Per recorded row: the metric columns by name, the commanded speeds, the label.
+    metrics: arrow::record_batch::RecordBatch,
+    speeds: Vec<[f64; 3]>,
+    labels: Vec<bool>,
+    summary: serde_json::Value,
+}
+
+fn load(dir: &Path) -> Run {
+    let episodes = read_parquet(&dir.join("episodes.parquet")).expect("episodes.parquet");
+    let table = Table::new("episodes.parquet", &episodes);
+    let success = table.bools("success").unwrap().values().unwrap();
+    let recorded = table.bools("recorded").unwrap().values().unwrap();
+    let count = |keep: &dyn Fn(usize) -> bool| {
+        let rows: Vec<usize> = (0..success.len()).filter(|&i| keep(i)).collect();
+        (rows.iter().filter(|&&i| success[i]).count() as u64, rows.len() as u64)
+    };
+    let natural = count(&|_| true);
+    let recorded_counts = count(&|i| recorded[i]);
+    let speeds_all = episodes
+        .column_by_name("finger_speed")
+        .expect("finger_speed")
+        .as_any()
+        .downcast_ref::<FixedSizeListArray>()
+        .expect("a fixed-size list")
+        .values()
+        .as_any()
+        .downcast_ref::<Float64Array>()
+        .expect("floats")
+        .values()
+        .to_vec();
+    let episode_ids = episodes
+        .column_by_name("episode")
+        .unwrap()
+        .as_any()
+        .downcast_ref::<UInt64Array>()
+        .unwrap()
+        .values()
+        .to_vec();
+    let metrics = read_parquet(&dir.join("metrics.parquet")).expect("metrics.parquet");
+    let metric_episodes = metrics
+        .column_by_name("episode")
+        .unwrap()
+        .as_any()
+        .downcast_ref::<UInt64Array>()
+        .unwrap()
+        .values()
+        .to_vec();
+    let row_of: std::collections::HashMap<u64, usize> =
+        episode_ids.iter().enumerate().map(|(i, &e)| (e, i)).collect();
+    let speeds = metric_episodes
+        .iter()
+        .map(|e| {
+            let i = row_of[e];
+            [speeds_all[3 * i], speeds_all[3 * i + 1], speeds_all[3 * i + 2]]
+        })
+        .collect();
+    let labels = Table::new("metrics.parquet", &metrics)
+        .bools("success")
+        .unwrap()
+        .values()
+        .unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap())
+            .unwrap();
+    Run {
+        name: dir.file_name().unwrap().to_string_lossy().into_owned(),
+        natural,
+        recorded: recorded_counts,
+        metrics,
+        speeds,
+        labels,
+        summary,
+    }
+}
+
+/// The columns of `groups` (named `group.item`) as a matrix, plus the speeds if asked.
+fn matrix(run: &Run, groups: &[&str], with_speeds: bool) -> Array2<f64> {
+    let schema = run.metrics.schema();
+    let columns: Vec<&Float64Array> = schema
+        .fields()
+        .iter()
+        .enumerate()
+        .filter(|(_, f)| groups.iter().any(|g| f.name().starts_with(&format!("{g}."))))
+        .map(|(i, _)| run.metrics.column(i).as_any().downcast_ref::<Float64Array>().unwrap())
+        .collect();
+    let width = columns.len() + if with_speeds { 3 } else { 0 };
+    let rows = run.labels.len();
+    Array2::from_shape_fn((rows, width), |(r, c)| {
+        if c < columns.len() {
+            columns[c].value(r)
+        } else {
+            run.speeds[r][c - columns.len()]
+        }
+    })
+}
+
+/// Mean test AUC over 5 stratified 80/20 splits of 20-tree forests.
+fn auc(run: &Run, x: &Array2<f64>) -> f64 {
+    let strata = vec![0u32; run.labels.len()];
+    let mut total = 0.0;
+    for repeat in 0..5u64 {
+        let mut rng = keyed_rng(2024, &[&"protocol study", &repeat]);
+        let split = stratified_split(&strata, &run.labels, 0.2, true, &mut rng);
+        let take = |rows: &[usize]| x.select(ndarray::Axis(0), rows);
+        let labels = |rows: &[usize]| rows.iter().map(|&r| run.labels[r]).collect::<Vec<_>>();
+        let params = RandomForestParams::new().trees(20).seed(repeat);
+        let fitted = fit_and_score(
+            &params,
+            take(&split.train),
+            Array1::from(labels(&split.train)),
+            take(&split.test).view(),
+            &labels(&split.test),
+        )
+        .expect("both outcomes in each part");
+        total += fitted.score.auc;
+    }
+    total / 5.0
+}
+
+fn pct(n: (u64, u64)) -> String {
+    format!("{:.1} % ({} of {})", 100.0 * n.0 as f64 / n.1 as f64, n.0, n.1)
+}
+
+fn main() {
+    let dirs: Vec<String> = std::env::args().skip(1).collect();
+    assert!(dirs.len() == 2, "usage: protocol_study RESULTS_COMMON RESULTS_CONTINUE");
+    let runs: Vec<Run> = dirs.iter().map(|d| load(Path::new(d))).collect();
+    println!("| | {} | {} |\n|---|---|---|", runs[0].name, runs[1].name);
+    println!("| natural positives (every simulated attempt) | {} | {} |", pct(runs[0].natural), pct(runs[1].natural));
+    println!("| recorded positives (class balance) | {} | {} |", pct(runs[0].recorded), pct(runs[1].recorded));
+    for set in ["all_groups", "without_rangefinders"] {
+        let cell = |run: &Run| {
+            let s = &run.summary["reduced"][set];
+            format!(
+                "{}: accuracy {:.3} ± {:.3}, AUC {:.3} ± {:.3}",
+                s["groups"].as_array().map(|g| g.iter().filter_map(|v| v.as_str()).collect::<Vec<_>>().join(" + ")).unwrap_or_default(),
+                s["accuracy"]["mean"].as_f64().unwrap_or(f64::NAN),
+                s["accuracy"]["sd"].as_f64().unwrap_or(f64::NAN),
+                s["auc"]["mean"].as_f64().unwrap_or(f64::NAN),
+                s["auc"]["sd"].as_f64().unwrap_or(f64::NAN),
+            )
+        };
+        println!("| backward elimination, {set} (search seed 0) | {} | {} |", cell(&runs[0]), cell(&runs[1]));
+    }
+    let sets: [(&str, &[&str], bool); 3] = [
+        ("obj_pos + obj_size + pre-save commanded speeds", &["obj_pos", "obj_size"], true),
+        ("obj_pos + obj_size + joint_proximal", &["obj_pos", "obj_size", "joint_proximal"], false),
+        ("obj_pos + obj_size + finger_obj_dist_distal", &["obj_pos", "obj_size", "finger_obj_dist_distal"], false),
+    ];
+    for (label, groups, speeds) in sets {
+        let a: Vec<String> = runs.iter().map(|r| format!("{:.3}", auc(r, &matrix(r, groups, speeds)))).collect();
+        println!("| AUC, {label} | {} | {} |", a[0], a[1]);
+    }
+}
