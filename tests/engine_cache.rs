@@ -26,6 +26,8 @@ fn schema() -> SchemaRef {
 }
 
 /// Writes `<stage>.parquet` with `rows` rows: value = (predecessor value or index) · factor.
+/// Optional parameters: `reused_s`, seconds of earlier work it claims to reuse, and
+/// `report_cached`, to store in its record whether its predecessor was cached in this run.
 struct ScaleStage {
     id: StageId,
     version: u32,
@@ -82,9 +84,15 @@ impl Stage for ScaleStage {
         )?;
         let file = file_of(self.id);
         let written = write_parquet_atomic(&ctx.output_file(&file), &schema(), &[batch])?;
+        let mut extra = json!({"factor": factor});
+        if self.parameters.get("report_cached").is_some() {
+            extra["previous_cached"] = json!(self.previous.map(|p| ctx.input_cached(p)));
+        }
+        let reused_s = self.parameters.get("reused_s").and_then(Value::as_f64);
         Ok(StageOutput::new()
             .with_file(&file, written)
-            .with_extra(json!({"factor": factor})))
+            .with_extra(extra)
+            .with_reused_s(reused_s.unwrap_or(0.0)))
     }
 }
 
@@ -235,6 +243,81 @@ fn record_describes_the_run() {
     assert!(record.finished_at.ends_with('Z') && record.finished_at.len() == 20);
     let text = std::fs::read_to_string(stored.join("record.json")).unwrap();
     assert!(text.contains("\"inputs\": {\n    \"simulate\""), "{text}");
+}
+
+/// The stored record of `stage` under its current key.
+fn record_of(setup: &Setup, dir: &Path, stage: StageId) -> StageRecord {
+    let keys: BTreeMap<StageId, Key> = setup.pipeline(dir).keys().into_iter().collect();
+    let stored = dir
+        .join(".cache")
+        .join(stage.name())
+        .join(keys[&stage].to_string());
+    StageRecord::read_from(&stored).unwrap().unwrap()
+}
+
+#[test]
+fn the_record_keeps_what_reused_work_cost_and_later_stages_see_what_was_cached() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut setup = Setup::new();
+    setup.parameters.insert(
+        StageId::Simulate,
+        json!({"rows": 20, "factor": 2.0, "reused_s": 100.0}),
+    );
+    let extract = |factor: f64| json!({"rows": 20, "factor": factor, "report_cached": true});
+    setup.parameters.insert(StageId::Extract, extract(3.0));
+    let first = setup.pipeline(dir.path()).run(&all()).unwrap();
+    let simulate = record_of(&setup, dir.path(), StageId::Simulate);
+    assert_eq!(simulate.from_scratch, Some(simulate.wall_time_s + 100.0));
+    assert_eq!(first.stages[0].from_scratch_s, simulate.from_scratch_s());
+    assert_eq!(first.stages[0].wall_time_s, simulate.wall_time_s);
+    assert_eq!(
+        record_of(&setup, dir.path(), StageId::Extract)
+            .extra
+            .unwrap()["previous_cached"],
+        json!(false)
+    );
+    // A stage that reuses nothing costs its wall time from scratch.
+    let select = record_of(&setup, dir.path(), StageId::Select);
+    assert_eq!(select.from_scratch_s(), select.wall_time_s);
+
+    // Extract changes: simulate is cached, takes no time now and keeps its cost from scratch.
+    setup.parameters.insert(StageId::Extract, extract(4.0));
+    let second = setup.pipeline(dir.path()).run(&all()).unwrap();
+    assert_eq!(second.stages[0].outcome, Outcome::Cached);
+    assert_eq!(second.stages[0].wall_time_s, 0.0);
+    assert_eq!(second.stages[0].from_scratch_s, simulate.from_scratch_s());
+    assert_eq!(
+        record_of(&setup, dir.path(), StageId::Extract)
+            .extra
+            .unwrap()["previous_cached"],
+        json!(true)
+    );
+}
+
+#[test]
+fn a_record_round_trips_its_cost_and_an_older_one_costs_its_wall_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let setup = Setup::new();
+    run(&setup, dir.path(), all());
+    let key = setup.pipeline(dir.path()).keys()[0].1;
+    let stored = dir.path().join(".cache/simulate").join(key.to_string());
+    let mut record = StageRecord::read_from(&stored).unwrap().unwrap();
+    record.from_scratch = Some(record.wall_time_s + 0.1);
+    let copy = tempfile::tempdir().unwrap();
+    record.write_into(copy.path()).unwrap();
+    assert_eq!(
+        StageRecord::read_from(copy.path()).unwrap(),
+        Some(record.clone())
+    );
+    let text = std::fs::read_to_string(copy.path().join("record.json")).unwrap();
+    assert!(text.contains("\"from_scratch_s\""), "{text}");
+
+    // A record written before the field existed.
+    let mut older: Value = serde_json::from_str(&text).unwrap();
+    older.as_object_mut().unwrap().remove("from_scratch_s");
+    let older: StageRecord = serde_json::from_value(older).unwrap();
+    assert_eq!(older.from_scratch, None);
+    assert_eq!(older.from_scratch_s(), record.wall_time_s);
 }
 
 #[test]

@@ -8,6 +8,7 @@ use arrow::array::{Array, BooleanArray, Float64Array, StringArray, UInt32Array};
 use graspx::manifest::Manifest;
 use graspx::simulate::stage::SimulateStage;
 use graspx::simulate::store::AttemptStore;
+use graspx::simulate::tally::RunTally;
 use rayon::prelude::*;
 
 fn typed<'a, T: 'static>(batch: &'a arrow::array::RecordBatch, name: &str) -> &'a T {
@@ -32,10 +33,15 @@ fn a_two_percent_sample_is_near_not_grasping_and_balanced_like_the_paper() {
     let design = SimulateStage::new(&manifest).design();
     let dir = tempfile::tempdir().unwrap();
     let store = AttemptStore::new(dir.path(), "sample");
+    let tally = RunTally::untracked();
     let files: Vec<_> = design
         .files()
         .into_par_iter()
-        .map(|file| design.run_file(file, &store, &|| {}).expect("simulate"))
+        .map(|file| {
+            design
+                .run_file(file, &store, &tally.file(0))
+                .expect("simulate")
+        })
         .collect();
 
     let (mut recorded, mut successes, mut touching, mut near, mut unstable) = (0, 0, 0, 0, 0);

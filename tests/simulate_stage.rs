@@ -5,9 +5,10 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use graspx::engine::{Outcome, ProgressFactory, RunOptions, StageId, StageStatus};
+use graspx::engine::{Outcome, ProgressFactory, RunOptions, StageId, StageRecord, StageStatus};
 use graspx::manifest::Manifest;
 use graspx::pipeline;
+use graspx::simulate::tally::Cost;
 
 const MANIFEST: &str = r#"
 [experiment]
@@ -227,4 +228,71 @@ fn a_grown_design_simulates_only_its_new_attempts_and_equals_a_fresh_run() {
     let fresh = tempfile::tempdir().unwrap();
     run(fresh.path(), &grown, 1);
     assert_eq!(episodes(dir.path()), episodes(fresh.path()));
+}
+
+/// The stored record of the simulate stage of `report`'s run in `dir`.
+fn simulate_record(dir: &Path, report: &graspx::engine::RunReport) -> StageRecord {
+    let key = report.stages[0].key;
+    let stored = dir.join("out/.cache/simulate").join(key.to_string());
+    StageRecord::read_from(&stored).unwrap().unwrap()
+}
+
+/// Part `part` ("simulated" or "reused") of the attempts' cost in `record`.
+fn cost(record: &StageRecord, part: &str) -> Cost {
+    serde_json::from_value(record.extra.as_ref().unwrap()["cost"][part].clone()).unwrap()
+}
+
+#[test]
+fn a_rerun_from_cached_attempts_keeps_what_they_cost_from_scratch() {
+    let text = format!(
+        "{MANIFEST}\n[simulate.balance]\nenabled = true\nfailure_fraction = 0.75\nattempt_limit = 2.0\n"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let run_logged = |force: Vec<StageId>| {
+        let (factory, lines) = ProgressFactory::capture();
+        let p = pipeline::pipeline(&manifest(&text), dir.path(), factory).unwrap();
+        let options = RunOptions {
+            force,
+            ..RunOptions::with_jobs(2).until(StageId::Simulate)
+        };
+        (p.run(&options).unwrap(), lines.text())
+    };
+
+    let (first, log) = run_logged(vec![]);
+    let one = simulate_record(dir.path(), &first);
+    let simulated = cost(&one, "simulated");
+    assert_eq!(cost(&one, "reused"), Cost::default());
+    // 2 files of 6 recorded attempts each, within the balance's limit of twice that.
+    assert!((12..=24).contains(&simulated.attempts), "{simulated:?}");
+    assert_eq!(simulated.untimed, 0);
+    assert!(simulated.steps > simulated.attempts);
+    // The wall clock's shares never exceed the threads' time nor the stage's wall time.
+    assert!(simulated.wall_s > 0.0 && simulated.wall_s <= simulated.thread_s);
+    assert!(simulated.wall_s <= one.wall_time_s);
+    assert_eq!(one.from_scratch_s(), one.wall_time_s, "nothing was reused");
+    // The bar's total converged on what the files took.
+    let n = simulated.attempts;
+    assert!(
+        log.contains(&format!("simulate: {n}/{n} attempts done in")),
+        "{log}"
+    );
+    let bytes = episodes(dir.path());
+
+    // The same key forced: every attempt comes from the cache and keeps what it cost.
+    let (second, log) = run_logged(vec![StageId::Simulate]);
+    assert_eq!(second.ran(), vec![StageId::Simulate]);
+    let two = simulate_record(dir.path(), &second);
+    assert_eq!(cost(&two, "simulated"), Cost::default());
+    assert_eq!(cost(&two, "reused"), simulated);
+    assert_eq!(two.from_scratch_s(), two.wall_time_s + simulated.wall_s);
+    assert_eq!(second.stages[0].from_scratch_s, two.from_scratch_s());
+    assert!(
+        log.contains(&format!("simulate: {n} attempts from the cache")),
+        "{log}"
+    );
+    assert_eq!(
+        episodes(dir.path()),
+        bytes,
+        "the cost stays out of the episodes"
+    );
 }

@@ -78,7 +78,7 @@ pub fn run_pipeline(
     let started = Instant::now();
     let report = pipeline.run(options).map_err(Failure::engine)?;
     for stage in &report.stages {
-        let outcome = match (stage.outcome, &stage.repaired) {
+        let mut outcome = match (stage.outcome, &stage.repaired) {
             (Outcome::Ran, None) => format!("ran in {:.1} s", stage.wall_time_s),
             (Outcome::Ran, Some(_)) => format!(
                 "ran in {:.1} s (its stored run was damaged)",
@@ -86,6 +86,10 @@ pub fn run_pipeline(
             ),
             (Outcome::Cached, _) => "cached".to_owned(),
         };
+        // Shown where it differs from this run's time: a cached stage, or reused attempts.
+        if stage.from_scratch_s > stage.wall_time_s {
+            outcome += &format!(" ({:.1} s from scratch)", stage.from_scratch_s);
+        }
         let rows: Vec<String> = stage
             .rows
             .iter()

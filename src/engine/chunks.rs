@@ -3,6 +3,7 @@
 //! run computes only the chunks still missing. Which items a chunk covers, and which shard
 //! a chunk belongs to, depend on its index alone, never on timing or thread count.
 
+use std::collections::BTreeMap;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
@@ -10,7 +11,7 @@ use arrow::datatypes::SchemaRef;
 use arrow::record_batch::RecordBatch;
 
 use super::error::EngineError;
-use super::parquet_io::{read_parquet, write_parquet_atomic};
+use super::parquet_io::{read_parquet, write_parquet_atomic, write_parquet_atomic_with_metadata};
 use super::shard::Shard;
 
 /// The chunks of one chunked stage run, stored in one directory.
@@ -85,6 +86,20 @@ impl ChunkSet {
     ) -> Result<u64, EngineError> {
         self.check(index)?;
         write_parquet_atomic(&self.path(index), schema, batches)
+    }
+
+    /// [`Self::write_chunk`] with file key-value `metadata` about the chunk (what it cost,
+    /// say), read back with `parquet_io::read_parquet_with_metadata`; the stage must not carry
+    /// it into a published file.
+    pub fn write_chunk_with_metadata(
+        &self,
+        index: u64,
+        schema: &SchemaRef,
+        batches: &[RecordBatch],
+        metadata: &BTreeMap<String, String>,
+    ) -> Result<u64, EngineError> {
+        self.check(index)?;
+        write_parquet_atomic_with_metadata(&self.path(index), schema, batches, metadata)
     }
 
     /// Concatenates all chunks in index order into one Parquet file at `dest`, atomically;

@@ -3,8 +3,13 @@
 //! pipes, files), e.g. `simulate: 1200/2700 attempts (44 %), 310/s, eta 5 s`.
 //! Colour is dropped when `NO_COLOR` is set. [`StageProgress`] is `Sync`, so rayon workers
 //! share one bar and call [`StageProgress::inc`] concurrently.
+//!
+//! Units found done (taken from a cache, or finished by an interrupted run) count in the
+//! position but not in the rate or the ETA, which measure this run's work; the total may be
+//! revised while the bar runs ([`StageProgress::set_total`]) when the work is only estimated.
 
 use std::io::{IsTerminal, Write};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -98,26 +103,29 @@ impl ProgressFactory {
 
     /// A bar for `total` units of work (`unit` is a plural noun, e.g. "attempts").
     pub fn bar(&self, label: &str, unit: &str, total: u64) -> StageProgress {
+        let now = Instant::now();
+        let tally = Arc::new(Tally {
+            total: AtomicU64::new(total),
+            resumed: AtomicU64::new(0),
+            started: now,
+        });
         let (bar, log) = match &self.mode {
             Mode::Silent => (ProgressBar::hidden(), None),
             Mode::Log(sink) => (ProgressBar::hidden(), Some(sink.clone())),
             Mode::Terminal { color } => {
                 let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
-                bar.set_style(terminal_style(*color));
+                bar.set_style(terminal_style(*color, Arc::clone(&tally)));
                 bar.set_prefix(label.to_owned());
                 bar.set_message(unit.to_owned());
                 (bar, None)
             }
         };
         bar.set_length(total);
-        let now = Instant::now();
         StageProgress {
             bar,
             label: label.to_owned(),
             unit: unit.to_owned(),
-            total,
-            resumed: 0,
-            started: now,
+            tally,
             log: log.map(|sink| {
                 (
                     sink,
@@ -145,21 +153,57 @@ const COLOR_TEMPLATE: &str =
 const PLAIN_TEMPLATE: &str =
     "{prefix} [{bar:30}] {pos}/{len} {msg} ({percent} %), {rate}, eta {eta}";
 
-fn terminal_style(color: bool) -> ProgressStyle {
+/// The bar's rate and ETA come from [`Tally`] rather than indicatif's own estimate, which
+/// would count units found done as this run's work.
+fn terminal_style(color: bool, tally: Arc<Tally>) -> ProgressStyle {
     let template = if color {
         COLOR_TEMPLATE
     } else {
         PLAIN_TEMPLATE
     };
+    let for_eta = Arc::clone(&tally);
     ProgressStyle::with_template(template)
         .unwrap_or_else(|_| ProgressStyle::default_bar())
         .with_key(
             "rate",
-            |state: &ProgressState, w: &mut dyn std::fmt::Write| {
-                let _ = write!(w, "{}/s", format_rate(state.per_sec()));
+            move |state: &ProgressState, w: &mut dyn std::fmt::Write| {
+                let _ = write!(w, "{}/s", format_rate(tally.rate(state.pos())));
+            },
+        )
+        .with_key(
+            "eta",
+            move |state: &ProgressState, w: &mut dyn std::fmt::Write| {
+                let _ = write!(w, "{}", for_eta.eta(state.pos()));
             },
         )
         .progress_chars("=> ")
+}
+
+/// What the rate and ETA need, shared by the bar and its terminal style.
+#[derive(Debug)]
+struct Tally {
+    total: AtomicU64,
+    /// Units found done rather than computed in this run.
+    resumed: AtomicU64,
+    started: Instant,
+}
+
+impl Tally {
+    fn counts(&self, position: u64) -> Counts {
+        Counts {
+            position,
+            total: self.total.load(Ordering::Relaxed),
+            resumed: self.resumed.load(Ordering::Relaxed),
+        }
+    }
+
+    fn rate(&self, position: u64) -> f64 {
+        self.counts(position).rate(self.started.elapsed())
+    }
+
+    fn eta(&self, position: u64) -> String {
+        self.counts(position).eta(self.started.elapsed())
+    }
 }
 
 struct LogState {
@@ -173,10 +217,7 @@ pub struct StageProgress {
     bar: ProgressBar,
     label: String,
     unit: String,
-    total: u64,
-    /// Units done before this run (a resumed stage): counted, but not in the rate or ETA.
-    resumed: u64,
-    started: Instant,
+    tally: Arc<Tally>,
     log: Option<(LogSink, Mutex<LogState>)>,
 }
 
@@ -192,14 +233,51 @@ impl StageProgress {
     /// Starts the count at `done` units finished by an earlier, interrupted run, so that the
     /// rate and the ETA reflect only this run's work. Call before the first [`Self::inc`].
     pub fn resume_from(&mut self, done: u64) {
-        self.resumed = done;
+        self.tally.resumed.store(done, Ordering::Relaxed);
         self.bar.set_position(done);
         self.bar.reset_eta();
+        self.skip_logged_deciles();
+    }
+
+    /// Records `n` more units found done (read from a cache) rather than computed: they move
+    /// the position, not the rate, and print no line of their own.
+    pub fn inc_resumed(&self, n: u64) {
+        self.tally.resumed.fetch_add(n, Ordering::Relaxed);
+        self.bar.inc(n);
+        self.skip_logged_deciles();
+    }
+
+    /// Revises the total, for work whose size is only estimated while it runs.
+    pub fn set_total(&self, total: u64) {
+        self.tally.total.store(total, Ordering::Relaxed);
+        self.bar.set_length(total);
+    }
+
+    /// The current total.
+    pub fn total(&self) -> u64 {
+        self.tally.total.load(Ordering::Relaxed)
+    }
+
+    /// Units found done so far (see [`Self::inc_resumed`]).
+    pub fn resumed(&self) -> u64 {
+        self.tally.resumed.load(Ordering::Relaxed)
+    }
+
+    /// Marks the tenths reached so far as logged, so that units found done print no line.
+    fn skip_logged_deciles(&self) {
         if let Some((_, state)) = &self.log
             && let Ok(mut state) = state.lock()
         {
-            state.logged_decile = done.saturating_mul(10).checked_div(self.total).unwrap_or(0);
+            let decile = self.decile(self.bar.position());
+            state.logged_decile = state.logged_decile.max(decile);
         }
+    }
+
+    fn decile(&self, position: u64) -> u64 {
+        position
+            .saturating_mul(10)
+            .checked_div(self.total())
+            .unwrap_or(0)
     }
 
     /// Records `n` more units done.
@@ -209,10 +287,11 @@ impl StageProgress {
             return;
         };
         let position = self.bar.position();
-        if self.total == 0 || position >= self.total {
+        let total = self.total();
+        if total == 0 || position >= total {
             return; // the final line comes from `finish`
         }
-        let decile = position.saturating_mul(10) / self.total;
+        let decile = self.decile(position);
         let Ok(mut state) = state.lock() else {
             return;
         };
@@ -220,7 +299,7 @@ impl StageProgress {
         if decile > state.logged_decile || now.duration_since(state.last_line) >= LOG_INTERVAL {
             state.logged_decile = state.logged_decile.max(decile);
             state.last_line = now;
-            sink.line(&self.line(position, now.duration_since(self.started)));
+            sink.line(&self.line(position, now.duration_since(self.tally.started)));
         }
     }
 
@@ -242,15 +321,12 @@ impl StageProgress {
         // `abandon`, not `finish`: finish would jump the count to the total.
         self.bar.abandon();
         if let Some((sink, _)) = &self.log {
-            let elapsed = self.started.elapsed();
-            let position = self.bar.position();
-            sink.line(&format!(
-                "{}: {position}/{} {} done in {}, {}/s",
-                self.label,
-                self.total,
-                self.unit,
-                format_duration(elapsed.as_secs_f64()),
-                format_rate(rate(position.saturating_sub(self.resumed), elapsed)),
+            let counts = self.tally.counts(self.bar.position());
+            sink.line(&closing_line(
+                &self.label,
+                &self.unit,
+                counts,
+                self.tally.started.elapsed(),
             ));
         }
     }
@@ -259,18 +335,37 @@ impl StageProgress {
         progress_line(
             &self.label,
             &self.unit,
-            Counts {
-                position,
-                total: self.total,
-                resumed: self.resumed,
-            },
+            self.tally.counts(position),
             elapsed,
         )
     }
 }
 
-/// Where a bar stands: units done (including `resumed`, those an earlier run finished) of
-/// `total`.
+/// The closing log line: how many units this run computed, how fast, and how many it found
+/// done (`360 attempts from the cache` when it computed none).
+pub fn closing_line(label: &str, unit: &str, counts: Counts, elapsed: Duration) -> String {
+    let Counts {
+        position,
+        total,
+        resumed,
+    } = counts;
+    if resumed >= position && position > 0 {
+        return format!("{label}: {position} {unit} from the cache");
+    }
+    let from_cache = if resumed > 0 {
+        format!(" ({resumed} from the cache)")
+    } else {
+        String::new()
+    };
+    format!(
+        "{label}: {position}/{total} {unit} done in {}, {}/s{from_cache}",
+        format_duration(elapsed.as_secs_f64()),
+        format_rate(counts.rate(elapsed)),
+    )
+}
+
+/// Where a bar stands: units done (including `resumed`, those found done rather than
+/// computed) of `total`.
 #[derive(Clone, Copy, Debug)]
 pub struct Counts {
     pub position: u64,
@@ -278,27 +373,37 @@ pub struct Counts {
     pub resumed: u64,
 }
 
+impl Counts {
+    /// This run's units per second (`position − resumed` over `elapsed`).
+    pub fn rate(self, elapsed: Duration) -> f64 {
+        rate(self.position.saturating_sub(self.resumed), elapsed)
+    }
+
+    /// The time the units still missing take at [`Self::rate`] (`?` before any was computed).
+    pub fn eta(self, elapsed: Duration) -> String {
+        let per_sec = self.rate(elapsed);
+        if per_sec > 0.0 {
+            format_duration(self.total.saturating_sub(self.position) as f64 / per_sec)
+        } else {
+            "?".to_owned()
+        }
+    }
+}
+
 /// `label: pos/total unit (pct %), rate/s, eta t` — the plain-text progress line. The rate
 /// counts only this run's units (`position − resumed`).
 pub fn progress_line(label: &str, unit: &str, counts: Counts, elapsed: Duration) -> String {
     let Counts {
-        position,
-        total,
-        resumed,
+        position, total, ..
     } = counts;
     let percent = position
         .saturating_mul(100)
         .checked_div(total)
         .unwrap_or(100);
-    let per_sec = rate(position.saturating_sub(resumed), elapsed);
-    let eta = if per_sec > 0.0 {
-        format_duration(total.saturating_sub(position) as f64 / per_sec)
-    } else {
-        "?".to_owned()
-    };
     format!(
-        "{label}: {position}/{total} {unit} ({percent} %), {}/s, eta {eta}",
-        format_rate(per_sec)
+        "{label}: {position}/{total} {unit} ({percent} %), {}/s, eta {}",
+        format_rate(counts.rate(elapsed)),
+        counts.eta(elapsed)
     )
 }
 

@@ -1,6 +1,8 @@
 //! The run record (`record.json`) kept beside each stage's artifacts: what produced them
 //! (stage, key, code version, inputs, parameters) and what they are (row counts, and the size
-//! and blake3 of every file). Its presence in a final store directory marks the stage as
+//! and blake3 of every file), and what they cost: this run's wall time and the wall time of
+//! computing them from nothing, which differ when the stage reused earlier work (simulate's
+//! cached attempts). Its presence in a final store directory marks the stage as
 //! stored; the files matching their digests is what makes it usable (see `verify`).
 
 use std::collections::BTreeMap;
@@ -34,13 +36,30 @@ pub struct StageRecord {
     /// Stage-specific summary (e.g. success rate), if the stage gave one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub extra: Option<serde_json::Value>,
+    /// Wall time of the run that wrote this record (s).
     pub wall_time_s: f64,
+    /// Wall time the result costs computed from nothing (s): `wall_time_s` plus what the
+    /// earlier work the stage reused cost when it was computed (see
+    /// [`StageOutput::reused_s`](super::stage::StageOutput::reused_s)). Absent in records of
+    /// an older graspx, where it is taken to be `wall_time_s`; read it with
+    /// [`Self::from_scratch_s`].
+    #[serde(
+        default,
+        rename = "from_scratch_s",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub from_scratch: Option<f64>,
     pub graspx_version: String,
     /// RFC 3339 UTC.
     pub finished_at: String,
 }
 
 impl StageRecord {
+    /// What the result costs computed from nothing (s); `wall_time_s` if the record says not.
+    pub fn from_scratch_s(&self) -> f64 {
+        self.from_scratch.unwrap_or(self.wall_time_s)
+    }
+
     /// Writes the record as pretty JSON into `dir`, atomically.
     pub fn write_into(&self, dir: &Path) -> Result<(), EngineError> {
         let path = dir.join(RECORD_FILE);

@@ -10,7 +10,7 @@
 //! change, so the new runs replace the stored ones). `until` stops after that stage; later
 //! stages are neither run nor touched, and `status` reports them stale if they no longer fit.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -81,6 +81,9 @@ pub struct StageReport {
     pub outcome: Outcome,
     /// Time spent on the stage in this run (0 when cached).
     pub wall_time_s: f64,
+    /// What the stored result cost computed from nothing (see
+    /// [`StageRecord::from_scratch_s`]), whether it ran now or was cached.
+    pub from_scratch_s: f64,
     pub rows: BTreeMap<String, u64>,
     /// The stored run was damaged (this file), so the stage ran again.
     pub repaired: Option<Corruption>,
@@ -216,6 +219,7 @@ impl Pipeline {
         let plan = plan_keys(&self.stages);
         let mut pool: Option<rayon::ThreadPool> = None;
         let mut report = RunReport::default();
+        let mut cached_stages = BTreeSet::new();
         for (index, (stage, planned)) in self.stages.iter().zip(&plan).enumerate().take(last + 1) {
             let forced = force_from.is_some_and(|from| index >= from);
             let mut repaired = None;
@@ -254,11 +258,19 @@ impl Pipeline {
                         Some(pool) => pool,
                         None => pool.insert(build_pool(options.jobs)?),
                     };
-                    let record = self.execute(stage.as_ref(), planned, &store, pool)?;
-                    self.progress.note(&format!(
-                        "{}: done in {:.2} s",
-                        planned.stage, record.wall_time_s
-                    ));
+                    let record =
+                        self.execute(stage.as_ref(), planned, &store, pool, &cached_stages)?;
+                    let reused = record.from_scratch_s() - record.wall_time_s;
+                    self.progress.note(&if reused > 0.0 {
+                        format!(
+                            "{}: done in {:.2} s ({:.2} s from scratch: it reused earlier work)",
+                            planned.stage,
+                            record.wall_time_s,
+                            record.from_scratch_s()
+                        )
+                    } else {
+                        format!("{}: done in {:.2} s", planned.stage, record.wall_time_s)
+                    });
                     let wall = record.wall_time_s;
                     (record, Outcome::Ran, wall)
                 }
@@ -274,11 +286,15 @@ impl Pipeline {
                 )?;
                 state.save(&self.output_dir)?;
             }
+            if outcome == Outcome::Cached {
+                cached_stages.insert(planned.stage);
+            }
             report.stages.push(StageReport {
                 stage: planned.stage,
                 key: planned.key,
                 outcome,
                 wall_time_s,
+                from_scratch_s: record.from_scratch_s(),
                 rows: record.rows,
                 repaired,
             });
@@ -343,7 +359,7 @@ impl Pipeline {
         ));
         let pool = build_pool(jobs)?;
         // A shard writes only chunks; it has no output directory of its own.
-        let ctx = self.context(planned, &store, chunks_dir.clone(), &pool);
+        let ctx = self.context(planned, &store, chunks_dir.clone(), &pool, BTreeSet::new());
         let started = Instant::now();
         pool.install(|| chunked.run_chunks(&ctx, &pending))
             .map_err(|error| EngineError::StageFailed {
@@ -469,6 +485,7 @@ impl Pipeline {
         store: &ArtifactStore,
         output_dir: PathBuf,
         pool: &rayon::ThreadPool,
+        cached_inputs: BTreeSet<StageId>,
     ) -> StageContext {
         StageContext {
             stage: planned.stage,
@@ -484,6 +501,7 @@ impl Pipeline {
             reuse_dir: store.reuse_dir(planned.stage),
             jobs: pool.current_num_threads(),
             progress: self.progress.clone(),
+            cached_inputs,
         }
     }
 
@@ -493,9 +511,10 @@ impl Pipeline {
         planned: &PlannedStage,
         store: &ArtifactStore,
         pool: &rayon::ThreadPool,
+        cached: &BTreeSet<StageId>,
     ) -> Result<StageRecord, EngineError> {
         let temp = store.begin(planned.stage, planned.key)?;
-        let ctx = self.context(planned, store, temp.clone(), pool);
+        let ctx = self.context(planned, store, temp.clone(), pool, cached.clone());
         let started = Instant::now();
         let outcome = pool
             .install(|| stage.run(&ctx))
@@ -513,6 +532,7 @@ impl Pipeline {
                 return Err(error);
             }
         };
+        let wall_time_s = started.elapsed().as_secs_f64();
         let record = StageRecord {
             stage: planned.stage,
             key: planned.key,
@@ -522,7 +542,8 @@ impl Pipeline {
             rows: output.rows,
             artifacts,
             extra: output.extra,
-            wall_time_s: started.elapsed().as_secs_f64(),
+            wall_time_s,
+            from_scratch: Some(wall_time_s + output.reused_s),
             graspx_version: env!("CARGO_PKG_VERSION").to_owned(),
             finished_at: now_rfc3339(),
         };

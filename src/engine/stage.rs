@@ -2,7 +2,7 @@
 //! parameters, its code version and the artifacts of the stages before it. It writes files
 //! into a fresh directory the engine gives it, and the engine keys, stores and publishes them.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 use super::chunks::ChunkSet;
@@ -65,6 +65,8 @@ pub struct StageContext {
     pub(crate) reuse_dir: PathBuf,
     pub(crate) jobs: usize,
     pub(crate) progress: ProgressFactory,
+    /// Input stages this run took from the store rather than computed.
+    pub(crate) cached_inputs: BTreeSet<StageId>,
 }
 
 impl StageContext {
@@ -93,6 +95,12 @@ impl StageContext {
     /// store's layout.
     pub fn input_record(&self, stage: StageId) -> Result<Option<StageRecord>, EngineError> {
         StageRecord::read_from(self.input_dir(stage)?)
+    }
+
+    /// Whether this run took input stage `stage` from the store (its record then describes an
+    /// earlier run) rather than computing it just before this stage.
+    pub fn input_cached(&self, stage: StageId) -> bool {
+        self.cached_inputs.contains(&stage)
     }
 
     /// `input_dir(stage)/file`.
@@ -139,12 +147,16 @@ impl StageContext {
     }
 }
 
-/// What a finished stage reports: rows per output file (relative to its output directory)
-/// and an optional summary stored in the record.
+/// What a finished stage reports: rows per output file (relative to its output directory),
+/// an optional summary stored in the record, and what reused earlier work cost.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct StageOutput {
     pub rows: BTreeMap<String, u64>,
     pub extra: Option<serde_json::Value>,
+    /// Wall time (s) that the earlier work this run reused instead of computing (from
+    /// [`StageContext::reuse_dir`] or chunks of an earlier run) cost when it was computed; the
+    /// record's from-scratch time is this run's wall time plus this.
+    pub reused_s: f64,
 }
 
 impl StageOutput {
@@ -159,6 +171,12 @@ impl StageOutput {
 
     pub fn with_extra(mut self, extra: serde_json::Value) -> StageOutput {
         self.extra = Some(extra);
+        self
+    }
+
+    /// See [`Self::reused_s`].
+    pub fn with_reused_s(mut self, seconds: f64) -> StageOutput {
+        self.reused_s = seconds;
         self
     }
 }

@@ -23,5 +23,6 @@ pub mod stage;
 pub mod summary;
 pub mod table;
 pub mod tables;
+pub mod timings;
 
 pub use stage::EvaluateStage;

@@ -19,13 +19,14 @@ use super::report::{ReportContext, report_markdown};
 use super::summary::AttemptCounts;
 use super::table::{Cell, Column, Table};
 use super::tables::level_percent;
+use super::timings;
 use crate::dataset::MetricsTable;
 use crate::dataset::measured::{MeasuredFile, MeasuredOptions, read_measured};
 use crate::dataset::model::classifier_parameters;
 use crate::engine::atomic::write_file_atomic;
 use crate::engine::columns::Artifact;
 use crate::engine::parquet_io::{read_parquet, write_parquet_atomic};
-use crate::engine::{self, EngineError, Stage, StageContext, StageId, StageOutput, StageRecord};
+use crate::engine::{self, Stage, StageContext, StageId, StageOutput};
 use crate::extract::stage::METRICS_FILE;
 use crate::manifest::SetRole;
 use crate::manifest::{
@@ -228,43 +229,6 @@ impl EvaluateStage {
         }
     }
 
-    /// The wall time of every earlier stage, from its record, and of this one so far.
-    fn timings(ctx: &StageContext, started: Instant) -> anyhow::Result<Table> {
-        let mut rows = Vec::new();
-        for stage in StageId::ALL.into_iter().filter(|s| *s < StageId::Evaluate) {
-            let record = match ctx.input_record(stage) {
-                Err(EngineError::NotAnInput { .. }) => continue,
-                read => read?,
-            };
-            if let Some(record) = record {
-                rows.push(vec![
-                    Cell::text(stage.name()),
-                    Cell::text(format!("{:.2}", record.wall_time_s)),
-                    Cell::text(record.finished_at.clone()),
-                ]);
-                if let Some(row) = extra_seeds_timing(&record) {
-                    rows.push(row);
-                }
-            }
-        }
-        rows.push(vec![
-            Cell::text("evaluate (until this report)"),
-            Cell::text(format!("{:.2}", started.elapsed().as_secs_f64())),
-            Cell::text("–"),
-        ]);
-        Ok(Table {
-            stem: "timings".into(),
-            title: "Wall time per stage".into(),
-            note: "From each stage's run record: the run that computed the stored result (a cached stage keeps its original time).".into(),
-            columns: vec![
-                Column::new("Stage", "stage"),
-                Column::new("Wall time (s)", "wall_time_s"),
-                Column::new("Finished (UTC)", "finished_at"),
-            ],
-            rows,
-        })
-    }
-
     fn read_rows(ctx: &StageContext) -> anyhow::Result<AnalysisRows> {
         /// The rows of artifact `A` of `stage` (errors name the file as published).
         fn rows<A: Artifact>(ctx: &StageContext, stage: StageId) -> anyhow::Result<Vec<A>> {
@@ -450,28 +414,6 @@ fn selected_spec(set: &FeatureSetRow) -> anyhow::Result<SetSpec> {
     Ok(SetSpec::new(set.name(), &groups))
 }
 
-/// The part of the select stage's time that its extra search seeds took (the survival study),
-/// when it ran more than one.
-fn extra_seeds_timing(record: &StageRecord) -> Option<Vec<Cell>> {
-    let extra = record.extra.as_ref()?;
-    let seeds = extra.get("search_seeds")?.as_u64()?;
-    let seconds = extra.get("extra_seeds_seconds")?.as_f64()?;
-    (record.stage == StageId::Select && seeds > 1).then(|| {
-        vec![
-            Cell::text(if seeds == 2 {
-                "select: of which search seed 1 (survival study)".to_owned()
-            } else {
-                format!(
-                    "select: of which search seeds 1–{} (survival study)",
-                    seeds - 1
-                )
-            }),
-            Cell::text(format!("{seconds:.2}")),
-            Cell::text("–"),
-        ]
-    })
-}
-
 impl Stage for EvaluateStage {
     fn id(&self) -> StageId {
         StageId::Evaluate
@@ -544,7 +486,7 @@ impl Stage for EvaluateStage {
             experiment: &self.name,
             description: &self.description,
             configuration: self.configuration(),
-            timings: Self::timings(ctx, started)?,
+            timings: timings::timings(ctx, started)?,
             plot_formats: &self.evaluate.plot_formats,
             discussion,
             gallery: Some(&gallery),

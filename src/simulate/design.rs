@@ -11,7 +11,8 @@
 //!
 //! Simulated attempts are cached per configuration in an [`AttemptStore`], so a manifest that
 //! adds a shape or raises the attempt count reuses what is already there and simulates only the
-//! new attempts.
+//! new attempts. A file reports its progress and what its attempts cost (simulated now or
+//! reused) through a [`FileTally`].
 
 use std::ops::Range;
 
@@ -24,6 +25,7 @@ use crate::simulate::attempt::{self, Protocol};
 use crate::simulate::plan::{AttemptKey, AttemptPlan, PlanRanges};
 use crate::simulate::store::AttemptStore;
 use crate::simulate::table::{self, EpisodeRow};
+use crate::simulate::tally::{Cost, FileCost, FileTally};
 use crate::simulate::world::{World, WorldError};
 use crate::vocabulary::hand;
 use crate::vocabulary::{Orientation, Shape, Size};
@@ -118,6 +120,9 @@ pub struct FileRows {
     pub batches: Vec<RecordBatch>,
     pub attempts: u64,
     pub recorded: u64,
+    /// What every attempt the file loaded or simulated cost, walked or not (a run from
+    /// scratch simulates the same ones).
+    pub cost: FileCost,
 }
 
 impl Design {
@@ -228,12 +233,24 @@ impl Design {
         Ok(table::to_episodes_batch(&all, 0, NQ, NV)?)
     }
 
-    /// The file's rows, simulating into `store` whatever attempts it lacks.
+    /// The file's rows, simulating into `store` whatever attempts it lacks; `tally` hears of
+    /// every attempt, of what the walk expects to take and of the file's end.
     pub fn run_file(
         &self,
         file: File,
         store: &AttemptStore,
-        tick: &(dyn Fn() + Sync),
+        tally: &FileTally<'_>,
+    ) -> anyhow::Result<FileRows> {
+        let rows = self.walk_file(file, store, tally)?;
+        tally.finish();
+        Ok(rows)
+    }
+
+    fn walk_file(
+        &self,
+        file: File,
+        store: &AttemptStore,
+        tally: &FileTally<'_>,
     ) -> anyhow::Result<FileRows> {
         let orientations = self.orientations.len() as u64;
         let target = self.file_target();
@@ -246,7 +263,7 @@ impl Design {
             .collect();
         let Some(balance) = self.balance else {
             for stream in &mut streams {
-                stream.extend_to(self, store, self.attempts_per_configuration, tick)?;
+                stream.extend_to(self, store, self.attempts_per_configuration, tally)?;
             }
             let batches = self.file_batches(
                 file,
@@ -258,6 +275,7 @@ impl Design {
                 batches,
                 attempts: target,
                 recorded: target,
+                cost: file_cost(&streams),
             });
         };
         let limit = balance.limit(target);
@@ -266,7 +284,7 @@ impl Design {
         let mut wanted = target.min(limit);
         let walk = loop {
             for (o, stream) in streams.iter_mut().enumerate() {
-                stream.extend_to(self, store, per_stream(wanted, o as u64), tick)?;
+                stream.extend_to(self, store, per_stream(wanted, o as u64), tally)?;
             }
             let outcomes = (0..wanted).map(|i| {
                 let o = (i % orientations) as usize;
@@ -281,6 +299,7 @@ impl Design {
             let rate = (walk.successes as f64 / walked.max(1) as f64).max(0.02);
             let more = ((missing as f64 / rate).ceil() as u64).max(self.chunk_size);
             wanted = (wanted + more).min(limit);
+            tally.expect(wanted);
         };
         let walked = walk.recorded.len() as u64;
         let verdict = |o: usize, k: u64| walk.recorded[(k * orientations + o as u64) as usize];
@@ -290,6 +309,7 @@ impl Design {
             batches,
             attempts: walked,
             recorded: walk.recorded_count,
+            cost: file_cost(&streams),
         })
     }
 
@@ -321,6 +341,17 @@ impl Design {
     }
 }
 
+/// What the attempts of `streams` cost, stream by stream in order (so the sum is the same
+/// whichever run adds it up).
+fn file_cost(streams: &[StreamOutcomes]) -> FileCost {
+    streams
+        .iter()
+        .fold(FileCost::default(), |sum, stream| FileCost {
+            simulated: sum.simulated.plus(stream.cost.simulated),
+            reused: sum.reused.plus(stream.cost.reused),
+        })
+}
+
 /// The attempts of one configuration loaded so far, with their outcomes.
 struct StreamOutcomes {
     file: File,
@@ -328,6 +359,8 @@ struct StreamOutcomes {
     /// Consecutive attempt batches from attempt 0.
     batches: Vec<RecordBatch>,
     success: Vec<bool>,
+    /// What they cost, in the order they came.
+    cost: FileCost,
 }
 
 impl StreamOutcomes {
@@ -337,6 +370,7 @@ impl StreamOutcomes {
             orientation,
             batches: Vec::new(),
             success: Vec::new(),
+            cost: FileCost::default(),
         }
     }
 
@@ -350,17 +384,25 @@ impl StreamOutcomes {
         design: &Design,
         store: &AttemptStore,
         count: u64,
-        tick: &(dyn Fn() + Sync),
+        tally: &FileTally<'_>,
     ) -> anyhow::Result<()> {
         if self.len() >= count {
             return Ok(());
         }
         let key = (self.file.shape, self.file.size, self.orientation);
         let file = format!("the attempt cache of {} {} {}", key.0, key.1, key.2);
-        for batch in store.attempts(design, key, self.len()..count, tick)? {
-            let success = Table::new(&file, &batch).bools(LABEL_COLUMN)?.values()?;
+        for attempts in store.attempts(design, key, self.len()..count, tally)? {
+            let success = Table::new(&file, &attempts.batch)
+                .bools(LABEL_COLUMN)?
+                .values()?;
             self.success.extend(success);
-            self.batches.push(batch);
+            self.batches.push(attempts.batch);
+            let part: &mut Cost = if attempts.simulated {
+                &mut self.cost.simulated
+            } else {
+                &mut self.cost.reused
+            };
+            *part = part.plus(attempts.cost);
         }
         Ok(())
     }

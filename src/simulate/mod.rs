@@ -8,4 +8,5 @@ pub mod replay;
 pub mod stage;
 pub mod store;
 pub mod table;
+pub mod tally;
 pub mod world;

@@ -7,12 +7,19 @@
 //! ([`AttemptStore`]), keyed by the physics settings only, so a manifest that differs in its
 //! design lists or attempt counts reuses every attempt it shares. The merged `episodes.parquet`
 //! depends only on the design, never on thread count, order of completion or what was cached.
+//!
+//! Every attempt keeps what it cost to simulate, and every file chunk what its attempts cost
+//! (as Parquet key-value metadata, dropped when the rows are merged), so the run record says
+//! what the result cost from scratch — this run's wall time plus the wall-clock shares of the
+//! attempts it reused — and how fast the attempts went (see [`crate::simulate::tally`]).
+
+use std::collections::BTreeMap;
 
 use rayon::prelude::*;
 use serde_json::json;
 
 use crate::dataset::measured::{LABEL_COLUMN, MeasuredFile};
-use crate::engine::parquet_io::{read_parquet, write_parquet_atomic};
+use crate::engine::parquet_io::{read_parquet_with_metadata, write_parquet_atomic};
 use crate::engine::{Chunking, Stage, StageContext, StageId, StageOutput, Table};
 use crate::manifest::Manifest;
 use crate::manifest::SimulateSection;
@@ -20,8 +27,9 @@ use crate::simulate::attempt::Protocol;
 use crate::simulate::design::{Balance, Design, NQ, NV};
 use crate::simulate::plan::{ObjectOffsetModel, PlanRanges};
 use crate::simulate::replay::{self, REPLAYS_FILE};
-use crate::simulate::store::AttemptStore;
+use crate::simulate::store::{AttemptStore, cost_from_metadata, cost_metadata, steps_of};
 use crate::simulate::table;
+use crate::simulate::tally::{Budget, Cost, FileCost, RunTally};
 
 /// File the stage publishes.
 pub const EPISODES_FILE: &str = "episodes.parquet";
@@ -157,41 +165,13 @@ impl Stage for SimulateStage {
     }
 
     fn run_chunks(&self, ctx: &StageContext, indices: &[u64]) -> anyhow::Result<()> {
-        let design = self.design();
-        let files = design.files();
-        let chunks = self.layout().chunk_set(ctx.chunks_dir())?;
-        let store = self.attempt_store(ctx);
-        let schema = table::file_schema(NQ, NV);
-        let pending: Vec<u64> = indices
-            .iter()
-            .copied()
-            .filter(|&i| !chunks.is_done(i))
-            .collect();
-        let estimate = design.file_target() * pending.len() as u64;
-        let progress = ctx.progress("attempts", estimate);
-        if pending.len() < indices.len() {
-            progress.println(&format!(
-                "simulate: resuming: {} of {} (shape, size) files already done",
-                indices.len() - pending.len(),
-                indices.len()
-            ));
-        }
-        pending
-            .par_iter()
-            .try_for_each(|&index| -> anyhow::Result<()> {
-                let file = files[index as usize];
-                let rows = design.run_file(file, &store, &|| progress.inc(1))?;
-                chunks.write_chunk(index, &schema, &rows.batches)?;
-                Ok(())
-            })?;
-        progress.finish();
-        Ok(())
+        self.simulate_files(ctx, indices).map(|_| ())
     }
 
     fn run(&self, ctx: &StageContext) -> anyhow::Result<StageOutput> {
         let chunks = self.layout().chunk_set(ctx.chunks_dir())?;
         let all: Vec<u64> = (0..chunks.chunk_count()).collect();
-        self.run_chunks(ctx, &all)?;
+        let computed = self.simulate_files(ctx, &all)?;
         let pending = chunks.pending_chunks();
         if let Some(first) = pending.first() {
             anyhow::bail!(
@@ -203,8 +183,33 @@ impl Stage for SimulateStage {
         }
         let mut batches = Vec::new();
         let mut first = 0u64;
+        // Summed in file order, so that the same attempts give the same sums in every run.
+        let mut cost = FileCost::default();
         for index in all {
-            let file = read_parquet(&chunks.path(index))?;
+            let path = chunks.path(index);
+            let (file, metadata) = read_parquet_with_metadata(&path)?;
+            let file_cost = match computed.get(&index) {
+                Some(now) => *now,
+                // Written by an earlier, interrupted run or by a cluster shard.
+                None => FileCost {
+                    simulated: Cost::default(),
+                    reused: match cost_from_metadata(&metadata) {
+                        Some(cost) => cost,
+                        None => {
+                            let rows = file.num_rows() as u64;
+                            Cost {
+                                attempts: rows,
+                                steps: steps_of(&file, &path.display().to_string())?,
+                                untimed: rows,
+                                ..Cost::default()
+                            }
+                        }
+                    },
+                },
+            };
+            cost.simulated = cost.simulated.plus(file_cost.simulated);
+            cost.reused = cost.reused.plus(file_cost.reused);
+            // A fresh batch of the episodes layout: the chunk's metadata stays behind.
             batches.push(table::to_episodes_batch(&file, first, NQ, NV)?);
             first += file.num_rows() as u64;
         }
@@ -224,7 +229,7 @@ impl Stage for SimulateStage {
                 summary.unstable, rows
             ));
         }
-        Ok(output.with_extra(json!({
+        Ok(output.with_reused_s(cost.reused.wall_s).with_extra(json!({
             "attempts": rows,
             "recorded": summary.recorded,
             "successes": summary.successes,
@@ -234,11 +239,61 @@ impl Stage for SimulateStage {
                 summary.recorded_successes as f64 / summary.recorded.max(1) as f64,
             "unstable": summary.unstable,
             "replays": replay_summary,
+            "cost": { "simulated": cost.simulated, "reused": cost.reused },
         })))
     }
 }
 
 impl SimulateStage {
+    /// Simulates the files `indices` not yet done, each written as a chunk that keeps what its
+    /// attempts cost; returns the costs of the files done now, by index.
+    ///
+    /// The bar counts attempts simulated or loaded from the cache against a running estimate
+    /// of the attempts the files will take (see [`Budget::total`]): with the class balance
+    /// each file takes from its target to its attempt limit, as its walk decides.
+    fn simulate_files(
+        &self,
+        ctx: &StageContext,
+        indices: &[u64],
+    ) -> anyhow::Result<BTreeMap<u64, FileCost>> {
+        let design = self.design();
+        let files = design.files();
+        let chunks = self.layout().chunk_set(ctx.chunks_dir())?;
+        let store = self.attempt_store(ctx);
+        let schema = table::file_schema(NQ, NV);
+        let pending: Vec<u64> = indices
+            .iter()
+            .copied()
+            .filter(|&i| !chunks.is_done(i))
+            .collect();
+        let target = design.file_target();
+        let limit = design.balance.map_or(target, |b| b.limit(target));
+        if pending.len() < indices.len() {
+            ctx.note(&format!(
+                "simulate: resuming: {} of {} (shape, size) files already done",
+                indices.len() - pending.len(),
+                indices.len()
+            ));
+        }
+        let budget = Budget::new(pending.iter().map(|_| (target, limit)));
+        let tally = RunTally::new(ctx.progress("attempts", 0), budget);
+        let costs = pending
+            .par_iter()
+            .enumerate()
+            .map(|(slot, &index)| -> anyhow::Result<(u64, FileCost)> {
+                let file = files[index as usize];
+                let rows = design.run_file(file, &store, &tally.file(slot))?;
+                let metadata = cost_metadata(&rows.cost.total());
+                chunks.write_chunk_with_metadata(index, &schema, &rows.batches, &metadata)?;
+                Ok((index, rows.cost))
+            })
+            .collect::<anyhow::Result<BTreeMap<_, _>>>()?;
+        if let Some(bar) = tally.bar() {
+            bar.finish();
+        }
+        Ok(costs)
+    }
+
     /// Replays the measured start poses of `dataset` and writes `replays.parquet`; returns its
     /// rows and the agreement counts for the stage's record.
     fn replay(

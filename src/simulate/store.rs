@@ -8,17 +8,58 @@
 //! reads what is stored and simulates only the attempts not yet there, so adding a shape, an
 //! orientation or attempts to a manifest simulates only the new ones, and the rows are the same
 //! bytes as a run from scratch.
+//!
+//! Each file keeps what its attempts cost to simulate (a [`Cost`], as JSON under the Parquet
+//! key-value key [`COST_KEY`]), so a result assembled from cached attempts still knows what it
+//! would cost from scratch. The key is read apart from the rows, which leave the cache without
+//! it: nothing published depends on how long anything took.
 
+use std::collections::BTreeMap;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 use arrow::record_batch::RecordBatch;
 use rayon::prelude::*;
 
-use crate::engine::parquet_io::{read_parquet, write_parquet_atomic};
+use crate::engine::Table;
+use crate::engine::parquet_io::{read_parquet_with_metadata, write_parquet_atomic_with_metadata};
 use crate::simulate::design::{Design, NQ, NV};
 use crate::simulate::table;
+use crate::simulate::tally::{Cost, FileTally};
 use crate::vocabulary::{Orientation, Shape, Size};
+
+/// The Parquet key-value key of what a file's attempts cost (a [`Cost`] as JSON).
+pub const COST_KEY: &str = "graspx.cost";
+
+/// `cost` as the key-value metadata of a working file.
+pub fn cost_metadata(cost: &Cost) -> BTreeMap<String, String> {
+    let json = serde_json::to_string(cost).unwrap_or_default();
+    BTreeMap::from([(COST_KEY.to_owned(), json)])
+}
+
+/// The cost kept in a working file's `metadata`: `None` if it has none (an older graspx wrote
+/// it) or it does not parse.
+pub fn cost_from_metadata(metadata: &BTreeMap<String, String>) -> Option<Cost> {
+    serde_json::from_str(metadata.get(COST_KEY)?).ok()
+}
+
+/// The total of column `steps` of `batch` (of the attempt or file layout).
+pub fn steps_of(batch: &RecordBatch, file: &str) -> anyhow::Result<u64> {
+    Ok(Table::new(file, batch)
+        .u64s("steps")?
+        .values()?
+        .iter()
+        .sum())
+}
+
+/// Attempts read or simulated, with what they cost.
+pub struct Attempts {
+    pub batch: RecordBatch,
+    pub cost: Cost,
+    /// Simulated by this call (else read from the cache).
+    pub simulated: bool,
+}
 
 /// The cached attempts of one physics key.
 #[derive(Debug, Clone)]
@@ -77,15 +118,15 @@ impl AttemptStore {
     }
 
     /// Attempts `range` of configuration `config`, as consecutive batches: read where stored,
-    /// simulated (in parallel pieces of at most `design.chunk_size`) and stored where not.
-    /// `tick` counts simulated attempts only.
+    /// simulated (in parallel pieces of at most `design.chunk_size`) and stored where not,
+    /// each with its cost. `tally` counts them as loaded or simulated and times the pieces.
     pub fn attempts(
         &self,
         design: &Design,
         config: (Shape, Size, Orientation),
         range: Range<u64>,
-        tick: &(dyn Fn() + Sync),
-    ) -> anyhow::Result<Vec<RecordBatch>> {
+        tally: &FileTally<'_>,
+    ) -> anyhow::Result<Vec<Attempts>> {
         let dir = self.config_dir(config);
         let stored = self.stored(&dir)?;
         enum Piece {
@@ -118,11 +159,11 @@ impl AttemptStore {
         let schema = table::attempt_schema(NQ, NV);
         pieces
             .into_par_iter()
-            .map(|piece| -> anyhow::Result<RecordBatch> {
+            .map(|piece| -> anyhow::Result<Attempts> {
                 match piece {
                     Piece::Read(file, wanted) => {
                         let path = dir.join(file_name(&(file.start..file.end)));
-                        let batch = read_parquet(&path)?;
+                        let (batch, metadata) = read_parquet_with_metadata(&path)?;
                         let offset = (wanted.start - file.start) as usize;
                         let rows = (wanted.end - wanted.start) as usize;
                         if batch.num_rows() < offset + rows {
@@ -133,18 +174,55 @@ impl AttemptStore {
                                 batch.num_rows()
                             );
                         }
-                        Ok(batch.slice(offset, rows))
+                        let batch = batch.slice(offset, rows);
+                        let steps = steps_of(&batch, &path.display().to_string())?;
+                        let stored = batch.num_rows() as u64;
+                        let cost = match cost_from_metadata(&metadata) {
+                            Some(cost) if cost.attempts == file.end - file.start => {
+                                cost.part(stored, steps)
+                            }
+                            _ => Cost {
+                                attempts: stored,
+                                steps,
+                                untimed: stored,
+                                ..Cost::default()
+                            },
+                        };
+                        tally.loaded(stored);
+                        Ok(Attempts {
+                            batch,
+                            cost,
+                            simulated: false,
+                        })
                     }
                     Piece::Simulate(wanted) => {
-                        let rows = design.simulate_range(config, wanted.clone(), tick)?;
+                        let token = tally.shares().start();
+                        let started = Instant::now();
+                        let simulated =
+                            design.simulate_range(config, wanted.clone(), &|| tally.simulated());
+                        let thread_s = started.elapsed().as_secs_f64();
+                        let wall_s = tally.shares().stop(token);
+                        let rows = simulated?;
                         let batch = table::to_attempt_batch(&rows, NQ, NV)?;
+                        let cost = Cost {
+                            attempts: rows.len() as u64,
+                            steps: rows.iter().map(|row| row.episode.steps).sum(),
+                            thread_s,
+                            wall_s,
+                            untimed: 0,
+                        };
                         std::fs::create_dir_all(&dir)?;
-                        write_parquet_atomic(
+                        write_parquet_atomic_with_metadata(
                             &dir.join(file_name(&wanted)),
                             &schema,
                             std::slice::from_ref(&batch),
+                            &cost_metadata(&cost),
                         )?;
-                        Ok(batch)
+                        Ok(Attempts {
+                            batch,
+                            cost,
+                            simulated: true,
+                        })
                     }
                 }
             })
