@@ -12,7 +12,10 @@ use arrow::array::{ArrayRef, BooleanArray, Float64Array, Int64Array, ListArray, 
 use arrow::datatypes::{DataType, Field, Float64Type, Schema, SchemaRef};
 use arrow::record_batch::RecordBatch;
 use graspx::engine::EngineError;
-use graspx::engine::parquet_io::{read_parquet, schema_to_json, write_parquet_atomic};
+use graspx::engine::parquet_io::{
+    read_parquet, read_parquet_with_metadata, schema_to_json, write_parquet_atomic,
+    write_parquet_atomic_with_metadata,
+};
 use parquet::file::reader::{FileReader, SerializedFileReader};
 
 fn schema() -> SchemaRef {
@@ -96,6 +99,27 @@ fn round_trip_preserves_data_schema_and_created_by() {
         Some(format!("graspx {}", env!("CARGO_PKG_VERSION")).as_str())
     );
     assert_eq!(meta.num_rows(), 15);
+}
+
+#[test]
+fn key_value_metadata_is_read_apart_from_the_rows_which_write_out_without_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let working = dir.path().join("attempts.parquet");
+    let metadata = std::collections::BTreeMap::from([("graspx.cost".to_owned(), "{}".to_owned())]);
+    write_parquet_atomic_with_metadata(&working, &schema(), &[batch(0, 10)], &metadata).unwrap();
+    let (read, found) = read_parquet_with_metadata(&working).unwrap();
+    assert_eq!(found, metadata);
+    assert_eq!(read.schema(), schema(), "the rows carry no metadata");
+    assert_eq!(read_parquet(&working).unwrap().schema(), schema());
+    // Written on as a published file would be: the same bytes as rows that never had any.
+    let (published, plain) = (dir.path().join("a.parquet"), dir.path().join("b.parquet"));
+    write_parquet_atomic(&published, &schema(), &[read]).unwrap();
+    write_parquet_atomic(&plain, &schema(), &[batch(0, 10)]).unwrap();
+    assert_eq!(
+        std::fs::read(&published).unwrap(),
+        std::fs::read(&plain).unwrap()
+    );
+    assert!(read_parquet_with_metadata(&plain).unwrap().1.is_empty());
 }
 
 #[test]

@@ -290,9 +290,20 @@ fn a_rerun_from_cached_attempts_keeps_what_they_cost_from_scratch() {
         log.contains(&format!("simulate: {n} attempts from the cache")),
         "{log}"
     );
-    assert_eq!(
-        episodes(dir.path()),
-        bytes,
-        "the cost stays out of the episodes"
+    assert_eq!(episodes(dir.path()), bytes);
+    let published = dir.path().join("out/episodes.parquet");
+    let (_, metadata) = graspx::engine::parquet_io::read_parquet_with_metadata(&published).unwrap();
+    assert!(
+        metadata.is_empty(),
+        "the cost stays out of the episodes: {metadata:?}"
     );
+    // The cache keeps it beside every stored attempt.
+    for file in stored_attempts(&dir.path().join("out")) {
+        let (_, metadata) = graspx::engine::parquet_io::read_parquet_with_metadata(&file).unwrap();
+        assert!(
+            metadata.contains_key(graspx::simulate::store::COST_KEY),
+            "{}",
+            file.display()
+        );
+    }
 }
