@@ -97,6 +97,19 @@
       <geom name="object_4" condim="3" friction="1 0.005 0.0001" rgba="0.85 0.55 0.2 1" mass="0.01" type="mesh" mesh="object_4"/>
     </body>
   </worldbody>
+  <contact>
+    <exclude body1="palm" body2="f1_distal"/>
+    <exclude body1="palm" body2="f2_distal"/>
+    <exclude body1="palm" body2="f3_distal"/>
+    <exclude body1="f1_proximal" body2="f2_proximal"/>
+    <exclude body1="f1_proximal" body2="f3_proximal"/>
+    <exclude body1="f1_distal" body2="f2_proximal"/>
+    <exclude body1="f1_distal" body2="f3_proximal"/>
+    <exclude body1="f2_proximal" body2="f3_proximal"/>
+    <exclude body1="f2_proximal" body2="f3_distal"/>
+    <exclude body1="f2_distal" body2="f3_proximal"/>
+    <exclude body1="f2_distal" body2="f3_distal"/>
+  </contact>
   <tendon>
     <fixed name="f1_coupling">
       <joint joint="f1_distal" coef="1"/>

@@ -90,6 +90,19 @@
       <geom name="object_2" condim="3" friction="0.3 0.005 0.0001" rgba="0.85 0.55 0.2 1" mass="0" type="cylinder" pos="0 0 0.10499999999999998" size="0.013 0.03"/>
     </body>
   </worldbody>
+  <contact>
+    <exclude body1="palm" body2="f1_distal"/>
+    <exclude body1="palm" body2="f2_distal"/>
+    <exclude body1="palm" body2="f3_distal"/>
+    <exclude body1="f1_proximal" body2="f2_proximal"/>
+    <exclude body1="f1_proximal" body2="f3_proximal"/>
+    <exclude body1="f1_distal" body2="f2_proximal"/>
+    <exclude body1="f1_distal" body2="f3_proximal"/>
+    <exclude body1="f2_proximal" body2="f3_proximal"/>
+    <exclude body1="f2_proximal" body2="f3_distal"/>
+    <exclude body1="f2_distal" body2="f3_proximal"/>
+    <exclude body1="f2_distal" body2="f3_distal"/>
+  </contact>
   <tendon>
     <fixed name="f1_coupling">
       <joint joint="f1_distal" coef="1"/>

@@ -81,6 +81,19 @@
       </body>
     </body>
   </worldbody>
+  <contact>
+    <exclude body1="palm" body2="f1_distal"/>
+    <exclude body1="palm" body2="f2_distal"/>
+    <exclude body1="palm" body2="f3_distal"/>
+    <exclude body1="f1_proximal" body2="f2_proximal"/>
+    <exclude body1="f1_proximal" body2="f3_proximal"/>
+    <exclude body1="f1_distal" body2="f2_proximal"/>
+    <exclude body1="f1_distal" body2="f3_proximal"/>
+    <exclude body1="f2_proximal" body2="f3_proximal"/>
+    <exclude body1="f2_proximal" body2="f3_distal"/>
+    <exclude body1="f2_distal" body2="f3_proximal"/>
+    <exclude body1="f2_distal" body2="f3_distal"/>
+  </contact>
   <tendon>
     <fixed name="f1_coupling">
       <joint joint="f1_distal" coef="1"/>
