@@ -275,8 +275,10 @@ fn non_binary_or_single_class_label_is_refused() {
     );
 }
 
+/// Issue 23, item 8: integer columns (ids such as `trial` look like this) are features only
+/// when named; the default is the Float64 columns, and without any the error names the integers.
 #[test]
-fn whole_number_csv_columns_are_features_by_default() {
+fn whole_number_csv_columns_are_features_only_when_named() {
     let dir = tempfile::tempdir().unwrap();
     // Every value a whole number: the CSV reader types both columns Int64.
     let mut text = String::from("count,width,ok\n");
@@ -294,6 +296,23 @@ fn whole_number_csv_columns_are_features_by_default() {
     std::fs::write(&input, text).unwrap();
     let model = dir.path().join("m.json");
     let out = train_ok(path_str(&input), path_str(&model));
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("no Float64 feature columns besides the label (integer columns, not taken unless named: count, width)"),
+        "{}",
+        stderr(&out)
+    );
+    let out = graspx(&[
+        "train",
+        "--input",
+        path_str(&input),
+        "--label",
+        "ok",
+        "--features",
+        "count,width",
+        "--output",
+        path_str(&model),
+    ]);
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(
         stderr(&out).contains("on 40 rows × 2 features"),

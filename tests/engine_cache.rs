@@ -432,7 +432,8 @@ fn failed_stage_keeps_earlier_results_and_reruns_from_the_failure() {
         "stage 'select' failed: deliberate failure in select"
     );
     assert_eq!(setup.counts(), vec![1, 1, 1, 0, 0]);
-    assert!(dir.path().join("extract.parquet").is_file());
+    // A failed run publishes nothing; the stages it finished stay stored for the next run.
+    assert!(!dir.path().join("extract.parquet").exists());
     assert!(!dir.path().join("select.parquet").exists());
     let leftovers: Vec<_> = std::fs::read_dir(dir.path().join(".cache/select"))
         .unwrap()
@@ -443,6 +444,51 @@ fn failed_stage_keeps_earlier_results_and_reruns_from_the_failure() {
 
     setup.failing = None;
     assert_eq!(run(&setup, dir.path(), all()), StageId::ALL[2..].to_vec());
+}
+
+/// Issue 23, item 1: a later stage failing used to leave the folder mixed (the new select
+/// results beside the old evaluate's report) without a word. Now the folder keeps the previous
+/// run whole, `status` says the last run failed, and the next good run publishes everything.
+#[test]
+fn a_failed_run_leaves_the_previous_results_whole_and_status_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path();
+    let mut setup = Setup::new();
+    run(&setup, out, all());
+    let before: Vec<Vec<f64>> = StageId::ALL
+        .iter()
+        .map(|s| values(&out.join(file_of(*s))))
+        .collect();
+    assert_eq!(setup.pipeline(out).publication_note().unwrap(), None);
+
+    // Fewer rows from select on (as `[select] repeats` 3 → 2), and evaluate fails.
+    setup
+        .parameters
+        .insert(StageId::Select, json!({"rows": 10, "factor": 0.5}));
+    setup.failing = Some(StageId::Evaluate);
+    setup.pipeline(out).run(&all()).unwrap_err();
+    let after: Vec<Vec<f64>> = StageId::ALL
+        .iter()
+        .map(|s| values(&out.join(file_of(*s))))
+        .collect();
+    assert_eq!(
+        after, before,
+        "the folder still holds one run, the previous"
+    );
+    let note = setup.pipeline(out).publication_note().unwrap().unwrap();
+    assert!(note.contains("the last run failed at evaluate"), "{note}");
+    assert!(
+        note.contains("computed but not published: select, noise"),
+        "{note}"
+    );
+
+    setup.failing = None;
+    assert_eq!(run(&setup, out, all()), StageId::ALL[4..].to_vec());
+    assert_eq!(values(&out.join(file_of(StageId::Select))).len(), 10);
+    assert_eq!(values(&out.join(file_of(StageId::Evaluate))).len(), 10);
+    assert_eq!(setup.pipeline(out).publication_note().unwrap(), None);
+    let state = PublishedState::load(out).unwrap();
+    assert!(state.failed.is_none() && !state.publishing);
 }
 
 struct WritesReserved;

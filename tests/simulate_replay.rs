@@ -2,7 +2,7 @@
 //!
 //! - placement: the object starts where the row measured it relative to the open palm, and a
 //!   pose that would put the open hand inside the object backs the hand off just far enough;
-//!   an object beyond the fingers' reach is never lifted;
+//!   an object beyond the fingers' reach is never lifted (and reading refuses such a pose);
 //! - reading: rows are kept by the filter, the reference simulator's outcome is matched by
 //!   (shape, size, trial), and a missing column is a clear error naming file, column and key;
 //! - end to end on the smoke experiment with the authors' real start poses: `replays.parquet`
@@ -23,7 +23,7 @@ use graspx::vocabulary::{Orientation, Shape, Size};
 const POSES: &str = "source,moment,shape,size,orientation,trial,success,obj_pos.x,obj_pos.y,obj_pos.z\n\
     robot,pre,box,large,normal,0,true,0.0,0.08,0.01\n\
     robot,pre,box,large,normal,1,false,0.0,0.0,0.0\n\
-    robot,pre,box,large,normal,2,false,0.01,0.35,0.0\n\
+    robot,pre,box,large,normal,2,false,0.01,0.12,0.0\n\
     robot,after,box,large,normal,0,true,0.0,0.05,0.0\n\
     sim,after,box,large,normal,1,true,0.0,0.05,0.0\n";
 
@@ -116,7 +116,9 @@ fn a_missing_column_names_the_file_the_column_and_the_key() {
 fn the_object_starts_where_it_was_measured_unless_the_hand_would_overlap_it() {
     let dir = tempfile::tempdir().unwrap();
     let path = write(dir.path(), POSES);
-    let poses = read_start_poses(&path, &section(&[("moment", "pre")], &[])).unwrap();
+    let mut poses = read_start_poses(&path, &section(&[("moment", "pre")], &[])).unwrap();
+    // Reading refuses a pose this far (issue 23, item 6); the replay itself still handles one.
+    poses[2].measured = [0.01, 0.35];
     let design = support::default_design();
     let replays = replay_all(&design, &poses, 0.3, &|| {}).unwrap();
     assert_eq!(replays.len(), 3);

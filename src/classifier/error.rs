@@ -19,9 +19,19 @@ pub enum ClassifierError {
     #[error(transparent)]
     Table(#[from] TableError),
     #[error(
-        "{path}: no Float64 or Int64 feature columns besides the label; name them with --features"
+        "{path}: no Float64 feature columns besides the label{}; name the features with --features",
+        if integers.is_empty() { String::new() } else { format!(" (integer columns, not taken unless named: {integers})") }
     )]
-    NoFeatureColumns { path: PathBuf },
+    NoFeatureColumns { path: PathBuf, integers: String },
+    #[error(
+        "{path}: the header names column `{column}` twice (columns {first} and {second}); rename or drop one copy, since only one could be read"
+    )]
+    DuplicatedName {
+        path: PathBuf,
+        column: String,
+        first: usize,
+        second: usize,
+    },
     #[error("{path}: label column `{column}` cannot also be a feature")]
     LabelIsFeature { path: PathBuf, column: String },
     #[error("{path}: column `{column}` is selected twice")]

@@ -23,13 +23,16 @@ pub struct FeatureTable {
     pub columns: Vec<String>,
     pub records: Array2<f64>,
     pub labels: Option<Array1<bool>>,
+    /// Integer columns left out of the default feature list (ids such as `trial` look like
+    /// this), for the caller to name; empty when the columns were given.
+    pub integers_left_out: Vec<String>,
 }
 
 impl FeatureTable {
     /// Reads `path` (`.csv` with a header row, or `.parquet`), keeping `columns` in the given
-    /// order, or — if `None` — every Float64 or Int64 column except the label ([`is_feature_type`]).
-    /// Other integer columns are accepted when named; the label may be boolean, 0/1 integers
-    /// or true/false text.
+    /// order, or — if `None` — every Float64 column except the label ([`is_feature_type`]).
+    /// Integer columns are accepted when named; the label may be boolean, 0/1 integers or
+    /// true/false text.
     pub fn read(
         path: &Path,
         columns: Option<&[String]>,
@@ -38,19 +41,31 @@ impl FeatureTable {
         let batch = read_batch(path)?;
         let file = path.display().to_string();
         let table = Table::supplied(&file, &batch);
-        let columns: Vec<String> = match columns {
-            Some(columns) => columns.to_vec(),
-            None => batch
-                .schema()
+        let schema = batch.schema();
+        let unlabelled = || {
+            schema
                 .fields()
                 .iter()
-                .filter(|f| is_feature_type(f.data_type()) && Some(f.name().as_str()) != label)
+                .filter(move |f| Some(f.name().as_str()) != label)
+        };
+        let integers_left_out: Vec<String> = match columns {
+            Some(_) => Vec::new(),
+            None => unlabelled()
+                .filter(|f| f.data_type().is_integer())
+                .map(|f| f.name().clone())
+                .collect(),
+        };
+        let columns: Vec<String> = match columns {
+            Some(columns) => columns.to_vec(),
+            None => unlabelled()
+                .filter(|f| is_feature_type(f.data_type()))
                 .map(|f| f.name().clone())
                 .collect(),
         };
         if columns.is_empty() {
             return Err(ClassifierError::NoFeatureColumns {
                 path: path.to_path_buf(),
+                integers: integers_left_out.join(", "),
             });
         }
         for (i, column) in columns.iter().enumerate() {
@@ -81,15 +96,17 @@ impl FeatureTable {
             columns,
             records,
             labels,
+            integers_left_out,
         })
     }
 }
 
-/// The column types taken as features by default: Float64, and Int64, which is what a CSV
-/// column of whole numbers (`1,2,3`) is read as. Narrower integers (e.g. `metrics.parquet`'s
-/// UInt32 `config_index`) are bookkeeping, not measurements.
+/// The column type taken as features by default: Float64, what every metric is. Integer
+/// columns (a CSV column of whole numbers such as `trial` is read as Int64, `metrics.parquet`'s
+/// `config_index` is UInt32) are mostly ids and bookkeeping, so they are features only when
+/// named.
 fn is_feature_type(data_type: &DataType) -> bool {
-    matches!(data_type, DataType::Float64 | DataType::Int64)
+    matches!(data_type, DataType::Float64)
 }
 
 pub(crate) fn read_batch(path: &Path) -> Result<RecordBatch, ClassifierError> {
@@ -97,7 +114,7 @@ pub(crate) fn read_batch(path: &Path) -> Result<RecordBatch, ClassifierError> {
         path: path.to_path_buf(),
         reason,
     };
-    match path.extension().and_then(|e| e.to_str()) {
+    let batch = match path.extension().and_then(|e| e.to_str()) {
         Some("parquet") => read_parquet(path).map_err(|e| read_error(e.to_string())),
         Some("csv") => {
             let open = || File::open(path).map_err(|e| read_error(e.to_string()));
@@ -118,7 +135,27 @@ pub(crate) fn read_batch(path: &Path) -> Result<RecordBatch, ClassifierError> {
         _ => Err(ClassifierError::UnsupportedFormat {
             path: path.to_path_buf(),
         }),
+    }?;
+    refuse_duplicated_names(path, &batch)?;
+    Ok(batch)
+}
+
+/// A table whose header names one column twice is refused: every reader looks columns up by
+/// name, so one copy would be read and the other silently ignored.
+fn refuse_duplicated_names(path: &Path, batch: &RecordBatch) -> Result<(), ClassifierError> {
+    let schema = batch.schema();
+    let names: Vec<&str> = schema.fields().iter().map(|f| f.name().as_str()).collect();
+    for (second, name) in names.iter().enumerate() {
+        if let Some(first) = names[..second].iter().position(|n| n == name) {
+            return Err(ClassifierError::DuplicatedName {
+                path: path.to_path_buf(),
+                column: (*name).to_owned(),
+                first: first + 1,
+                second: second + 1,
+            });
+        }
     }
+    Ok(())
 }
 
 /// What a numeric column may be: Arrow's numeric types, or numbers as text (a CSV column holding

@@ -7,7 +7,7 @@ use std::process::Command;
 use anyhow::{Context, anyhow};
 
 use crate::cli::Failure;
-use crate::cli::experiment::{current_dir, load, run_pipeline};
+use crate::cli::experiment::{current_dir, load, load_checked, run_pipeline};
 use crate::cluster::kubernetes::{self, KubernetesOptions};
 use crate::cluster::slurm::{self, SlurmOptions};
 use crate::cluster::{ClusterJob, absolute, job_name};
@@ -96,7 +96,7 @@ pub struct KubernetesArgs {
 /// `graspx merge M`: checks that every chunk is in, computed from this manifest, then runs the
 /// pipeline, which merges the chunks and carries on through the later stages.
 pub fn merge(args: &MergeArgs) -> Result<(), Failure> {
-    let manifest = load(&args.manifest)?;
+    let manifest = load_checked(&args.manifest)?;
     // One pipeline for the check and the run, so each stored file is hashed once.
     let pipeline = pipeline::pipeline(&manifest, &current_dir()?, ProgressFactory::from_env())?;
     match pipeline.check_shards().map_err(Failure::input)? {

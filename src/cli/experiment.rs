@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use crate::cli::Failure;
+use crate::cli::data_files::check_data_files;
 use crate::engine::{Outcome, Pipeline, ProgressFactory, RunOptions, Shard, ShardOutcome, StageId};
 use crate::manifest::Manifest;
 use crate::pipeline;
@@ -38,12 +39,20 @@ pub(crate) fn load(path: &Path) -> Result<Manifest, Failure> {
     Manifest::load(path).map_err(Failure::input)
 }
 
+/// [`load`], then every data file the manifest names opened and checked
+/// ([`check_data_files`]): what `run`, `merge` and `validate` start with.
+pub(crate) fn load_checked(path: &Path) -> Result<Manifest, Failure> {
+    let manifest = load(path)?;
+    check_data_files(&manifest).map_err(Failure::input)?;
+    Ok(manifest)
+}
+
 pub(crate) fn current_dir() -> Result<PathBuf, Failure> {
     Ok(std::env::current_dir()?)
 }
 
 pub fn run(args: &RunArgs) -> Result<(), Failure> {
-    let manifest = load(&args.manifest)?;
+    let manifest = load_checked(&args.manifest)?;
     if let Some(spec) = &args.shard {
         if args.until.is_some() || !args.force.is_empty() {
             return Err(Failure::input(anyhow::anyhow!(
@@ -143,6 +152,9 @@ pub fn status(args: &ManifestArg) -> Result<(), Failure> {
             line.status
         );
     }
+    if let Some(note) = pipeline.publication_note()? {
+        println!("note: {note}");
+    }
     Ok(())
 }
 
@@ -159,7 +171,7 @@ pub fn clean(args: &ManifestArg) -> Result<(), Failure> {
 }
 
 pub fn validate(args: &ManifestArg) -> Result<(), Failure> {
-    let manifest = load(&args.manifest)?;
+    let manifest = load_checked(&args.manifest)?;
     print!("{}", manifest.to_toml()?);
     eprintln!(
         "{}: valid; {} configurations, {} attempts",

@@ -3,6 +3,7 @@
 //! Exit codes: 0 success, 1 a run failed, 2 bad input (manifest, arguments, tables).
 
 mod cluster;
+mod data_files;
 mod experiment;
 mod export;
 mod predict;

@@ -19,7 +19,8 @@ pub struct TrainArgs {
     /// The binary label column (true/false or 1/0), e.g. `success`.
     #[arg(long, value_name = "COLUMN")]
     pub label: String,
-    /// Feature columns, comma-separated (default: every Float64 or Int64 column but the label).
+    /// Feature columns, comma-separated (default: every Float64 column but the label; integer
+    /// columns, often ids such as `trial`, only when named).
     #[arg(long, value_name = "A,B,…", value_delimiter = ',')]
     pub features: Option<Vec<String>>,
     /// Number of trees.
@@ -61,6 +62,18 @@ pub fn run(args: &TrainArgs) -> Result<(), Failure> {
     }
     let table = FeatureTable::read(&args.input, args.features.as_deref(), Some(&args.label))
         .map_err(Failure::input)?;
+    if args.features.is_none() {
+        eprintln!(
+            "features (every Float64 column): {}",
+            table.columns.join(", ")
+        );
+        if !table.integers_left_out.is_empty() {
+            eprintln!(
+                "left out (integer columns, often ids; name them with --features to use them): {}",
+                table.integers_left_out.join(", ")
+            );
+        }
+    }
     let section = ClassifierSection {
         trees: args.trees,
         max_features: args.max_features,

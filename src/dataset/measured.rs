@@ -83,6 +83,9 @@ pub struct MeasuredOptions<'a> {
     pub filter: &'a BTreeMap<String, String>,
     /// `fill_object_size`.
     pub fill_object_size: bool,
+    /// Whether the kept rows must hold both outcomes: scoring a classifier (AUC) needs both,
+    /// replays (an agreement count) do not.
+    pub both_outcomes: bool,
 }
 
 /// The kept rows of the dataset, its measured registry columns and the outcome.
@@ -203,7 +206,7 @@ pub fn measured_from_batch(
     ))?;
     let labels: Vec<bool> = kept.iter().map(|&row| all_labels[row]).collect();
     let successes = labels.iter().filter(|&&l| l).count();
-    if successes == 0 || successes == labels.len() {
+    if options.both_outcomes && (successes == 0 || successes == labels.len()) {
         return Err(MeasuredError::OneClass {
             path: path.to_path_buf(),
             key: options.filter_key,
@@ -453,6 +456,7 @@ mod tests {
                 filter_key: "[evaluate] external_filter",
                 filter: &filter,
                 fill_object_size: false,
+                both_outcomes: true,
             },
         )
         .unwrap();
@@ -468,6 +472,7 @@ mod tests {
                 filter_key: "[evaluate] external_filter",
                 filter: &filter,
                 fill_object_size: true,
+                both_outcomes: true,
             },
         )
         .unwrap();
@@ -501,6 +506,7 @@ mod tests {
                 filter_key: "[evaluate] external_filter",
                 filter: &none,
                 fill_object_size: false,
+                both_outcomes: true,
             },
         )
         .unwrap_err()
@@ -518,6 +524,7 @@ mod tests {
                 filter_key: "[evaluate] external_filter",
                 filter: &wrong,
                 fill_object_size: false,
+                both_outcomes: true,
             },
         )
         .unwrap_err()
@@ -530,6 +537,7 @@ mod tests {
                 filter_key: "[evaluate] external_filter",
                 filter: &typo,
                 fill_object_size: false,
+                both_outcomes: true,
             },
         )
         .unwrap_err()
@@ -545,6 +553,7 @@ mod tests {
             filter_key: "[evaluate] external_filter",
             filter: &none,
             fill_object_size: false,
+            both_outcomes: true,
         };
         let path = write(
             dir.path(),

@@ -7,6 +7,7 @@
 //! is (experiment seed, stage, run, repeat, …), never on which thread computed it.
 
 pub mod error;
+pub mod lines;
 pub mod measured;
 pub mod model;
 pub mod perturb;

@@ -16,6 +16,7 @@ pub mod lock;
 pub mod parquet_io;
 pub mod plan;
 pub mod progress;
+pub mod publication;
 pub mod publish;
 pub mod record;
 pub mod runner;

@@ -5,6 +5,12 @@
 //!
 //! `state.json`: `{"stages": {"simulate": {"key": "<hex>", "files": ["episodes.parquet"]}}}`;
 //! the file lists are what `clean` removes, so it never touches files the engine did not write.
+//!
+//! A run publishes only once every stage it runs has succeeded, all stages together, so the
+//! output folder holds the results of one successful run or, after a failure, the previous one
+//! untouched. `state.json` says when that happened (`failed`: a run failed and published
+//! nothing) and when a publish was cut short (`publishing`: a kill left files of two runs),
+//! for `graspx status` to report.
 
 use std::collections::BTreeMap;
 use std::fs;
@@ -26,6 +32,21 @@ pub const STATE_FILE: &str = "state.json";
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct PublishedState {
     pub stages: BTreeMap<StageId, PublishedStage>,
+    /// The latest run failed, so what is published is from an earlier run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub failed: Option<FailedRun>,
+    /// Set while a run publishes; still set afterwards only if that publish was cut short.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub publishing: bool,
+}
+
+/// A run that failed, leaving the output folder as an earlier run published it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FailedRun {
+    /// The stage that failed.
+    pub stage: StageId,
+    /// When it failed (RFC 3339, UTC).
+    pub at: String,
 }
 
 /// The published run of one stage.

@@ -1,6 +1,9 @@
 //! The pipeline runner: keys every stage, reuses fresh stages from the store, runs the rest
-//! in order (a changed stage and everything after it, never anything before), stores and
-//! publishes each result as soon as it is done, all under the output-directory lock.
+//! in order (a changed stage and everything after it, never anything before), stores each
+//! result as soon as it is done and publishes them all once every stage has succeeded, all
+//! under the output-directory lock. A run that fails publishes nothing: the output folder keeps
+//! the previous run's files, consistent with each other, and `state.json` notes the failure
+//! (see [`super::publish`]).
 //!
 //! A stored stage is only reused once its files match the digests in its record; a damaged
 //! one is reported (naming the file) and recomputed, never used or published. The pipeline's
@@ -21,8 +24,9 @@ use super::key::Key;
 use super::lock::{LOCK_FILE, OutputLock};
 use super::plan::{PlannedStage, plan_keys};
 use super::progress::ProgressFactory;
+use super::publication::publication_note;
 use super::publish::{
-    PublishedState, STATE_FILE, artifact_files, is_published, publish_stage,
+    FailedRun, PublishedState, STATE_FILE, artifact_files, is_published, publish_stage,
     sweep_output_temporaries,
 };
 use super::record::{RECORD_FILE, StageRecord};
@@ -216,6 +220,8 @@ impl Pipeline {
         let plan = plan_keys(&self.stages);
         let mut pool: Option<rayon::ThreadPool> = None;
         let mut report = RunReport::default();
+        // Stages whose stored run is to be published once every stage has succeeded.
+        let mut to_publish: Vec<(StageId, Key)> = Vec::new();
         for (index, (stage, planned)) in self.stages.iter().zip(&plan).enumerate().take(last + 1) {
             let forced = force_from.is_some_and(|from| index >= from);
             let mut repaired = None;
@@ -254,7 +260,13 @@ impl Pipeline {
                         Some(pool) => pool,
                         None => pool.insert(build_pool(options.jobs)?),
                     };
-                    let record = self.execute(stage.as_ref(), planned, &store, pool)?;
+                    let record = match self.execute(stage.as_ref(), planned, &store, pool) {
+                        Ok(record) => record,
+                        Err(error) => {
+                            record_failure(&self.output_dir, &mut state, planned.stage);
+                            return Err(error);
+                        }
+                    };
                     self.progress.note(&format!(
                         "{}: done in {:.2} s",
                         planned.stage, record.wall_time_s
@@ -264,15 +276,7 @@ impl Pipeline {
                 }
             };
             if outcome == Outcome::Ran || !self.published_intact(&state, planned, &record) {
-                let artifact_dir = store.artifact_dir(planned.stage, planned.key);
-                publish_stage(
-                    &self.output_dir,
-                    &mut state,
-                    planned.stage,
-                    planned.key,
-                    &artifact_dir,
-                )?;
-                state.save(&self.output_dir)?;
+                to_publish.push((planned.stage, planned.key));
             }
             report.stages.push(StageReport {
                 stage: planned.stage,
@@ -282,6 +286,18 @@ impl Pipeline {
                 rows: record.rows,
                 repaired,
             });
+        }
+        if !to_publish.is_empty() || state.failed.is_some() || state.publishing {
+            // Marked first, so a publish cut short (killed) is known as one.
+            state.publishing = true;
+            state.save(&self.output_dir)?;
+            for (stage, key) in to_publish {
+                let artifact_dir = store.artifact_dir(stage, key);
+                publish_stage(&self.output_dir, &mut state, stage, key, &artifact_dir)?;
+            }
+            state.publishing = false;
+            state.failed = None;
+            state.save(&self.output_dir)?;
         }
         Ok(report)
     }
@@ -450,6 +466,20 @@ impl Pipeline {
         ))
     }
 
+    /// Whether the output directory shows the current run of every stage that has one stored:
+    /// `None` if so, else a note saying why not (a failed or interrupted run) and what to do.
+    pub fn publication_note(&self) -> Result<Option<String>, EngineError> {
+        let store = ArtifactStore::new(&self.output_dir);
+        let state = PublishedState::load(&self.output_dir)?;
+        Ok(publication_note(
+            &self.output_dir,
+            &store,
+            &state,
+            &plan_keys(&self.stages),
+            &self.verifier,
+        ))
+    }
+
     /// Removes everything the engine wrote into the output directory.
     pub fn clean(&self) -> Result<CleanReport, EngineError> {
         clean_output(&self.output_dir)
@@ -529,6 +559,20 @@ impl Pipeline {
         store.commit(&temp, &record)?;
         Ok(record)
     }
+}
+
+/// Notes in `state.json` that a run failed at `stage`, so what is published is older than the
+/// manifest (nothing to note when nothing was published). Best effort: the stage's own error is
+/// what the caller reports.
+fn record_failure(output_dir: &Path, state: &mut PublishedState, stage: StageId) {
+    if state.stages.is_empty() {
+        return;
+    }
+    state.failed = Some(FailedRun {
+        stage,
+        at: now_rfc3339(),
+    });
+    let _ = state.save(output_dir);
 }
 
 fn build_pool(jobs: usize) -> Result<rayon::ThreadPool, EngineError> {

@@ -66,7 +66,7 @@ impl Discussion {
     fn text(&self) -> anyhow::Result<&str> {
         self.text.as_deref().map_err(|problem| {
             anyhow::anyhow!(
-                "[evaluate] discussion: {problem}\n  help: create the file, or correct or remove the key (paths are relative to the current directory)"
+                "[evaluate] discussion: {problem}\n  help: create the file, or correct or remove the key (paths are relative to the project root, see the README)"
             )
         })
     }
@@ -102,12 +102,12 @@ impl EvaluateStage {
                 .evaluate
                 .external_dataset
                 .as_deref()
-                .map(MeasuredFile::hash),
+                .map(|path| MeasuredFile::hash(&manifest.resolve(path))),
             discussion: manifest
                 .evaluate
                 .discussion
                 .as_deref()
-                .map(Discussion::read),
+                .map(|path| Discussion::read(&manifest.resolve(path))),
         }
     }
 
@@ -300,6 +300,7 @@ impl EvaluateStage {
                 filter_key: "[evaluate] external_filter",
                 filter: &self.evaluate.external_filter,
                 fill_object_size: self.evaluate.fill_object_size,
+                both_outcomes: true,
             },
         )?;
         let mut notes = Vec::new();

@@ -139,6 +139,24 @@ pub(crate) fn consistency_error(
     )
 }
 
+/// A problem with the data file the value at `path` names, reported at that value: `message`
+/// says which file and what it is for, `found` what is wrong in it (with its line).
+pub(crate) fn data_file_error(
+    source: Source<'_>,
+    root: &Spanned<DeTable<'_>>,
+    path: &KeyPath,
+    message: String,
+    found: String,
+    allowed: Option<String>,
+) -> ManifestError {
+    let span = locate(root.get_ref(), path).unwrap_or(0..0);
+    located(source, span.start, path, ErrorKind::DataFile, message).with_details(
+        Some(found),
+        allowed,
+        None,
+    )
+}
+
 /// Whether the file itself writes `path` (not only a table above it).
 pub(crate) fn is_written(root: &Spanned<DeTable<'_>>, path: &KeyPath) -> bool {
     let (found, complete) = walk(root.get_ref(), path);

@@ -21,6 +21,9 @@ pub enum ErrorKind {
     /// A value of the right type that is not allowed: out of range, repeated, badly formed,
     /// or inconsistent with another key.
     InvalidValue,
+    /// A data file the key names (a replay or external dataset, a discussion) is missing or
+    /// cannot be used; `found` says what is wrong inside it, at which of its lines.
+    DataFile,
 }
 
 /// A manifest problem, located in the file. Boxed so `Result<Manifest, ManifestError>` stays

@@ -24,7 +24,7 @@ named_enum! {
 #[serde(default, deny_unknown_fields)]
 pub struct EvaluateSection {
     /// Optional CSV or Parquet file of measured metrics (one column per registry column, plus
-    /// the outcome) to score the trained classifiers on. Relative to the current directory.
+    /// the outcome) to score the trained classifiers on. Relative to the project root.
     #[serde(
         default,
         deserialize_with = "dataset_path",
@@ -74,7 +74,7 @@ pub struct EvaluateSection {
     /// Optional Markdown file the report shows under "Where and why ours differ from the
     /// paper": the authors' reading of this experiment's numbers, kept under version control
     /// beside the manifest (report.md itself is rewritten by every run; editing the file
-    /// re-runs only evaluate). Relative to the current directory.
+    /// re-runs only evaluate). Relative to the project root.
     #[serde(
         default,
         deserialize_with = "markdown_path",

@@ -20,8 +20,9 @@ pub struct ExperimentSection {
     #[serde(default, deserialize_with = "seed")]
     #[schemars(transform = &SEED)]
     pub seed: u64,
-    /// Directory for results and cached artifacts, relative to the current directory
-    /// (default: `results/<name>`; always filled in after loading).
+    /// Directory for results and cached artifacts, relative to the project root (the nearest
+    /// folder above the manifest holding a `graspx.root` file, else the manifest's folder;
+    /// default: `results/<name>`; always filled in after loading).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(with = "PathBuf")]
     pub output: Option<PathBuf>,

@@ -18,6 +18,7 @@ mod evaluate;
 mod experiment;
 mod extract;
 mod noise;
+mod origin;
 mod schema;
 mod select;
 mod simulate;
@@ -34,6 +35,7 @@ pub use evaluate::{DEFAULT_EVALUATE_FEATURE_SET, EvaluateSection, PlotFormat};
 pub use experiment::ExperimentSection;
 pub use extract::{ExtractSection, Moment};
 pub use noise::{NoiseMode, NoiseSection};
+pub use origin::{ManifestOrigin, PROJECT_MARKER, project_root};
 pub use schema::json_schema;
 pub use select::{CandidateScoring, SelectRun, SelectSection, SetRole};
 pub use simulate::{
@@ -68,10 +70,15 @@ pub struct Manifest {
     /// Reports, plots and the optional external dataset.
     #[serde(default)]
     pub evaluate: EvaluateSection,
+    /// Where the manifest was read from (its text and project root); not part of its meaning.
+    #[serde(skip)]
+    #[schemars(skip)]
+    pub origin: ManifestOrigin,
 }
 
 impl Manifest {
-    /// Reads and validates the manifest at `path` (labelled in messages as the path given).
+    /// Reads and validates the manifest at `path` (labelled in messages as the path given); its
+    /// relative paths resolve against its project root ([`project_root`]).
     pub fn load(path: &Path) -> Result<Manifest, ManifestError> {
         let label = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|error| {
@@ -87,7 +94,9 @@ impl Manifest {
                 suggestion: None,
             })
         })?;
-        Manifest::from_str(&text, &label)
+        let mut manifest = Manifest::from_str(&text, &label)?;
+        manifest.origin.root = project_root(path).unwrap_or_default();
+        Ok(manifest)
     }
 
     /// Parses and validates manifest `text`; `file_label` names it in messages.
@@ -104,15 +113,29 @@ impl Manifest {
             .output
             .get_or_insert_with(|| ExperimentSection::default_output(&manifest.experiment.name));
         consistency::check(&manifest).map_err(|problem| problem.locate(source, &root))?;
+        manifest.origin = ManifestOrigin {
+            label: file_label.to_owned(),
+            text: text.to_owned(),
+            root: PathBuf::new(),
+        };
         Ok(manifest)
     }
 
-    /// The output directory (`experiment.output`, default `results/<name>`).
+    /// The output directory (`experiment.output`, default `results/<name>`), resolved against
+    /// the project root.
     pub fn output_dir(&self) -> PathBuf {
-        self.experiment
-            .output
-            .clone()
-            .unwrap_or_else(|| ExperimentSection::default_output(&self.experiment.name))
+        self.resolve(
+            self.experiment
+                .output
+                .as_deref()
+                .unwrap_or(&ExperimentSection::default_output(&self.experiment.name)),
+        )
+    }
+
+    /// A path the manifest gives, resolved against its project root (an absolute path stays
+    /// as it is; without a root, relative to the current directory).
+    pub fn resolve(&self, path: &Path) -> PathBuf {
+        self.origin.root.join(path)
     }
 
     /// Number of grasp attempts the simulate stage runs (135 000 for the paper's design).

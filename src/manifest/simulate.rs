@@ -98,7 +98,7 @@ impl Default for BalanceSection {
 #[serde(default, deny_unknown_fields)]
 pub struct ReplaySection {
     /// CSV or Parquet file of measured start poses (default: none, no replays). Relative to
-    /// the current directory.
+    /// the project root.
     #[serde(
         default,
         deserialize_with = "replay_dataset",

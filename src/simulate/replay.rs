@@ -56,7 +56,8 @@ pub struct StartPose {
     pub shape: Shape,
     pub size: Size,
     pub orientation: Orientation,
-    pub trial: String,
+    /// The trial number, matching the reference simulator's row of the same trial.
+    pub trial: u64,
     /// The real grasp's outcome.
     pub real_success: bool,
     /// The reference simulator's outcome for the same trial, when `reference_filter` is set
@@ -90,6 +91,8 @@ pub fn read_start_poses(
             filter_key: FILTER_KEY,
             filter: &section.filter,
             fill_object_size: false,
+            // Agreement is a count: a set of successes alone (or one row) is a fair question.
+            both_outcomes: false,
         },
     )?;
     let kept: Vec<usize> = table.rows.iter().map(|row| row - 1).collect();
@@ -111,12 +114,17 @@ pub fn read_start_poses(
     let data = Table::supplied(&file, &batch);
     let objects = row_objects(&data, &kept, PURPOSE)?;
     let orientations: Vec<Orientation> = parsed_cells(&data, &kept, ORIENTATION_COLUMN, PURPOSE)?;
-    let trials = required_cells(&data, &kept, TRIAL_COLUMN, PURPOSE)?;
+    let trials = trial_numbers(&data, &kept)?;
+    for (i, &row) in kept.iter().enumerate() {
+        let [x, y] = [positions[0][i], positions[1][i]];
+        let (shape, size) = objects[i];
+        within_reach(&data, row, [x, y], shape, size)?;
+    }
     let reference = reference_outcomes(&data, section)?;
     Ok((0..kept.len())
         .map(|i| {
             let (shape, size) = objects[i];
-            let trial = trials[i].clone();
+            let trial = trials[i];
             StartPose {
                 row: table.rows[i],
                 shape,
@@ -134,17 +142,76 @@ pub fn read_start_poses(
         .collect())
 }
 
+/// The `trial` of each kept row, a whole number (text that is not one would silently match no
+/// reference row).
+fn trial_numbers(data: &Table<'_>, kept: &[usize]) -> Result<Vec<u64>, MeasuredError> {
+    let cells = required_cells(data, kept, TRIAL_COLUMN, PURPOSE)?;
+    kept.iter()
+        .zip(cells)
+        .map(|(&row, cell)| {
+            cell.parse::<u64>().map_err(|_| {
+                MeasuredError::needs(PURPOSE, " (the trial number, a whole number ≥ 0)")(
+                    data.invalid(
+                        TRIAL_COLUMN,
+                        row,
+                        format!("`{cell}` is not a trial number (a whole number ≥ 0)"),
+                    ),
+                )
+            })
+        })
+        .collect()
+}
+
+/// How far from the palm-frame origin (m) a fingertip of the open or closing hand can be: the
+/// farthest finger joint, plus both links and the distal cap. An object whose nearest point is
+/// farther than this cannot be touched by any finger.
+pub fn hand_reach() -> f64 {
+    use crate::vocabulary::hand::{DISTAL_RADIUS, finger_base, link_length};
+    let base = (0..3)
+        .map(|finger| geometry::norm(finger_base(finger)))
+        .fold(0.0, f64::max);
+    base + link_length(0) + link_length(1) + DISTAL_RADIUS
+}
+
+/// Refuses a start pose that puts the object out of the hand's reach: with the object's centre
+/// at `position` (palm frame, m), even its farthest corner stays beyond [`hand_reach`], so the
+/// replay could only fail, and the likely cause is a unit slip (mm for m) in the file.
+fn within_reach(
+    data: &Table<'_>,
+    row: usize,
+    position: [f64; 2],
+    shape: Shape,
+    size: Size,
+) -> Result<(), MeasuredError> {
+    let dimensions = crate::scene::objects::ObjectGeometry::new(shape, size).dimensions;
+    let half_diagonal = geometry::norm(dimensions) / 2.0;
+    let distance = position[0].hypot(position[1]);
+    let reach = hand_reach();
+    if distance - half_diagonal <= reach {
+        return Ok(());
+    }
+    Err(MeasuredError::Table(data.invalid(
+        POSITION_COLUMNS.join("`, `").as_str(),
+        row,
+        format!(
+            "the object ({} {}) is {distance:.3} m from the palm, out of the hand's reach ({reach:.3} m plus the object's half-diagonal {half_diagonal:.3} m); positions are in metres in the palm frame (a value in millimetres?), or drop the row with the filter",
+            size.name(),
+            shape.name()
+        ),
+    )))
+}
+
 /// (shape, size, trial, success) of the reference simulator's rows, if `reference_filter` is set.
 fn reference_outcomes(
     data: &Table<'_>,
     section: &ReplaySection,
-) -> Result<Vec<(Shape, Size, String, bool)>, MeasuredError> {
+) -> Result<Vec<(Shape, Size, u64, bool)>, MeasuredError> {
     if section.reference_filter.is_empty() {
         return Ok(Vec::new());
     }
     let kept = kept_rows(data, &section.reference_filter, REFERENCE_FILTER_KEY)?;
     let objects = row_objects(data, &kept, PURPOSE)?;
-    let trials = required_cells(data, &kept, TRIAL_COLUMN, PURPOSE)?;
+    let trials = trial_numbers(data, &kept)?;
     let labels = crate::classifier::label_values(data, LABEL_COLUMN).map_err(
         MeasuredError::needs(PURPOSE, " (each grasp's outcome, true/false)"),
     )?;
@@ -273,7 +340,7 @@ pub fn replays_batch(replays: &[Replay]) -> Result<RecordBatch, arrow::error::Ar
         texts(&|r| r.pose.shape.name().to_owned()),
         texts(&|r| r.pose.size.name().to_owned()),
         texts(&|r| r.pose.orientation.name().to_owned()),
-        texts(&|r| r.pose.trial.clone()),
+        texts(&|r| r.pose.trial.to_string()),
         flags(&|r| r.pose.real_success),
         Arc::new(BooleanArray::from_iter(
             replays.iter().map(|r| r.pose.reference_success),

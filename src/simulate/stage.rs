@@ -47,7 +47,7 @@ impl SimulateStage {
                 .replay
                 .dataset
                 .as_deref()
-                .map(MeasuredFile::hash),
+                .map(|path| MeasuredFile::hash(&manifest.resolve(path))),
         }
     }
 
