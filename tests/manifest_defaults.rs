@@ -270,3 +270,23 @@ fn max_features_resolves_to_a_count() {
     .expect("integer 1 is the fraction 1.0");
     assert_eq!(one.classifier.max_features, MaxFeatures::Fraction(1.0));
 }
+
+#[test]
+fn the_quarter_paper_differs_from_the_paper_only_in_its_size_and_names() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let paper = Manifest::load(&root.join("experiments/paper.toml")).expect("paper.toml");
+    let mut quarter =
+        Manifest::load(&root.join("experiments/paper_quarter.toml")).expect("paper_quarter.toml");
+    assert_eq!(quarter.simulate.attempts_per_configuration, 469);
+    assert_eq!(paper.simulate.attempts_per_configuration, 1875);
+    quarter.experiment.name = paper.experiment.name.clone();
+    quarter.experiment.description = paper.experiment.description.clone();
+    quarter.experiment.output = paper.experiment.output.clone();
+    quarter.simulate.attempts_per_configuration = paper.simulate.attempts_per_configuration;
+    quarter.evaluate.discussion = paper.evaluate.discussion.clone();
+    assert_eq!(
+        quarter.to_toml().expect("serialises"),
+        paper.to_toml().expect("serialises"),
+        "experiments/paper_quarter.toml drifted from experiments/paper.toml"
+    );
+}

@@ -92,19 +92,21 @@ fn a_two_percent_sample_is_near_not_grasping_and_balanced_like_the_paper() {
         share(near) >= 0.90,
         "{near} of {recorded} saved states are near"
     );
+    // The paper records about a quarter of successes; with the common completion this sample
+    // records 30.2 % (natural rate 22 %: the balance records every attempt of a file whose
+    // natural rate is above a quarter), so the bound is the balance's floor to a third.
     assert!(
-        (0.20..=0.30).contains(&share(successes)),
+        (0.20..=1.0 / 3.0).contains(&share(successes)),
         "recorded positives {:.3}",
         share(successes)
     );
-    // Every orientation and every shape but the two bowls has both outcomes; the bowls, 12.5 to
-    // 17.8 cm wide, are beyond this hand's reach from every start pose (models/jaco2_3f/README.md).
+    // Every orientation and every shape but the rectangular bowl has both outcomes. The
+    // rectangular bowl, rebuilt from the reference's pieces, is lifted in 9 of 8442 attempts of
+    // the quarter paper run (normal only), too rarely for this sample; the rounded bowl is lifted
+    // from the normal start (models/jaco2_3f/README.md, "Bowls").
     for (key, (s, n)) in &by {
-        if key.ends_with("bowl") {
-            assert_eq!(
-                *s, 0,
-                "{key}: {s} of {n} succeeded; update the README and this test"
-            );
+        if key == "shape rectangular_bowl" {
+            assert!(s < n, "{key}: {s} of {n} succeeded");
         } else {
             assert!(*s > 0 && s < n, "{key}: {s} of {n} succeeded");
         }
