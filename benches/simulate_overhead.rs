@@ -96,11 +96,7 @@ fn loop_rate_before_round(manifest: &Manifest) -> (f64, f64, Vec<u64>) {
     loop_rate_of(manifest, true, true)
 }
 
-fn loop_rate_of(
-    manifest: &Manifest,
-    shortcuts: bool,
-    before_round: bool,
-) -> (f64, f64, Vec<u64>) {
+fn loop_rate_of(manifest: &Manifest, shortcuts: bool, before_round: bool) -> (f64, f64, Vec<u64>) {
     let design = SimulateStage::new(manifest).design();
     let keys = keys(manifest);
     let started = Instant::now();

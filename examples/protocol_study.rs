@@ -37,7 +37,10 @@ fn load(dir: &Path) -> Run {
     let recorded = table.bools("recorded").unwrap().values().unwrap();
     let count = |keep: &dyn Fn(usize) -> bool| {
         let rows: Vec<usize> = (0..success.len()).filter(|&i| keep(i)).collect();
-        (rows.iter().filter(|&&i| success[i]).count() as u64, rows.len() as u64)
+        (
+            rows.iter().filter(|&&i| success[i]).count() as u64,
+            rows.len() as u64,
+        )
     };
     let natural = count(&|_| true);
     let recorded_counts = count(&|i| recorded[i]);
@@ -70,13 +73,20 @@ fn load(dir: &Path) -> Run {
         .unwrap()
         .values()
         .to_vec();
-    let row_of: std::collections::HashMap<u64, usize> =
-        episode_ids.iter().enumerate().map(|(i, &e)| (e, i)).collect();
+    let row_of: std::collections::HashMap<u64, usize> = episode_ids
+        .iter()
+        .enumerate()
+        .map(|(i, &e)| (e, i))
+        .collect();
     let speeds = metric_episodes
         .iter()
         .map(|e| {
             let i = row_of[e];
-            [speeds_all[3 * i], speeds_all[3 * i + 1], speeds_all[3 * i + 2]]
+            [
+                speeds_all[3 * i],
+                speeds_all[3 * i + 1],
+                speeds_all[3 * i + 2],
+            ]
         })
         .collect();
     let labels = Table::new("metrics.parquet", &metrics)
@@ -85,8 +95,7 @@ fn load(dir: &Path) -> Run {
         .values()
         .unwrap();
     let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap())
-            .unwrap();
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     Run {
         name: dir.file_name().unwrap().to_string_lossy().into_owned(),
         natural,
@@ -105,8 +114,18 @@ fn matrix(run: &Run, groups: &[&str], with_speeds: bool) -> Array2<f64> {
         .fields()
         .iter()
         .enumerate()
-        .filter(|(_, f)| groups.iter().any(|g| f.name().starts_with(&format!("{g}."))))
-        .map(|(i, _)| run.metrics.column(i).as_any().downcast_ref::<Float64Array>().unwrap())
+        .filter(|(_, f)| {
+            groups
+                .iter()
+                .any(|g| f.name().starts_with(&format!("{g}.")))
+        })
+        .map(|(i, _)| {
+            run.metrics
+                .column(i)
+                .as_any()
+                .downcast_ref::<Float64Array>()
+                .unwrap()
+        })
         .collect();
     let width = columns.len() + if with_speeds { 3 } else { 0 };
     let rows = run.labels.len();
@@ -143,37 +162,79 @@ fn auc(run: &Run, x: &Array2<f64>) -> f64 {
 }
 
 fn pct(n: (u64, u64)) -> String {
-    format!("{:.1} % ({} of {})", 100.0 * n.0 as f64 / n.1 as f64, n.0, n.1)
+    format!(
+        "{:.1} % ({} of {})",
+        100.0 * n.0 as f64 / n.1 as f64,
+        n.0,
+        n.1
+    )
 }
 
 fn main() {
     let dirs: Vec<String> = std::env::args().skip(1).collect();
-    assert!(dirs.len() == 2, "usage: protocol_study RESULTS_COMMON RESULTS_CONTINUE");
+    assert!(
+        dirs.len() == 2,
+        "usage: protocol_study RESULTS_COMMON RESULTS_CONTINUE"
+    );
     let runs: Vec<Run> = dirs.iter().map(|d| load(Path::new(d))).collect();
     println!("| | {} | {} |\n|---|---|---|", runs[0].name, runs[1].name);
-    println!("| natural positives (every simulated attempt) | {} | {} |", pct(runs[0].natural), pct(runs[1].natural));
-    println!("| recorded positives (class balance) | {} | {} |", pct(runs[0].recorded), pct(runs[1].recorded));
+    println!(
+        "| natural positives (every simulated attempt) | {} | {} |",
+        pct(runs[0].natural),
+        pct(runs[1].natural)
+    );
+    println!(
+        "| recorded positives (class balance) | {} | {} |",
+        pct(runs[0].recorded),
+        pct(runs[1].recorded)
+    );
     for set in ["all_groups", "without_rangefinders"] {
         let cell = |run: &Run| {
             let s = &run.summary["reduced"][set];
             format!(
                 "{}: accuracy {:.3} ± {:.3}, AUC {:.3} ± {:.3}",
-                s["groups"].as_array().map(|g| g.iter().filter_map(|v| v.as_str()).collect::<Vec<_>>().join(" + ")).unwrap_or_default(),
+                s["groups"]
+                    .as_array()
+                    .map(|g| g
+                        .iter()
+                        .filter_map(|v| v.as_str())
+                        .collect::<Vec<_>>()
+                        .join(" + "))
+                    .unwrap_or_default(),
                 s["accuracy"]["mean"].as_f64().unwrap_or(f64::NAN),
                 s["accuracy"]["sd"].as_f64().unwrap_or(f64::NAN),
                 s["auc"]["mean"].as_f64().unwrap_or(f64::NAN),
                 s["auc"]["sd"].as_f64().unwrap_or(f64::NAN),
             )
         };
-        println!("| backward elimination, {set} (search seed 0) | {} | {} |", cell(&runs[0]), cell(&runs[1]));
+        println!(
+            "| backward elimination, {set} (search seed 0) | {} | {} |",
+            cell(&runs[0]),
+            cell(&runs[1])
+        );
     }
     let sets: [(&str, &[&str], bool); 3] = [
-        ("obj_pos + obj_size + pre-save commanded speeds", &["obj_pos", "obj_size"], true),
-        ("obj_pos + obj_size + joint_proximal", &["obj_pos", "obj_size", "joint_proximal"], false),
-        ("obj_pos + obj_size + finger_obj_dist_distal", &["obj_pos", "obj_size", "finger_obj_dist_distal"], false),
+        (
+            "obj_pos + obj_size + pre-save commanded speeds",
+            &["obj_pos", "obj_size"],
+            true,
+        ),
+        (
+            "obj_pos + obj_size + joint_proximal",
+            &["obj_pos", "obj_size", "joint_proximal"],
+            false,
+        ),
+        (
+            "obj_pos + obj_size + finger_obj_dist_distal",
+            &["obj_pos", "obj_size", "finger_obj_dist_distal"],
+            false,
+        ),
     ];
     for (label, groups, speeds) in sets {
-        let a: Vec<String> = runs.iter().map(|r| format!("{:.3}", auc(r, &matrix(r, groups, speeds)))).collect();
+        let a: Vec<String> = runs
+            .iter()
+            .map(|r| format!("{:.3}", auc(r, &matrix(r, groups, speeds))))
+            .collect();
         println!("| AUC, {label} | {} | {} |", a[0], a[1]);
     }
 }
