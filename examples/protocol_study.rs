@@ -94,8 +94,11 @@ fn load(dir: &Path) -> Run {
         .unwrap()
         .values()
         .unwrap();
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    // A run stopped after extract has no summary; its selection cells then read "not run".
+    let summary: serde_json::Value = std::fs::read_to_string(dir.join("summary.json"))
+        .ok()
+        .and_then(|text| serde_json::from_str(&text).ok())
+        .unwrap_or(serde_json::Value::Null);
     Run {
         name: dir.file_name().unwrap().to_string_lossy().into_owned(),
         natural,
@@ -191,6 +194,9 @@ fn main() {
     for set in ["all_groups", "without_rangefinders"] {
         let cell = |run: &Run| {
             let s = &run.summary["reduced"][set];
+            if s.is_null() {
+                return "not run".to_owned();
+            }
             format!(
                 "{}: accuracy {:.3} ± {:.3}, AUC {:.3} ± {:.3}",
                 s["groups"]
