@@ -10,7 +10,7 @@
 
 use std::path::Path;
 
-use arrow::array::{Array, FixedSizeListArray, Float64Array, UInt64Array};
+use arrow::array::{Array, FixedSizeListArray, Float64Array};
 use graspx::dataset::model::fit_and_score;
 use graspx::dataset::seed::keyed_rng;
 use graspx::dataset::split::stratified_split;
@@ -28,6 +28,16 @@ struct Run {
     speeds: Vec<[f64; 3]>,
     labels: Vec<bool>,
     summary: serde_json::Value,
+}
+
+/// The `episode` column: the key that joins metrics rows to their attempts.
+fn episode_numbers(batch: &arrow::record_batch::RecordBatch) -> Vec<u64> {
+    Table::new("episode numbers", batch)
+        .u64s("episode")
+        .expect("an episode column")
+        .array()
+        .values()
+        .to_vec()
 }
 
 fn load(dir: &Path) -> Run {
@@ -56,23 +66,9 @@ fn load(dir: &Path) -> Run {
         .expect("floats")
         .values()
         .to_vec();
-    let episode_ids = episodes
-        .column_by_name("episode")
-        .unwrap()
-        .as_any()
-        .downcast_ref::<UInt64Array>()
-        .unwrap()
-        .values()
-        .to_vec();
+    let episode_ids = episode_numbers(&episodes);
     let metrics = read_parquet(&dir.join("metrics.parquet")).expect("metrics.parquet");
-    let metric_episodes = metrics
-        .column_by_name("episode")
-        .unwrap()
-        .as_any()
-        .downcast_ref::<UInt64Array>()
-        .unwrap()
-        .values()
-        .to_vec();
+    let metric_episodes = episode_numbers(&metrics);
     let row_of: std::collections::HashMap<u64, usize> = episode_ids
         .iter()
         .enumerate()
