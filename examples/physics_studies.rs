@@ -180,14 +180,13 @@ fn rest_study(design: &Design) {
         "\n{rested} of {n} completions ended at rest; mean completion {:.2} s",
         at_rest.iter().map(|e| e.completion_time).sum::<f64>() / n as f64
     );
-    for (i, (a, b)) in at_rest.iter().zip(&full).enumerate() {
+    for (a, b) in at_rest.iter().zip(&full) {
         if a.success != b.success {
             let k = a.plan.key;
             println!(
                 "- differs: {} {} {} #{} (at rest {}, full {}), completion {:.2} s",
                 k.shape, k.size, k.orientation, k.attempt, a.success, b.success, a.completion_time
             );
-            let _ = i;
         }
     }
 }

@@ -524,11 +524,7 @@ fn complete_and_lift_observed(
     let ids = &world.ids;
     let timestep = world.model.opt().timestep;
     let mut data = resume(world, qpos, qvel, time);
-    let set_fingers = |data: &mut Data<'_>, speed: Vec3| {
-        for (f, &v) in speed.iter().enumerate() {
-            data.ctrl_mut()[ids.finger_actuators[f]] = v;
-        }
-    };
+    let set_fingers = |data: &mut Data<'_>, speed: Vec3| set_finger_speeds(world, data, speed);
     let mut steps = 0;
     let grasp_steps = steps_for(protocol.grasp_duration, timestep);
     let mut completion_end = CompletionEnd::TimeLimit;
@@ -646,6 +642,13 @@ pub fn outcome_from_stored(
     )
 }
 
+/// Commands each finger's velocity actuator (rad/s, positive closes), f1..f3.
+fn set_finger_speeds(world: &World, data: &mut Data<'_>, speed: Vec3) {
+    for (f, &v) in speed.iter().enumerate() {
+        data.ctrl_mut()[world.ids.finger_actuators[f]] = v;
+    }
+}
+
 /// Whether every finger joint and the object move slower than `rest`'s bounds.
 fn at_rest(world: &World, data: &Data<'_>, rest: &Rest) -> bool {
     let ids = &world.ids;
@@ -683,17 +686,12 @@ pub fn run_attempt_observed(
     world.set_hand_pose(start.position, geometry::mat_to_quat(&start.rotation));
     let world: &World = world;
     let observe = &mut |data: &Data<'_>| observe(world, data);
-    let ids = &world.ids;
     let timestep = world.model.opt().timestep;
     let mut data = MjData::new(&world.model);
     data.forward();
     let mut steps = 0;
     let mut near = None;
-    let set_fingers = |data: &mut Data<'_>, speed: Vec3| {
-        for (f, &v) in speed.iter().enumerate() {
-            data.ctrl_mut()[ids.finger_actuators[f]] = v;
-        }
-    };
+    let set_fingers = |data: &mut Data<'_>, speed: Vec3| set_finger_speeds(world, data, speed);
     let mut watch_near = |data: &mut Data<'_>| {
         if near.is_none() && distal_within(world, data, protocol.near_contact_distance) {
             near = Some(capture(world, data));
