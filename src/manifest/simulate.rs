@@ -300,9 +300,9 @@ pub struct SimulateSection {
     #[serde(deserialize_with = "positive_metres")]
     #[schemars(transform = &POSITIVE_METRES)]
     pub success_height: f64,
-    /// Height in m above the table of the wrist (the reference's `j2s7s300_link_7` origin,
-    /// 0.11 m behind the palm centre) past which a lift has failed (default 0.4: the
-    /// reference's `obs[20] > obj_target + 0.2`, `kinova_gripper_env.py`:400-405).
+    /// Height in m above the table of the wrist (the reference's `wrist_pose`, 0.4 mm behind
+    /// the palm centre, `hand::REFERENCE_WRIST_POINT`) past which a lift has failed (default
+    /// 0.4: the reference's `obs[20] > obj_target + 0.2`, `kinova_gripper_env.py`:400-405).
     #[serde(deserialize_with = "positive_metres")]
     #[schemars(transform = &POSITIVE_METRES)]
     pub lift_end_height: f64,

@@ -35,7 +35,7 @@ use crate::simulate::tally::{Budget, Cost, FileCost, RunTally};
 pub const EPISODES_FILE: &str = "episodes.parquet";
 
 /// The stage's code version; part of both the stage key and the attempt cache's key.
-const CODE_VERSION: u32 = 4;
+const CODE_VERSION: u32 = 5;
 
 /// The simulate stage of one experiment.
 pub struct SimulateStage {

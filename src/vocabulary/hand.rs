@@ -44,10 +44,15 @@ pub const REFERENCE_FINGER_MOUNTS: [([f64; 3], [f64; 4]); 3] = [
         [0.659653, -0.37146, 0.601679, -0.254671],
     ),
 ];
-/// How far (m) the reference's wrist point, the origin of `j2s7s300_link_7`, sits behind our
-/// palm-frame origin along the approach axis: its success test ends a failed lift by this
-/// point's height (`kinova_gripper_env.py`:400-405 @ d2a2f04).
-pub const WRIST_BEHIND_PALM: f64 = -REFERENCE_PALM_ORIGIN[2];
+/// The reference's wrist point in its `j2s7s300_link_7` frame (m): `wrist_pose`, the palm mesh's
+/// centre plus the reference's offset (`kinova_gripper_env.py`:190-208 @ d2a2f04), whose height
+/// ends a failed lift (`obs[20]`, :394-405). Re-run in MuJoCo it sits at (0.0002, 0.0001,
+/// −0.1096), 0.4 mm behind the palm site, not at the link's origin 0.11 m behind it
+/// (models/jaco2_3f/README.md, "Bowls").
+pub const REFERENCE_WRIST_POINT: [f64; 3] = [0.0002, 0.0001, -0.1096];
+/// How far (m) the reference's wrist point sits behind our palm-frame origin along the approach
+/// axis: 0.4 mm.
+pub const WRIST_BEHIND_PALM: f64 = REFERENCE_WRIST_POINT[2] - REFERENCE_PALM_ORIGIN[2];
 /// The distal body's offset in its proximal body (m), `…_mbox.xml`:91 @ d2a2f04; the distal
 /// body keeps the proximal body's orientation.
 pub const DISTAL_MOUNT: [f64; 3] = [0.044, -0.003, 0.0];
