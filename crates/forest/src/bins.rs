@@ -15,89 +15,97 @@ use rayon::prelude::*;
 /// Most bins per feature (a bin index fits in a u8).
 pub const MAX_BINS: usize = 256;
 
-/// The training records as bin indices, column-major, with each feature's cut points, its
-/// distinct values when there are at most [`MAX_BINS`], and the raw records.
-pub(crate) struct BinnedData {
-    rows: usize,
+/// One feature quantised over the training rows: its cut points, its distinct values when
+/// there are at most [`MAX_BINS`], the bin of each row and the raw values. It depends on that
+/// column's values alone, so a column quantised once serves every forest that uses it on the
+/// same rows ([`crate::QuantisedTable`]) and grows the same trees as a fresh quantisation.
+pub(crate) struct Column {
+    /// The cut points: the bins encode them, only the tests read them back.
+    #[cfg_attr(not(test), allow(dead_code))]
+    edges: Vec<f64>,
+    /// The value of each bin when bins are exact (one distinct value each).
+    levels: Option<Vec<f64>>,
     bins: Vec<u8>,
-    edges: Vec<Vec<f64>>,
-    /// Per feature: the value of each bin when bins are exact (one distinct value each).
-    levels: Vec<Option<Vec<f64>>>,
-    /// The raw values, one vector per feature: gathering a node's values from one column
-    /// stays in cache, where rows of the caller's row-major records would not; the copy is
-    /// the one quantisation reads anyway.
-    raw: Vec<Vec<f64>>,
+    /// The raw values by row: gathering a node's values from one column stays in cache,
+    /// where rows of the caller's row-major records would not; the copy is the one
+    /// quantisation reads anyway.
+    raw: Vec<f64>,
 }
 
-/// One feature quantised: cut points, distinct values if exact, bin of each row.
-type QuantisedColumn = (Vec<f64>, Option<Vec<f64>>, Vec<u8>, Vec<f64>);
-
-impl BinnedData {
-    /// Quantises finite `records` (checked by the caller), one feature per rayon task.
-    pub(crate) fn quantise(records: ArrayView2<f64>) -> BinnedData {
-        let rows = records.nrows();
-        let columns: Vec<QuantisedColumn> = (0..records.ncols())
-            .into_par_iter()
-            .map(|feature| {
-                let column = records.column(feature);
-                let values: Vec<f64> = column.iter().copied().collect();
-                let (edges, levels) = match few_distinct(&values) {
-                    Some(distinct) => (
-                        distinct
-                            .windows(2)
-                            .map(|pair| split_threshold(pair[0], pair[1]))
-                            .collect(),
-                        Some(distinct),
-                    ),
-                    None => (quantile_edges(&values), None),
-                };
-                let search = BinSearch::new(&edges);
-                let bins = values.iter().map(|&x| search.bin_of(x)).collect();
-                (edges, levels, bins, values)
-            })
-            .collect();
-        let mut bins = Vec::with_capacity(rows * columns.len());
-        let mut edges = Vec::with_capacity(columns.len());
-        let mut levels = Vec::with_capacity(columns.len());
-        let mut raw = Vec::with_capacity(columns.len());
-        for (feature_edges, feature_levels, feature_bins, values) in columns {
-            raw.push(values);
-            bins.extend_from_slice(&feature_bins);
-            edges.push(feature_edges);
-            levels.push(feature_levels);
-        }
-        BinnedData {
-            rows,
-            bins,
+impl Column {
+    /// Quantises one feature's finite `values` (checked by the caller).
+    pub(crate) fn quantise(values: Vec<f64>) -> Column {
+        let (edges, levels) = match few_distinct(&values) {
+            Some(distinct) => (
+                distinct
+                    .windows(2)
+                    .map(|pair| split_threshold(pair[0], pair[1]))
+                    .collect(),
+                Some(distinct),
+            ),
+            None => (quantile_edges(&values), None),
+        };
+        let search = BinSearch::new(&edges);
+        let bins = values.iter().map(|&x| search.bin_of(x)).collect();
+        Column {
             edges,
             levels,
-            raw,
+            bins,
+            raw: values,
         }
     }
 
+    /// Every column of finite `records`, one feature per rayon task.
+    pub(crate) fn quantise_all(records: ArrayView2<f64>) -> Vec<Column> {
+        (0..records.ncols())
+            .into_par_iter()
+            .map(|feature| Column::quantise(records.column(feature).to_vec()))
+            .collect()
+    }
+}
+
+/// The training records a tree grows on: the quantised columns of its features, in feature
+/// order, borrowed from whoever quantised them.
+pub(crate) struct BinnedData<'a> {
+    rows: usize,
+    columns: Vec<&'a Column>,
+}
+
+impl<'a> BinnedData<'a> {
+    /// The features `columns` (non-empty, equally long).
+    pub(crate) fn new(columns: Vec<&'a Column>) -> BinnedData<'a> {
+        let rows = columns.first().map_or(0, |column| column.raw.len());
+        debug_assert!(columns.iter().all(|column| column.raw.len() == rows));
+        BinnedData { rows, columns }
+    }
+
     pub(crate) fn features(&self) -> usize {
-        self.edges.len()
+        self.columns.len()
+    }
+
+    pub(crate) fn rows(&self) -> usize {
+        self.rows
     }
 
     /// The bins of one feature, indexed by row.
     pub(crate) fn column(&self, feature: usize) -> &[u8] {
-        &self.bins[feature * self.rows..(feature + 1) * self.rows]
+        &self.columns[feature].bins
     }
 
     /// The distinct value of each bin, if `feature`'s bins are exact.
     pub(crate) fn levels(&self, feature: usize) -> Option<&[f64]> {
-        self.levels[feature].as_deref()
+        self.columns[feature].levels.as_deref()
     }
 
     /// The raw training values of `feature`, indexed by row.
     pub(crate) fn raw_column(&self, feature: usize) -> &[f64] {
-        &self.raw[feature]
+        &self.columns[feature].raw
     }
 
     /// The raw training value of `feature` at `row`.
     #[inline]
     pub(crate) fn value(&self, feature: usize, row: u32) -> f64 {
-        self.raw[feature][row as usize]
+        self.columns[feature].raw[row as usize]
     }
 }
 
@@ -202,8 +210,9 @@ mod tests {
     #[test]
     fn few_distinct_values_get_one_bin_each_and_thresholds_separate_them() {
         let records = Array2::from_shape_vec((5, 1), vec![3.0, 1.0, 2.0, 2.0, 1.0]).unwrap();
-        let binned = BinnedData::quantise(records.view());
-        let edges = &binned.edges[0];
+        let columns = Column::quantise_all(records.view());
+        let binned = BinnedData::new(columns.iter().collect());
+        let edges = &columns[0].edges;
         assert_eq!(edges, &vec![1.5, 2.5]);
         assert_eq!(binned.levels(0), Some(&[1.0, 2.0, 3.0][..]));
         assert_eq!(binned.column(0), &[2, 0, 1, 1, 0]);
@@ -213,8 +222,10 @@ mod tests {
     #[test]
     fn many_values_fill_at_most_256_roughly_equal_bins() {
         let records = Array2::from_shape_fn((10_000, 1), |(i, _)| ((i * 7919) % 10_000) as f64);
-        let binned = BinnedData::quantise(records.view());
-        assert_eq!(binned.edges[0].len(), MAX_BINS - 1);
+        let columns = Column::quantise_all(records.view());
+        let binned = BinnedData::new(columns.iter().collect());
+        let edges = &columns[0].edges;
+        assert_eq!(edges.len(), MAX_BINS - 1);
         assert!(binned.levels(0).is_none());
         assert_eq!(binned.value(0, 17), records[[17, 0]]);
         let mut counts = [0usize; MAX_BINS];
@@ -225,10 +236,10 @@ mod tests {
         for (row, &bin) in binned.column(0).iter().enumerate() {
             let x = records[[row, 0]];
             if bin > 0 {
-                assert!(x > binned.edges[0][bin as usize - 1]);
+                assert!(x > edges[bin as usize - 1]);
             }
             if (bin as usize) < MAX_BINS - 1 {
-                assert!(x <= binned.edges[0][bin as usize]);
+                assert!(x <= edges[bin as usize]);
             }
         }
     }

@@ -21,6 +21,11 @@ pub enum ForestError {
         column: usize,
         value: f64,
     },
+    #[error(
+        "column {column} asked for, but the quantised table has {columns} columns; \
+         ask for columns of the table it was built from"
+    )]
+    ColumnOutOfRange { column: usize, columns: usize },
     #[error("{what}: {left} against {right}; they must have the same length")]
     LengthMismatch {
         what: &'static str,

@@ -10,10 +10,11 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::bins::BinnedData;
+use crate::bins::{BinnedData, Column};
 use crate::error::ForestError;
 use crate::grow::{GrowSettings, TreeSample, grow};
 use crate::params::{ClassWeight, MaxFeatures, RandomForestParams};
+use crate::table::QuantisedTable;
 use crate::tree::{NodeView, Tree};
 
 /// Version of the JSON model layout; bumped whenever it changes, checked on load.
@@ -107,23 +108,47 @@ impl RandomForestParams {
     ) -> Result<RandomForest, ForestError> {
         self.validate()?;
         check_training_input(records, targets)?;
+        self.in_pool(|| {
+            let columns = Column::quantise_all(records);
+            self.train(&BinnedData::new(columns.iter().collect()), targets)
+        })
+    }
+
+    /// Trains on columns `columns` (in that order, repeats allowed) of `table`, with one
+    /// boolean label per table row: the forest [`fit_records`](Self::fit_records) grows on
+    /// those columns of the table's records, bit for bit, without quantising them again.
+    pub fn fit_quantised(
+        &self,
+        table: &QuantisedTable,
+        columns: &[usize],
+        targets: ArrayView1<bool>,
+    ) -> Result<RandomForest, ForestError> {
+        self.validate()?;
+        let data = quantised_input(table, columns, targets)?;
+        self.in_pool(|| self.train(&data, targets))
+    }
+
+    /// Runs `train` in a pool of `threads` threads if set, else in the current pool.
+    fn in_pool(
+        &self,
+        train: impl FnOnce() -> RandomForest + Send,
+    ) -> Result<RandomForest, ForestError> {
         match self.threads {
-            Some(threads) => rayon::ThreadPoolBuilder::new()
+            Some(threads) => Ok(rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()
                 .map_err(|e| ForestError::ThreadPool {
                     threads,
                     reason: e.to_string(),
                 })?
-                .install(|| Ok(self.train(records, targets))),
-            None => Ok(self.train(records, targets)),
+                .install(train)),
+            None => Ok(train()),
         }
     }
 
-    fn train(&self, records: ArrayView2<f64>, targets: ArrayView1<bool>) -> RandomForest {
-        let rows = records.nrows();
-        let features = records.ncols();
-        let data = BinnedData::quantise(records);
+    fn train(&self, data: &BinnedData, targets: ArrayView1<bool>) -> RandomForest {
+        let rows = data.rows();
+        let features = data.features();
         let labels: Vec<u8> = targets.iter().map(|&t| t as u8).collect();
         let class_weight = self.class_weights(&labels);
         let settings = GrowSettings {
@@ -146,7 +171,7 @@ impl RandomForestParams {
                 } else {
                     Vec::new()
                 };
-                let (tree, importances) = grow(&data, &labels, sample, &settings, &mut rng);
+                let (tree, importances) = grow(data, &labels, sample, &settings, &mut rng);
                 (tree, importances, in_bag)
             })
             .collect();
@@ -157,9 +182,7 @@ impl RandomForestParams {
             trees.push(tree);
             in_bag.push(bits);
         }
-        let oob = self
-            .oob
-            .then(|| out_of_bag(&trees, in_bag, records, targets));
+        let oob = self.oob.then(|| out_of_bag(&trees, in_bag, data, targets));
         RandomForest {
             body: ForestBody {
                 features,
@@ -228,19 +251,18 @@ fn in_bag_bits(sample_rows: &[u32], rows: usize) -> Vec<u64> {
 fn out_of_bag(
     trees: &[Tree],
     in_bag: Vec<Vec<u64>>,
-    records: ArrayView2<f64>,
+    data: &BinnedData,
     targets: ArrayView1<bool>,
 ) -> OutOfBag {
-    let rows = records.nrows();
+    let rows = data.rows();
     let scored: Vec<(f64, u32)> = (0..rows)
         .into_par_iter()
         .map_init(
-            || vec![0.0; records.ncols()],
+            || vec![0.0; data.features()],
             |buffer, row| {
-                buffer
-                    .iter_mut()
-                    .zip(records.row(row))
-                    .for_each(|(b, &x)| *b = x);
+                for (feature, b) in buffer.iter_mut().enumerate() {
+                    *b = data.value(feature, row as u32);
+                }
                 let (mut sum, mut count) = (0.0, 0u32);
                 for (tree, bits) in trees.iter().zip(&in_bag) {
                     if bits[row / 64] >> (row % 64) & 1 == 0 {
@@ -304,6 +326,56 @@ fn check_training_input(
         return Err(ForestError::NoFeatures);
     }
     check_finite(records)?;
+    check_two_classes(targets)
+}
+
+/// The columns `columns` of `table` as a tree's training data, refusing what
+/// [`check_training_input`] refuses of the same records.
+fn quantised_input<'t>(
+    table: &'t QuantisedTable,
+    columns: &[usize],
+    targets: ArrayView1<bool>,
+) -> Result<BinnedData<'t>, ForestError> {
+    if table.rows() != targets.len() {
+        return Err(ForestError::LengthMismatch {
+            what: "table rows against targets",
+            left: table.rows(),
+            right: targets.len(),
+        });
+    }
+    if table.rows() == 0 {
+        return Err(ForestError::NoRows);
+    }
+    if columns.is_empty() {
+        return Err(ForestError::NoFeatures);
+    }
+    let mut picked = Vec::with_capacity(columns.len());
+    // The first non-finite cell in row-major order, as check_finite reports it.
+    let mut non_finite: Option<(usize, usize, f64)> = None;
+    for (position, &index) in columns.iter().enumerate() {
+        match table.column(index) {
+            None => {
+                return Err(ForestError::ColumnOutOfRange {
+                    column: index,
+                    columns: table.features(),
+                });
+            }
+            Some(Ok(column)) => picked.push(column),
+            Some(Err((row, value))) => {
+                if non_finite.is_none_or(|(first, _, _)| row < first) {
+                    non_finite = Some((row, position, value));
+                }
+            }
+        }
+    }
+    if let Some((row, column, value)) = non_finite {
+        return Err(ForestError::NonFinite { row, column, value });
+    }
+    check_two_classes(targets)?;
+    Ok(BinnedData::new(picked))
+}
+
+fn check_two_classes(targets: ArrayView1<bool>) -> Result<(), ForestError> {
     let positives = targets.iter().filter(|&&t| t).count();
     if positives == 0 || positives == targets.len() {
         return Err(ForestError::SingleClass {

@@ -142,7 +142,7 @@ struct Sibling<'s> {
 
 /// A tree being grown.
 struct Grower<'a> {
-    data: &'a BinnedData,
+    data: &'a BinnedData<'a>,
     settings: &'a GrowSettings,
     rng: &'a mut ChaCha8Rng,
     rows: Vec<u32>,
@@ -951,7 +951,8 @@ mod tests {
                 u8::from(score > 0.6)
             })
             .collect();
-        let data = BinnedData::quantise(records.view());
+        let columns = crate::bins::Column::quantise_all(records.view());
+        let data = BinnedData::new(columns.iter().collect());
         let settings = GrowSettings {
             max_features: 3,
             in_order: true,

@@ -34,6 +34,7 @@ pub mod importance;
 pub mod metrics;
 mod params;
 mod split;
+mod table;
 mod tree;
 
 /// The version of the fitting algorithm: bumped by every change that alters a fitted forest for
@@ -52,4 +53,5 @@ pub use forest::{FORMAT_VERSION, OutOfBag, RandomForest};
 pub use importance::sum_by_group;
 pub use linfa::traits::{Fit, Predict, PredictInplace};
 pub use params::{ClassWeight, Criterion, MaxFeatures, RandomForestParams};
+pub use table::QuantisedTable;
 pub use tree::NodeView;

@@ -263,3 +263,54 @@ fn bad_input_is_refused_with_a_clear_error() {
         .unwrap_err();
     assert!(err.to_string().contains("trees"), "{err}");
 }
+
+#[test]
+fn a_quantised_table_grows_the_forest_of_its_column_subset() {
+    // Continuous and few-valued columns, balanced weights and out-of-bag scores: everything
+    // quantisation feeds must match a fit on the gathered subset, bit for bit.
+    let (x, y) = common::synthetic(2_500, 9, 0, 21);
+    let mut x = x;
+    x.column_mut(4).mapv_inplace(|v| (v * 3.0).round());
+    let table = graspx_forest::QuantisedTable::new(x.view());
+    let params = RandomForestParams::new()
+        .trees(6)
+        .seed(5)
+        .class_weight(ClassWeight::Balanced)
+        .oob(true);
+    for columns in [vec![0, 1, 2, 3, 4, 5, 6, 7, 8], vec![8, 4, 1], vec![4]] {
+        let subset = x.select(ndarray::Axis(1), &columns);
+        let fresh = params.fit_records(subset.view(), y.view()).unwrap();
+        let shared = params.fit_quantised(&table, &columns, y.view()).unwrap();
+        assert_eq!(
+            fresh.to_json().unwrap(),
+            shared.to_json().unwrap(),
+            "{columns:?}"
+        );
+        assert_eq!(fresh, shared, "out-of-bag scores too, {columns:?}");
+    }
+    assert!(matches!(
+        params.fit_quantised(&table, &[2, 9], y.view()),
+        Err(ForestError::ColumnOutOfRange {
+            column: 9,
+            columns: 9
+        })
+    ));
+    assert!(matches!(
+        params.fit_quantised(&table, &[], y.view()),
+        Err(ForestError::NoFeatures)
+    ));
+    let mut bad = x.clone();
+    bad[[7, 3]] = f64::NAN;
+    let table = graspx_forest::QuantisedTable::new(bad.view());
+    params
+        .fit_quantised(&table, &[0, 1], y.view())
+        .expect("the NaN's column is not asked for");
+    assert!(matches!(
+        params.fit_quantised(&table, &[0, 3], y.view()),
+        Err(ForestError::NonFinite {
+            row: 7,
+            column: 1,
+            ..
+        })
+    ));
+}
