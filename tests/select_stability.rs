@@ -238,8 +238,9 @@ fn out_of_bag_scores_are_within_0_01_of_the_held_out_auc() {
         rows.validation.is_empty(),
         "out-of-bag scoring holds no rows back"
     );
+    let fit = rows.quantise(&table);
     let scored = rows
-        .score(&table, &all, &forest_params(&classifier, 40))
+        .score(&table, &fit, &all, &forest_params(&classifier, 40))
         .unwrap();
     let (oob, holdout) = (scored.score.auc, scored.holdout.expect("holdout").auc);
     assert!(holdout > 0.98, "{holdout}");
@@ -261,12 +262,18 @@ fn out_of_bag_reads_low_on_weak_sets_but_ranks_them_as_the_holdout_does() {
     // (misses the threshold and the periodic term).
     let sets = [all.clone(), all[3..].to_vec(), all[..6].to_vec()];
     let rows = SearchRows::new(&table, &select, 3, 0);
+    let fit = rows.quantise(&table);
     let scores: Vec<(f64, f64)> = sets
         .iter()
         .enumerate()
         .map(|(i, columns)| {
             let scored = rows
-                .score(&table, columns, &forest_params(&classifier, 50 + i as u64))
+                .score(
+                    &table,
+                    &fit,
+                    columns,
+                    &forest_params(&classifier, 50 + i as u64),
+                )
                 .unwrap();
             (scored.score.auc, scored.holdout.unwrap().auc)
         })

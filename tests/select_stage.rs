@@ -148,3 +148,68 @@ fn artifacts_describe_one_consistent_selection() {
         assert!(importances.iter().any(|r| r.role == role), "{role}");
     }
 }
+
+#[test]
+fn a_set_met_twice_is_trained_once_and_scored_alike() {
+    let dir = tempfile::tempdir().unwrap();
+    run(dir.path(), MANIFEST, 2);
+    let out = dir.path().join("out");
+    let selection = SelectionRow::read(&out.join(SelectionRow::FILE)).unwrap();
+    // Every (search seed, set) scores the same wherever it recurs: the runs meet once the
+    // rangefinder groups are gone, and forward selection revisits elimination's sets.
+    let mut first: std::collections::HashMap<(u32, Vec<MetricGroup>), (f64, Option<f64>)> =
+        std::collections::HashMap::new();
+    let mut recurring = 0;
+    for row in &selection {
+        let mut groups = row.groups.clone();
+        groups.sort();
+        let scores = (row.auc, row.holdout_auc);
+        match first.entry((row.search_seed, groups)) {
+            std::collections::hash_map::Entry::Occupied(seen) => {
+                assert_eq!(*seen.get(), scores, "{row:?}");
+                recurring += 1;
+            }
+            std::collections::hash_map::Entry::Vacant(slot) => {
+                slot.insert(scores);
+            }
+        }
+    }
+    assert!(recurring > 0, "the two runs share sets");
+
+    // The record counts one forest per distinct searched set (per seed) and per distinct
+    // repeated set and repeat, and the rest as reused.
+    let record = std::fs::read_dir(out.join(".cache/select"))
+        .unwrap()
+        .flatten()
+        .find_map(|entry| {
+            graspx::engine::StageRecord::read_from(&entry.path())
+                .ok()
+                .flatten()
+        })
+        .unwrap();
+    let extra = record.extra.unwrap();
+    let repeats = RepeatRow::read(&out.join(RepeatRow::FILE)).unwrap();
+    let mut distinct_repeats: Vec<(Vec<MetricGroup>, u32)> = repeats
+        .iter()
+        .map(|r| {
+            let mut groups = r.groups.clone();
+            groups.sort();
+            (groups, r.repeat)
+        })
+        .collect();
+    distinct_repeats.sort();
+    distinct_repeats.dedup();
+    // The forward seed rows restate an elimination score: no forest of their own.
+    let seed_rows = selection
+        .iter()
+        .filter(|r| r.direction == Direction::Forward && r.iteration == 0)
+        .count();
+    let trained = extra["forests_trained"].as_u64().unwrap();
+    let reused = extra["forests_reused"].as_u64().unwrap();
+    assert_eq!(trained, (first.len() + distinct_repeats.len()) as u64);
+    assert_eq!(
+        trained + reused,
+        (selection.len() - seed_rows + repeats.len()) as u64
+    );
+    assert!(reused > 0);
+}

@@ -1,15 +1,18 @@
 //! Training one forest on a training matrix and scoring it on a test matrix: the unit of work
-//! the select and noise stages run hundreds of times in parallel.
+//! the select and noise stages run hundreds of times in parallel. A stage that trains many
+//! forests on the same training rows quantises them once ([`TrainingRows`]) and fits every
+//! column subset from there: the same forests, without re-binning the rows for each.
 
 use linfa::Dataset;
 use linfa::traits::Fit;
 use ndarray::{Array1, Array2, ArrayView2};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use super::error::DatasetError;
 use super::score::Score;
 use super::split::Split;
 use super::table::MetricsTable;
-use crate::forest::{RandomForest, RandomForestParams};
+use crate::forest::{QuantisedTable, RandomForest, RandomForestParams};
 use crate::manifest::ClassifierSection;
 
 /// The `[classifier]` section as it enters a stage's cache key: everything but `threads`,
@@ -57,6 +60,80 @@ pub fn fit(
 ) -> Result<RandomForest, DatasetError> {
     both_classes("training", &train_labels.to_vec())?;
     Ok(params.fit(&Dataset::new(train, train_labels))?)
+}
+
+/// Training rows quantised once for every forest a stage trains on them: `matrix`'s rows with
+/// their labels, any subset of its columns fitted by [`fit`](Self::fit).
+pub struct TrainingRows {
+    quantised: QuantisedTable,
+    labels: Array1<bool>,
+}
+
+impl TrainingRows {
+    /// `matrix` (training rows × columns) and its labels.
+    pub fn new(matrix: ArrayView2<f64>, labels: Array1<bool>) -> TrainingRows {
+        TrainingRows {
+            quantised: QuantisedTable::new(matrix),
+            labels,
+        }
+    }
+
+    /// `table`'s `rows` over all of its columns (column indices are the table's).
+    pub fn of_table(table: &MetricsTable, rows: &[usize]) -> TrainingRows {
+        let all: Vec<usize> = (0..table.columns.len()).collect();
+        TrainingRows::new(table.gather(rows, &all).view(), table.labels_of(rows))
+    }
+
+    /// Fits `params` on `columns` (indices into the matrix these rows were built from): the
+    /// forest [`fit`] trains on those columns of the matrix.
+    pub fn fit(
+        &self,
+        params: &RandomForestParams,
+        columns: &[usize],
+    ) -> Result<RandomForest, DatasetError> {
+        both_classes("training", &self.labels.to_vec())?;
+        Ok(params.fit_quantised(&self.quantised, columns, self.labels.view())?)
+    }
+
+    /// [`fit`](Self::fit), scored on (`test`, `test_labels`) — which must hold both outcomes.
+    pub fn fit_and_score(
+        &self,
+        params: &RandomForestParams,
+        columns: &[usize],
+        test: ArrayView2<f64>,
+        test_labels: &[bool],
+    ) -> Result<FittedModel, DatasetError> {
+        both_classes("test", test_labels)?;
+        let forest = self.fit(params, columns)?;
+        let score = score(&forest, test, test_labels)?;
+        Ok(FittedModel { forest, score })
+    }
+}
+
+/// How many forests a stage trained and how many results it took from an earlier, identical
+/// fit (same columns, rows and seed) instead: the numbers its record reports.
+#[derive(Debug, Default)]
+pub struct ForestCount {
+    trained: AtomicU64,
+    reused: AtomicU64,
+}
+
+impl ForestCount {
+    pub fn trained(&self) {
+        self.trained.fetch_add(1, Ordering::Relaxed);
+    }
+
+    pub fn reused(&self) {
+        self.reused.fetch_add(1, Ordering::Relaxed);
+    }
+
+    /// (trained, reused) so far.
+    pub fn totals(&self) -> (u64, u64) {
+        (
+            self.trained.load(Ordering::Relaxed),
+            self.reused.load(Ordering::Relaxed),
+        )
+    }
 }
 
 /// Fits `params` on `table`'s `columns` over `split.train` and scores it on `split.test`.

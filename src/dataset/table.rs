@@ -172,6 +172,16 @@ impl MetricsTable {
         gather(self.features.view(), rows, columns)
     }
 
+    /// What forest seeds of a column set are keyed by: its column names, in order (so a
+    /// result depends on what was trained, not on which named set asked for it).
+    pub fn column_key(&self, columns: &[usize]) -> String {
+        columns
+            .iter()
+            .map(|&c| self.columns[c].name)
+            .collect::<Vec<_>>()
+            .join(",")
+    }
+
     /// The labels of `rows`.
     pub fn labels_of(&self, rows: &[usize]) -> Array1<bool> {
         rows.iter().map(|&row| self.labels[row]).collect()

@@ -18,11 +18,11 @@ use super::figures::ExternalPoint;
 use super::tables::level_key;
 use crate::classifier::forest_params;
 use crate::dataset::measured::MeasuredTable;
+use crate::dataset::model::TrainingRows;
 use crate::dataset::score::always_failure_accuracy;
 use crate::dataset::table::gather;
 use crate::dataset::{
-    MetricsTable, Perturbation, Score, column_spans, fit_and_score, keyed_rng, keyed_seed,
-    stratified_split,
+    MetricsTable, Perturbation, Score, column_spans, keyed_rng, keyed_seed, stratified_split,
 };
 use crate::engine::StageProgress;
 use crate::manifest::{ClassifierSection, NoiseSection, SelectSection};
@@ -278,54 +278,84 @@ pub fn evaluate_external(
         })
         .collect();
     let truth = &measured.labels;
-    let scores: Vec<(Score, Vec<f64>)> = jobs
-        .par_iter()
-        .map(
-            |&(set, level, repeat)| -> anyhow::Result<(Score, Vec<f64>)> {
-                let (columns, test) = &resolved[set];
-                let (split, spans) = &splits[repeat];
-                let mut train = table.gather(&split.train, columns);
-                let perturbation = Perturbation {
-                    level: levels[level],
-                    spans: columns.iter().map(|&c| spans[c]).collect(),
-                    bounds: columns.iter().map(|&c| table.columns[c].range).collect(),
-                };
-                let noise_seeds: Vec<u64> = columns
-                    .iter()
-                    .map(|&c| {
-                        let column = table.columns[c].name;
-                        keyed_seed(
-                            settings.seed,
-                            &[&"evaluate", &"external", &"train", &repeat, &level, &column],
+    // Every column any set trains on, in table order: each (level, repeat)'s training rows
+    // are gathered, noised and quantised once over them, and each set's forest trains on its
+    // columns of that (the same forest as on a matrix of its own: a column's noise and bins
+    // depend on that column alone).
+    let mut union: Vec<usize> = resolved
+        .iter()
+        .flat_map(|(c, _)| c.iter().copied())
+        .collect();
+    union.sort_unstable();
+    union.dedup();
+    let mut by_job: std::collections::HashMap<(usize, usize, usize), (Score, Vec<f64>)> =
+        std::collections::HashMap::new();
+    for (level, &noise_level) in levels.iter().enumerate() {
+        for (repeat, (split, spans)) in splits.iter().enumerate() {
+            let mut train = table.gather(&split.train, &union);
+            let perturbation = Perturbation {
+                level: noise_level,
+                spans: union.iter().map(|&c| spans[c]).collect(),
+                bounds: union.iter().map(|&c| table.columns[c].range).collect(),
+            };
+            let noise_seeds: Vec<u64> = union
+                .iter()
+                .map(|&c| {
+                    let column = table.columns[c].name;
+                    keyed_seed(
+                        settings.seed,
+                        &[&"evaluate", &"external", &"train", &repeat, &level, &column],
+                    )
+                })
+                .collect();
+            perturbation.apply(train.view_mut(), &noise_seeds);
+            let fit = TrainingRows::new(train.view(), table.labels_of(&split.train));
+            drop(train);
+            let scored: Vec<(usize, Score, Vec<f64>)> = (0..sets.len())
+                .into_par_iter()
+                .map(|set| -> anyhow::Result<_> {
+                    let (columns, test) = &resolved[set];
+                    let positions: Vec<usize> = columns
+                        .iter()
+                        .map(|c| {
+                            union
+                                .binary_search(c)
+                                .expect("the union holds every set's columns")
+                        })
+                        .collect();
+                    let forest_seed = keyed_seed(
+                        settings.seed,
+                        &[
+                            &"evaluate",
+                            &"external",
+                            &"forest",
+                            &sets[set].name,
+                            &level,
+                            &repeat,
+                        ],
+                    );
+                    let model = fit
+                        .fit_and_score(
+                            &forest_params(settings.classifier, forest_seed),
+                            &positions,
+                            test.view(),
+                            truth,
                         )
-                    })
-                    .collect();
-                perturbation.apply(train.view_mut(), &noise_seeds);
-                let forest_seed = keyed_seed(
-                    settings.seed,
-                    &[
-                        &"evaluate",
-                        &"external",
-                        &"forest",
-                        &sets[set].name,
-                        &level,
-                        &repeat,
-                    ],
-                );
-                let model = fit_and_score(
-                    &forest_params(settings.classifier, forest_seed),
-                    train,
-                    table.labels_of(&split.train),
-                    test.view(),
-                    truth,
-                )
-                .map_err(|error| anyhow::anyhow!("{}: {error}", measured.path.display()))?;
-                let probabilities = model.forest.try_predict_proba(test.view())?.to_vec();
-                progress.inc(1);
-                Ok((model.score, probabilities))
-            },
-        )
-        .collect::<anyhow::Result<_>>()?;
+                        .map_err(|error| anyhow::anyhow!("{}: {error}", measured.path.display()))?;
+                    let probabilities = model.forest.try_predict_proba(test.view())?.to_vec();
+                    progress.inc(1);
+                    Ok((set, model.score, probabilities))
+                })
+                .collect::<anyhow::Result<_>>()?;
+            for (set, score, probabilities) in scored {
+                by_job.insert((set, level, repeat), (score, probabilities));
+            }
+        }
+    }
+    let scores: Vec<(Score, Vec<f64>)> = jobs
+        .iter()
+        .map(|job| by_job.remove(job).expect("every job is scored above"))
+        .collect();
 
     let mut results = Vec::new();
     let mut predictions = Vec::new();

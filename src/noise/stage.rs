@@ -8,6 +8,10 @@
 //! forest seeds are keyed by the columns, not the name, so a result depends only on what was
 //! trained.
 //!
+//! Each (repeat, level)'s training rows are gathered, noised and quantised once over every
+//! column in use and each set's forest trains on its columns of them: the forests are the
+//! ones a per-set matrix grows, since a column's noise and bins depend on that column alone.
+//!
 //! Repeat r has its own seeded split; v (each metric's range) comes from that split's training
 //! rows; each column's noise stream is keyed by (part, repeat, level, column), so the same
 //! column gets the same noise in every feature set and mode, and nothing depends on `--jobs`.
@@ -20,7 +24,7 @@ use serde_json::json;
 
 use super::artifacts::NoiseRow;
 use crate::classifier::forest_params;
-use crate::dataset::model::{classifier_parameters, fit_and_score, score};
+use crate::dataset::model::{TrainingRows, classifier_parameters, score};
 use crate::dataset::score::always_failure_accuracy;
 use crate::dataset::{
     MetricsTable, Perturbation, Score, Split, column_spans, keyed_rng, keyed_seed, stratified_split,
@@ -50,6 +54,33 @@ struct Repeat {
     /// v of every table column over this repeat's training rows.
     spans: Vec<f64>,
     baseline: f64,
+}
+
+/// The table columns any computed set uses, in table order: the columns a repeat's training
+/// rows are gathered (and noised, and quantised) over once for all of its forests.
+struct Union {
+    columns: Vec<usize>,
+}
+
+impl Union {
+    fn of<'s>(sets: impl Iterator<Item = &'s ResolvedSet>) -> Union {
+        let mut columns: Vec<usize> = sets.flat_map(|set| set.columns.iter().copied()).collect();
+        columns.sort_unstable();
+        columns.dedup();
+        Union { columns }
+    }
+
+    /// Where each of `columns` (table indices, all in the union) sits in the union.
+    fn positions(&self, columns: &[usize]) -> Vec<usize> {
+        columns
+            .iter()
+            .map(|c| {
+                self.columns
+                    .binary_search(c)
+                    .expect("the union holds every computed set's columns")
+            })
+            .collect()
+    }
 }
 
 /// A feature set resolved against the table.
@@ -87,30 +118,26 @@ impl NoiseStage {
         }
     }
 
-    /// `rows` × the set's columns of `table`, with level `levels[level]` noise; `part` names
-    /// the noise stream ("train" or "test").
+    /// `rows` × `columns` of `table`, with level `levels[level]` noise; `part` names the
+    /// noise stream ("train" or "test"). Each column's noise depends on that column alone, so
+    /// a column is the same in every matrix that holds it.
     fn noisy(
         &self,
         table: &MetricsTable,
-        set: &ResolvedSet,
+        columns: &[usize],
         repeat: (usize, &Repeat),
         rows: &[usize],
         part: &str,
         level: usize,
     ) -> ndarray::Array2<f64> {
         let (index, shared) = repeat;
-        let mut matrix = table.gather(rows, &set.columns);
+        let mut matrix = table.gather(rows, columns);
         let perturbation = Perturbation {
             level: self.noise.levels()[level],
-            spans: set.columns.iter().map(|&c| shared.spans[c]).collect(),
-            bounds: set
-                .columns
-                .iter()
-                .map(|&c| table.columns[c].range)
-                .collect(),
+            spans: columns.iter().map(|&c| shared.spans[c]).collect(),
+            bounds: columns.iter().map(|&c| table.columns[c].range).collect(),
         };
-        let seeds: Vec<u64> = set
-            .columns
+        let seeds: Vec<u64> = columns
             .iter()
             .map(|&c| {
                 keyed_seed(
@@ -146,19 +173,17 @@ impl NoiseStage {
 
     /// What the forest seeds of `set` are keyed by: its columns.
     fn set_key(table: &MetricsTable, set: &ResolvedSet) -> String {
-        set.columns
-            .iter()
-            .map(|&c| table.columns[c].name)
-            .collect::<Vec<_>>()
-            .join(",")
+        table.column_key(&set.columns)
     }
 
-    /// The clean forest of `set` in `repeat`, scored on the clean test rows (level 0 of both
-    /// modes) and, under `test_only`, on the noisy test rows of every other level.
+    /// The clean forest of `set` in `repeat` (trained on `fit`: the repeat's training rows
+    /// over `union`'s columns), scored on the clean test rows (level 0 of both modes) and,
+    /// under `test_only`, on the noisy test rows of every other level.
     fn clean(
         &self,
         table: &MetricsTable,
         set: &ResolvedSet,
+        (fit, union): (&TrainingRows, &Union),
         repeat: (usize, &Repeat),
         progress: &StageProgress,
     ) -> anyhow::Result<Vec<Score>> {
@@ -174,10 +199,9 @@ impl NoiseStage {
             ],
         );
         let clean_test = table.gather(&shared.split.test, &set.columns);
-        let model = fit_and_score(
+        let model = fit.fit_and_score(
             &forest_params(&self.classifier, seed),
-            table.gather(&shared.split.train, &set.columns),
-            table.labels_of(&shared.split.train),
+            &union.positions(&set.columns),
             clean_test.view(),
             &shared.test_labels,
         )?;
@@ -185,25 +209,40 @@ impl NoiseStage {
         let mut scores = vec![model.score];
         if self.noise.modes.contains(&NoiseMode::TestOnly) {
             for level in 1..self.noise.levels().len() {
-                let test = self.noisy(table, set, repeat, &shared.split.test, "test", level);
+                let test = self.noisy(
+                    table,
+                    &set.columns,
+                    repeat,
+                    &shared.split.test,
+                    "test",
+                    level,
+                );
                 scores.push(score(&model.forest, test.view(), &shared.test_labels)?);
             }
         }
         Ok(scores)
     }
 
-    /// `train_and_test` at `level` ≥ 1: a forest trained and tested on noisy data.
+    /// `train_and_test` at `level` ≥ 1: a forest trained on noisy data (`fit`: the repeat's
+    /// noisy training rows over `union`'s columns) and tested on noisy data.
     fn train_and_test(
         &self,
         table: &MetricsTable,
         set: &ResolvedSet,
+        (fit, union): (&TrainingRows, &Union),
         level: usize,
         repeat: (usize, &Repeat),
         progress: &StageProgress,
     ) -> anyhow::Result<Score> {
         let shared = repeat.1;
-        let train = self.noisy(table, set, repeat, &shared.split.train, "train", level);
-        let test = self.noisy(table, set, repeat, &shared.split.test, "test", level);
+        let test = self.noisy(
+            table,
+            &set.columns,
+            repeat,
+            &shared.split.test,
+            "test",
+            level,
+        );
         let seed = keyed_seed(
             self.seed,
             &[
@@ -215,10 +254,9 @@ impl NoiseStage {
                 &repeat.0,
             ],
         );
-        let model = fit_and_score(
+        let model = fit.fit_and_score(
             &forest_params(&self.classifier, seed),
-            train,
-            table.labels_of(&shared.split.train),
+            &union.positions(&set.columns),
             test.view(),
             &shared.test_labels,
         )?;
@@ -308,31 +346,55 @@ impl Stage for NoiseStage {
             (distinct.len() * repeat_count * (1 + noisy_levels)) as u64,
         );
 
-        let clean_jobs: Vec<(usize, usize)> = distinct
-            .iter()
-            .flat_map(|&s| (0..repeat_count).map(move |r| (s, r)))
-            .collect();
-        let clean: BTreeMap<(usize, usize), Vec<Score>> = clean_jobs
-            .par_iter()
-            .map(|&(s, r)| {
-                let scores = self.clean(&table, &sets[s], (r, &repeats[r]), &progress)?;
-                Ok(((s, r), scores))
-            })
-            .collect::<anyhow::Result<_>>()?;
-        let noisy_jobs: Vec<(usize, usize, usize)> = distinct
-            .iter()
-            .flat_map(|&s| {
-                (1..=noisy_levels).flat_map(move |l| (0..repeat_count).map(move |r| (s, l, r)))
-            })
-            .collect();
-        let noisy: BTreeMap<(usize, usize, usize), Score> = noisy_jobs
-            .par_iter()
-            .map(|&(s, l, r)| {
-                let scored =
-                    self.train_and_test(&table, &sets[s], l, (r, &repeats[r]), &progress)?;
-                Ok(((s, l, r), scored))
-            })
-            .collect::<anyhow::Result<_>>()?;
+        // Per (repeat, level): its training rows over every column in use, noised (above
+        // level 0) and quantised once, then each set's forest side by side.
+        let union = Union::of(distinct.iter().map(|&s| &sets[s]));
+        let mut clean: BTreeMap<(usize, usize), Vec<Score>> = BTreeMap::new();
+        let mut noisy: BTreeMap<(usize, usize, usize), Score> = BTreeMap::new();
+        for (r, repeat) in repeats.iter().enumerate() {
+            let labels = table.labels_of(&repeat.split.train);
+            let fit = TrainingRows::new(
+                table.gather(&repeat.split.train, &union.columns).view(),
+                labels.clone(),
+            );
+            let scored: Vec<(usize, Vec<Score>)> = distinct
+                .par_iter()
+                .map(|&s| {
+                    let scores =
+                        self.clean(&table, &sets[s], (&fit, &union), (r, repeat), &progress)?;
+                    Ok((s, scores))
+                })
+                .collect::<anyhow::Result<_>>()?;
+            clean.extend(scored.into_iter().map(|(s, scores)| ((s, r), scores)));
+            drop(fit);
+            for l in 1..=noisy_levels {
+                let train = self.noisy(
+                    &table,
+                    &union.columns,
+                    (r, repeat),
+                    &repeat.split.train,
+                    "train",
+                    l,
+                );
+                let fit = TrainingRows::new(train.view(), labels.clone());
+                drop(train);
+                let scored: Vec<(usize, Score)> = distinct
+                    .par_iter()
+                    .map(|&s| {
+                        let scored = self.train_and_test(
+                            &table,
+                            &sets[s],
+                            (&fit, &union),
+                            l,
+                            (r, repeat),
+                            &progress,
+                        )?;
+                        Ok((s, scored))
+                    })
+                    .collect::<anyhow::Result<_>>()?;
+                noisy.extend(scored.into_iter().map(|(s, score)| ((s, l, r), score)));
+            }
+        }
 
         // Rows by (mode, set, level, repeat); a set reports its representative's scores.
         let mut rows: Vec<NoiseRow> = Vec::new();

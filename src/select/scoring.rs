@@ -10,7 +10,7 @@
 use anyhow::Context;
 
 use super::search::Scored;
-use crate::dataset::model::{fit, fit_and_score};
+use crate::dataset::model::TrainingRows;
 use crate::dataset::{MetricsTable, Score, keyed_rng, stratified_split, stratified_split_of};
 use crate::forest::{RandomForest, RandomForestParams};
 use crate::manifest::{CandidateScoring, SelectSection};
@@ -65,30 +65,34 @@ impl SearchRows {
         }
     }
 
-    /// Trains `params` on `columns` of the fit rows; returns the deciding score and the
-    /// holdout score.
+    /// The fit rows over every column of `table`, quantised once for all of this seed's
+    /// candidates.
+    pub fn quantise(&self, table: &MetricsTable) -> TrainingRows {
+        TrainingRows::of_table(table, &self.fit)
+    }
+
+    /// Trains `params` on `columns` of the fit rows (`fit`, from [`quantise`](Self::quantise));
+    /// returns the deciding score and the holdout score.
     pub fn score(
         &self,
         table: &MetricsTable,
+        fit: &TrainingRows,
         columns: &[usize],
         params: &RandomForestParams,
     ) -> anyhow::Result<Scored> {
-        let train = table.gather(&self.fit, columns);
-        let train_labels = table.labels_of(&self.fit);
         let (score, forest) = match self.scoring {
             CandidateScoring::InnerSplit => {
                 let validation = table.gather(&self.validation, columns);
-                let model = fit_and_score(
+                let model = fit.fit_and_score(
                     params,
-                    train,
-                    train_labels,
+                    columns,
                     validation.view(),
                     &labels(table, &self.validation),
                 )?;
                 (model.score, model.forest)
             }
             CandidateScoring::OutOfBag => {
-                let forest = fit(&params.clone().oob(true), train, train_labels)?;
+                let forest = fit.fit(&params.clone().oob(true), columns)?;
                 (
                     out_of_bag_score(&forest, &labels(table, &self.fit))?,
                     forest,

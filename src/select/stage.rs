@@ -2,12 +2,22 @@
 //! seed 0's kept sets, the named feature sets, importances, survival and margins over every
 //! search seed, and each run's final model out.
 //!
-//! Every forest's seed is keyed by what it is (run, search seed, direction, iteration,
-//! candidate; or run, set, repeat), search seed s's split by s and repeat r's split by r, so
-//! the tables are the same at any `--jobs`. The searches score candidates on their own splits
-//! ([`super::scoring`]); no repeat reuses one.
+//! Every forest's seed is keyed by what it trains on (the set's columns and search seed s, or
+//! the set's columns and repeat r), search seed s's split by s and repeat r's split by r, so
+//! the tables are the same at any `--jobs`. A forest is therefore fixed by its columns and
+//! rows, and none is trained twice: the runs of one search seed share its scores (the run
+//! with rangefinders meets the one without once it has dropped them; forward selection
+//! revisits sets the elimination scored), and a set on both runs' paths is repeated once.
+//! Each seed's (and repeat's) training rows are quantised once for all of its forests. The
+//! searches score candidates on their own splits ([`super::scoring`]); no repeat reuses one.
+//!
+//! Search seeds 1.. (the survival study) run side by side, each running its runs in turn so
+//! that its shared scores are looked up in a fixed order (the counts of forests trained and
+//! reused are the same at any thread count); within a search the candidates of an iteration
+//! and the trees of each forest keep both cores busy.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
+use std::sync::Mutex;
 use std::time::Instant;
 
 use anyhow::Context;
@@ -25,6 +35,7 @@ use super::search::{
 use super::stability::{REDUCED_GROUPS, SeedSearch, survival};
 use crate::classifier::{TrainedClassifier, forest_params};
 use crate::dataset::model::classifier_parameters;
+use crate::dataset::model::{ForestCount, TrainingRows};
 use crate::dataset::{FittedModel, MetricsTable, Split, keyed_rng, keyed_seed};
 use crate::engine::parquet_io::write_parquet_atomic;
 use crate::engine::{Stage, StageContext, StageId, StageOutput, StageProgress};
@@ -82,49 +93,79 @@ impl SelectStage {
         )
     }
 
-    fn train(
-        &self,
-        table: &MetricsTable,
-        split: &Split,
-        groups: &[MetricGroup],
-        seed: u64,
-    ) -> anyhow::Result<FittedModel> {
-        let columns = table.column_indices(groups)?;
-        let params = forest_params(&self.classifier, seed);
-        Ok(crate::dataset::model::fit_on_split(
-            table, split, &columns, &params,
-        )?)
-    }
-
-    /// `run`'s search (elimination, then forward selection) under search seed `search_seed`,
-    /// scored on `rows`.
-    fn search(
+    /// Every run's search (elimination, then forward selection) under search seed
+    /// `search_seed`, scored on `rows`; the runs in turn, sharing the seed's scores by column
+    /// set.
+    fn search_seed(
         &self,
         table: &MetricsTable,
         rows: &SearchRows,
         search_seed: usize,
+        runs: &[(SelectRun, Vec<MetricGroup>)],
+        count: &ForestCount,
+        progress: &StageProgress,
+    ) -> anyhow::Result<Vec<SeedSearch>> {
+        let fit = rows.quantise(table);
+        let scored = Mutex::new(HashMap::new());
+        runs.iter()
+            .map(|(run, start)| {
+                self.search(
+                    table,
+                    (rows, &fit, &scored),
+                    search_seed,
+                    *run,
+                    start,
+                    count,
+                    progress,
+                )
+            })
+            .collect()
+    }
+
+    /// `run`'s search under search seed `search_seed`: scored on the seed's rows, its fit rows
+    /// quantised, and the scores of the column sets scored so far under this seed (no two
+    /// candidates scored at once share columns: an iteration's candidates differ by a group).
+    #[allow(clippy::too_many_arguments)]
+    fn search(
+        &self,
+        table: &MetricsTable,
+        (rows, fit, scored): (
+            &SearchRows,
+            &TrainingRows,
+            &Mutex<HashMap<Vec<usize>, Scored>>,
+        ),
+        search_seed: usize,
         run: SelectRun,
         start: &[MetricGroup],
+        count: &ForestCount,
         progress: &StageProgress,
     ) -> anyhow::Result<SeedSearch> {
+        let lock = || {
+            scored
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner)
+        };
         let score = |probe: &Probe| -> anyhow::Result<Scored> {
-            let candidate = probe.candidate.map_or("start", |group| group.name());
+            let columns = table.column_indices(&probe.groups)?;
+            progress.inc(1);
+            if let Some(&known) = lock().get(&columns) {
+                count.reused();
+                return Ok(known);
+            }
             let seed = keyed_seed(
                 self.seed,
                 &[
                     &"select",
                     &"search",
-                    &run.name(),
                     &search_seed,
-                    &probe.direction,
-                    &probe.iteration,
-                    &candidate,
+                    &table.column_key(&columns),
                 ],
             );
-            let columns = table.column_indices(&probe.groups)?;
-            let scored = rows.score(table, &columns, &forest_params(&self.classifier, seed))?;
-            progress.inc(1);
-            Ok(scored)
+            let result =
+                rows.score(table, fit, &columns, &forest_params(&self.classifier, seed))?;
+            count.trained();
+            lock().insert(columns, result);
+            Ok(result)
         };
         let backward = backward_elimination(start, &score)?;
         let forward_seed = backward
@@ -146,13 +187,78 @@ impl SelectStage {
         })
     }
 
+    /// The sets seed 0's search of a run re-trains for mean ± sd: every elimination step and
+    /// the forward result (last).
+    fn repeated_sets(search: &SeedSearch) -> anyhow::Result<Vec<&Probe>> {
+        let mut sets: Vec<&Probe> = search.backward.path().map(|trial| &trial.probe).collect();
+        let forward_last = search
+            .forward_result()
+            .context("forward selection keeps at least its seed")?;
+        sets.push(&forward_last.probe);
+        Ok(sets)
+    }
+
+    /// Every repeat of every distinct column set the runs' searches re-train, each trained
+    /// once (a set on both runs' paths is shared), by (columns, repeat). The repeats in turn,
+    /// each quantised once, its sets side by side.
+    fn train_repeats(
+        &self,
+        table: &MetricsTable,
+        splits: &[Split],
+        searches: &[SeedSearch],
+        count: &ForestCount,
+        progress: &StageProgress,
+    ) -> anyhow::Result<HashMap<(Vec<usize>, usize), FittedModel>> {
+        let mut distinct: Vec<Vec<usize>> = Vec::new();
+        let mut requested = 0usize;
+        for search in searches {
+            for probe in Self::repeated_sets(search)? {
+                let columns = table.column_indices(&probe.groups)?;
+                requested += 1;
+                if !distinct.contains(&columns) {
+                    distinct.push(columns);
+                }
+            }
+        }
+        let mut models = HashMap::new();
+        for (repeat, split) in splits.iter().enumerate() {
+            let fit = TrainingRows::of_table(table, &split.train);
+            let test_labels: Vec<bool> = split.test.iter().map(|&row| table.labels[row]).collect();
+            let trained: Vec<(Vec<usize>, FittedModel)> = distinct
+                .par_iter()
+                .map(|columns| -> anyhow::Result<_> {
+                    let seed = keyed_seed(
+                        self.seed,
+                        &[&"select", &"repeat", &table.column_key(columns), &repeat],
+                    );
+                    let test = table.gather(&split.test, columns);
+                    let model = fit.fit_and_score(
+                        &forest_params(&self.classifier, seed),
+                        columns,
+                        test.view(),
+                        &test_labels,
+                    )?;
+                    count.trained();
+                    Ok((columns.clone(), model))
+                })
+                .collect::<anyhow::Result<_>>()?;
+            for (columns, model) in trained {
+                models.insert((columns, repeat), model);
+            }
+            for _ in 0..requested - distinct.len() {
+                count.reused();
+            }
+            progress.inc(requested as u64);
+        }
+        Ok(models)
+    }
+
     /// The repeats, named sets, importances and model of seed 0's search of a run.
     fn report_run(
         &self,
         table: &MetricsTable,
-        splits: &[Split],
+        trained: &HashMap<(Vec<usize>, usize), FittedModel>,
         search: &SeedSearch,
-        progress: &StageProgress,
     ) -> anyhow::Result<RunResult> {
         let (run, start) = (search.run, search.start.as_slice());
         let path: Vec<&super::search::Trial> = search.backward.path().collect();
@@ -161,32 +267,18 @@ impl SelectStage {
             .context("forward selection keeps at least its seed")?;
 
         // The sets re-trained for mean ± sd: every elimination step and the forward result.
-        let mut sets: Vec<&Probe> = path.iter().map(|trial| &trial.probe).collect();
-        sets.push(&forward_last.probe);
+        let sets = Self::repeated_sets(search)?;
         let forward_set = sets.len() - 1;
-        let jobs: Vec<(usize, usize)> = (0..sets.len())
-            .flat_map(|set| (0..self.select.repeats).map(move |repeat| (set, repeat)))
-            .collect();
-        let repeats: Vec<(usize, usize, FittedModel)> = jobs
-            .par_iter()
-            .map(|&(set, repeat)| -> anyhow::Result<_> {
-                let probe = sets[set];
-                let seed = keyed_seed(
-                    self.seed,
-                    &[
-                        &"select",
-                        &"repeat",
-                        &run.name(),
-                        &probe.direction,
-                        &probe.iteration,
-                        &repeat,
-                    ],
-                );
-                let model = self.train(table, &splits[repeat], &probe.groups, seed)?;
-                progress.inc(1);
-                Ok((set, repeat, model))
-            })
-            .collect::<anyhow::Result<_>>()?;
+        let mut repeats: Vec<(usize, usize, &FittedModel)> = Vec::new();
+        for (set, probe) in sets.iter().enumerate() {
+            let columns = table.column_indices(&probe.groups)?;
+            for repeat in 0..self.select.repeats {
+                let model = trained
+                    .get(&(columns.clone(), repeat))
+                    .context("every repeated set is trained before the runs are reported")?;
+                repeats.push((set, repeat, model));
+            }
+        }
 
         let reduced_size = start.len().min(REDUCED_GROUPS);
         let reduced_set = sets
@@ -203,7 +295,7 @@ impl SelectStage {
             let models: Vec<&FittedModel> = repeats
                 .iter()
                 .filter(|(s, _, _)| *s == set)
-                .map(|(_, _, model)| model)
+                .map(|&(_, _, model)| model)
                 .collect();
             columns
                 .enumerate()
@@ -340,8 +432,10 @@ impl Stage for SelectStage {
 
     /// 2: candidates scored out-of-bag or on an inner split of the search's own split (was:
     /// repeat 0's test split); several search seeds; survival and margins tables.
+    /// 3: forest seeds keyed by the set's columns (and search seed or repeat) instead of the
+    /// run, direction and iteration, so a set met twice is trained once.
     fn code_version(&self) -> u32 {
-        2
+        3
     }
 
     fn parameters(&self) -> serde_json::Value {
@@ -387,31 +481,41 @@ impl Stage for SelectStage {
         // Seed 0 and its repeats first, then the extra seeds, so the record can say what
         // the survival study added to the stage's time.
         let started = Instant::now();
-        let primary: Vec<SeedSearch> = runs
-            .par_iter()
-            .map(|(run, start)| self.search(&table, &search_rows[0], 0, *run, start, &progress))
-            .collect::<anyhow::Result<_>>()?;
+        let primary_count = ForestCount::default();
+        let primary =
+            self.search_seed(&table, &search_rows[0], 0, &runs, &primary_count, &progress)?;
+        let trained = self.train_repeats(&table, &splits, &primary, &primary_count, &progress)?;
         let results: Vec<RunResult> = primary
-            .par_iter()
-            .map(|search| self.report_run(&table, &splits, search, &progress))
+            .iter()
+            .map(|search| self.report_run(&table, &trained, search))
             .collect::<anyhow::Result<_>>()?;
+        drop(trained);
         let primary_seconds = started.elapsed().as_secs_f64();
         let started = Instant::now();
-        let jobs: Vec<(usize, &(SelectRun, Vec<MetricGroup>))> = (1..self.select.search_seeds)
-            .flat_map(|seed| runs.iter().map(move |run| (seed, run)))
-            .collect();
-        let extra: Vec<SeedSearch> = jobs
-            .par_iter()
-            .map(|&(seed, (run, start))| {
-                self.search(&table, &search_rows[seed], seed, *run, start, &progress)
+        let extra_count = ForestCount::default();
+        let extra: Vec<Vec<SeedSearch>> = (1..self.select.search_seeds)
+            .into_par_iter()
+            .map(|seed| {
+                self.search_seed(
+                    &table,
+                    &search_rows[seed],
+                    seed,
+                    &runs,
+                    &extra_count,
+                    &progress,
+                )
             })
             .collect::<anyhow::Result<_>>()?;
         let extra_seconds = started.elapsed().as_secs_f64();
-        let trained = progress.position();
         progress.finish();
+        let (primary_trained, primary_reused) = primary_count.totals();
+        let (extra_trained, extra_reused) = extra_count.totals();
 
         // Every search, by run then seed.
-        let mut searches: Vec<SeedSearch> = primary.into_iter().chain(extra).collect();
+        let mut searches: Vec<SeedSearch> = primary
+            .into_iter()
+            .chain(extra.into_iter().flatten())
+            .collect();
         searches.sort_by_key(|search| (search.run, search.seed));
         let mut output = StageOutput::new();
         let selection: Vec<SelectionRow> = searches
@@ -483,7 +587,14 @@ impl Stage for SelectStage {
         Ok(output.with_extra(json!({
             "rows": table.rows(),
             "unstable_dropped": table.unstable_dropped,
-            "forests": trained,
+            // Forests trained, and results taken from an identical earlier fit instead.
+            "forests": primary_trained + extra_trained,
+            "forests_trained": primary_trained + extra_trained,
+            "forests_reused": primary_reused + extra_reused,
+            "seed_0_forests_trained": primary_trained,
+            "seed_0_forests_reused": primary_reused,
+            "extra_seeds_forests_trained": extra_trained,
+            "extra_seeds_forests_reused": extra_reused,
             "candidate_scoring": self.select.candidate_scoring.name(),
             "search_seeds": self.select.search_seeds,
             // Wall time of seed 0's searches with the repeats, and of the other seeds'.
