@@ -40,9 +40,39 @@ impl MeanSd {
     }
 }
 
+/// The 95 % Wilson score interval of a proportion `p` observed over `n` trials: where the
+/// true rate lies, given only `n` trials (e.g. an accuracy on 80 real grasps). Wilson rather
+/// than the normal approximation, which leaves [0, 1] near the ends and is too narrow there.
+pub fn wilson_95(p: f64, n: usize) -> (f64, f64) {
+    const Z: f64 = 1.959_963_984_540_054;
+    if n == 0 {
+        return (0.0, 1.0);
+    }
+    let n = n as f64;
+    let z2 = Z * Z;
+    let centre = (p + z2 / (2.0 * n)) / (1.0 + z2 / n);
+    let half = Z / (1.0 + z2 / n) * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
+    ((centre - half).max(0.0), (centre + half).min(1.0))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn wilson_interval_of_known_proportions() {
+        // 48 of 80: R's prop.test(48, 80, correct = FALSE)$conf.int = 0.4905 – 0.7004.
+        let (low, high) = wilson_95(0.6, 80);
+        assert!(
+            (low - 0.4905).abs() < 1e-4 && (high - 0.7004).abs() < 1e-4,
+            "{low} {high}"
+        );
+        let (low, high) = wilson_95(1.0, 10);
+        assert!(
+            high <= 1.0 && high > 0.9999 && (low - 0.7225).abs() < 1e-4,
+            "{low}"
+        );
+    }
 
     #[test]
     fn sample_standard_deviation_of_known_values() {

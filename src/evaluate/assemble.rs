@@ -231,6 +231,8 @@ pub fn assemble(
         accuracy_at_10_percent_noise: at_10_percent,
         selection: selection_summary(rows),
         external: external.map(external_summary),
+        simulated: None,
+        without_bowls: BTreeMap::new(),
         replays: None,
         paper: PaperNumbers::new(),
     };
@@ -339,6 +341,28 @@ pub fn headline_table(summary: &Summary) -> Table {
                 summary.attempts.positive_fraction * 100.0
             )),
         ]);
+        if let Some(without) = summary.without_bowls.get(run.name()) {
+            let label = run_label(run).to_lowercase();
+            let detail = format!(
+                "the same forests on the test rows of the other shapes ({} of {} rows, {:.1} % positives; about {:.0} test rows per repeat)",
+                without.rows,
+                without.rows + without.bowl_rows,
+                without.positive_fraction * 100.0,
+                without.test_rows
+            );
+            rows.push(vec![
+                Cell::text(format!("Accuracy, 3-group set, {label}, without the bowls")),
+                Cell::summary(without.accuracy, Format::Percent),
+                Cell::Empty,
+                Cell::text(detail),
+            ]);
+            rows.push(vec![
+                Cell::text(format!("AUC, 3-group set, {label}, without the bowls")),
+                Cell::summary(without.auc, Format::Decimals(3)),
+                Cell::Empty,
+                Cell::text("as above"),
+            ]);
+        }
     }
     let reference = summary.reference_feature_set.clone().unwrap_or_default();
     rows.push(vec![

@@ -6,9 +6,10 @@ use std::collections::BTreeMap;
 
 use super::external::{ExternalResult, SetResult};
 use super::paper;
-use super::summary::{ExternalSetSummary, ExternalSummary};
+use super::summary::{BestForest, ExternalSetSummary, ExternalSummary};
 use super::table::{Cell, Column, Format, Table};
-use crate::stats::MeanSd;
+use crate::dataset::score::predicts_success;
+use crate::stats::{MeanSd, wilson_95};
 use crate::vocabulary::registry::{self, MetricGroup};
 
 /// The external dataset's result and where it came from.
@@ -57,6 +58,35 @@ fn by_level(set: &SetResult) -> (ByLevel, ByLevel) {
     )
 }
 
+/// The single forest of `set` (any training level, any repeat) with the highest accuracy on
+/// the scored rows (the first, on ties): the paper's 76 % is the best of the networks it
+/// tried, so this is the number to set beside it, next to our mean.
+pub fn best_forest(result: &ExternalResult, set: &str) -> Option<BestForest> {
+    let mut correct: BTreeMap<(i64, u32), (f64, usize, usize)> = BTreeMap::new();
+    for p in result.predictions.iter().filter(|p| p.feature_set == set) {
+        let entry = correct
+            .entry((super::tables::level_key(p.level), p.repeat))
+            .or_insert((p.level, 0, 0));
+        entry.1 += usize::from(predicts_success(p.probability) == p.success);
+        entry.2 += 1;
+    }
+    correct
+        .values()
+        .zip(correct.keys())
+        .map(|(&(level, right, rows), &(_, repeat))| BestForest {
+            accuracy: right as f64 / rows.max(1) as f64,
+            training_noise_level: level,
+            repeat,
+            interval_95: wilson_95(right as f64 / rows.max(1) as f64, rows),
+        })
+        .reduce(|best, f| if f.accuracy > best.accuracy { f } else { best })
+}
+
+/// The 95 % Wilson interval of `set`'s best mean accuracy over the scored rows.
+fn best_interval(result: &ExternalResult, set: &SetResult) -> Option<(f64, f64)> {
+    set.best().map(|p| wilson_95(p.accuracy.mean, result.rows))
+}
+
 fn names(columns: &[&str]) -> Vec<String> {
     columns.iter().map(|c| (*c).to_owned()).collect()
 }
@@ -81,6 +111,8 @@ pub fn external_summary(run: &ExternalRun) -> ExternalSummary {
         always_success_accuracy: result.always_success,
         best_training_noise_level: headline.best().map(|p| p.level),
         best_accuracy: headline.best().map(|p| p.accuracy),
+        best_accuracy_interval_95: best_interval(result, headline),
+        best_forest: best_forest(result, &headline.name),
         accuracy_by_level,
         auc_by_level,
         sets: result
@@ -99,6 +131,8 @@ pub fn external_summary(run: &ExternalRun) -> ExternalSummary {
                     columns_dropped: names(&set.dropped),
                     best_training_noise_level: set.best().map(|p| p.level),
                     best_accuracy: set.best().map(|p| p.accuracy),
+                    best_accuracy_interval_95: best_interval(result, set),
+                    best_forest: best_forest(result, &set.name),
                     accuracy_by_level,
                     auc_by_level,
                 }
@@ -107,6 +141,8 @@ pub fn external_summary(run: &ExternalRun) -> ExternalSummary {
         skipped_sets: result.skipped.clone(),
         paper_best_accuracy: paper::REAL_ROBOT_BEST_ACCURACY,
         paper_best_training_noise_level: paper::REAL_ROBOT_BEST_NOISE_LEVEL,
+        paper_rows: paper::REAL_ROBOT_GRASPS,
+        paper_successes: paper::REAL_ROBOT_SUCCESSES,
     }
 }
 
@@ -120,6 +156,7 @@ pub fn external_overview_table(run: &ExternalRun) -> Table {
         .iter()
         .map(|set| {
             let best = set.best();
+            let forest = best_forest(result, &set.name);
             vec![
                 Cell::text(format!("`{}`", set.name)),
                 Cell::text(format!(
@@ -128,6 +165,13 @@ pub fn external_overview_table(run: &ExternalRun) -> Table {
                     set.used.len() + set.dropped.len()
                 )),
                 Cell::summary(best.map(|p| p.accuracy), Format::Percent),
+                best_interval(result, set).map_or(Cell::Empty, |(low, high)| {
+                    Cell::text(format!("{:.1}–{:.1} %", low * 100.0, high * 100.0))
+                }),
+                forest.map_or(Cell::Empty, |f| Cell::Number(f.accuracy, Format::Percent)),
+                forest.map_or(Cell::Empty, |f| {
+                    Cell::Number(f.training_noise_level, Format::Percent)
+                }),
                 best.map_or(Cell::Empty, |p| Cell::Number(p.level, Format::Percent)),
                 Cell::summary(best.map(|p| p.auc), Format::Decimals(3)),
                 Cell::summary(set.at(paper_level).map(|p| p.accuracy), Format::Percent),
@@ -139,6 +183,9 @@ pub fn external_overview_table(run: &ExternalRun) -> Table {
             Cell::text(label),
             Cell::Integer(0),
             Cell::Number(accuracy, Format::Percent),
+            Cell::Empty,
+            Cell::Empty,
+            Cell::Empty,
             Cell::Empty,
             Cell::Number(0.5, Format::Decimals(3)),
             Cell::Number(accuracy, Format::Percent),
@@ -152,8 +199,15 @@ pub fn external_overview_table(run: &ExternalRun) -> Table {
             paper::REAL_ROBOT_FEATURE_GROUPS.join(", ")
         )),
         Cell::Integer(21),
+        // The paper gives its best network, not a mean over networks.
+        Cell::Empty,
+        {
+            let (low, high) = wilson_95(paper::REAL_ROBOT_BEST_ACCURACY, paper::REAL_ROBOT_GRASPS);
+            Cell::text(format!("{:.1}–{:.1} %", low * 100.0, high * 100.0))
+        },
         Cell::Number(paper::REAL_ROBOT_BEST_ACCURACY, Format::Percent),
         Cell::Number(paper_level, Format::Percent),
+        Cell::Empty,
         Cell::Empty,
         Cell::Number(paper::REAL_ROBOT_BEST_ACCURACY, Format::Percent),
     ]);
@@ -169,13 +223,21 @@ pub fn external_overview_table(run: &ExternalRun) -> Table {
             run.rows_label()
         ),
         note: format!(
-            "Columns = the set's columns the dataset holds, of all its columns (the forests train on exactly those; the table of columns below names the dropped ones). Best = the training noise level with the highest mean accuracy; mean ± sd over repeats (a fresh split and noise each). The paper's classifier is its 21-metric set on its own data.{filled} Dataset blake3: `{}`.",
+            "Columns = the set's columns the dataset holds, of all its columns (the forests train on exactly those; the table of columns below names the dropped ones). Best = the training noise level with the highest mean accuracy; mean ± sd over repeats (a fresh split and noise each), and the 95 % Wilson interval of that mean over the {} scored rows: how closely {} grasps can pin an accuracy down. Best forest = the single forest (any level, any repeat) with the highest accuracy, the counterpart of the paper's 76 %, which is the best of the networks it tried; a maximum over many forests is biased upward. The scored rows hold {} successes; the paper's {} real grasps held {}. The paper's classifier is its 21-metric set on its own data.{filled} Dataset blake3: `{}`.",
+            result.rows,
+            result.rows,
+            result.successes,
+            paper::REAL_ROBOT_GRASPS,
+            paper::REAL_ROBOT_SUCCESSES,
             run.blake3
         ),
         columns: vec![
             Column::new("Feature set", "feature_set"),
             Column::new("Columns", "columns"),
             Column::summary("Best accuracy", "best_accuracy"),
+            Column::new("95 % interval (Wilson)", "best_accuracy_interval_95"),
+            Column::new("Best forest", "best_forest_accuracy"),
+            Column::new("its training noise", "best_forest_level"),
             Column::new("at training noise", "best_level"),
             Column::summary("AUC there", "best_auc"),
             Column::summary(

@@ -8,7 +8,7 @@ use super::plot::{Figure, Panel, RefLine, Series};
 use super::tables::{NoisePoint, RepeatedSet, mode_label, run_label};
 use crate::manifest::{NoiseMode, SelectRun};
 use crate::select::Direction;
-use crate::stats::MeanSd;
+use crate::stats::{MeanSd, wilson_95};
 
 /// The groups-remaining mark of Figure 5: the paper's 3-group, 12-metric models.
 pub const MARKED_GROUP_COUNT: f64 = 3.0;
@@ -43,13 +43,15 @@ pub fn figure_5(sets: &[RepeatedSet], spread: &SearchSpread) -> Figure {
     }
     let series = |value: fn(&RepeatedSet) -> MeanSd| -> Vec<Series> {
         runs.iter()
-            .map(|run| Series {
-                label: run_label(*run),
-                points: backward
-                    .iter()
-                    .filter(|s| s.run == *run)
-                    .map(|s| (f64::from(s.group_count), value(s)))
-                    .collect(),
+            .map(|run| {
+                Series::new(
+                    run_label(*run),
+                    backward
+                        .iter()
+                        .filter(|s| s.run == *run)
+                        .map(|s| (f64::from(s.group_count), value(s)))
+                        .collect(),
+                )
             })
             .collect()
     };
@@ -81,10 +83,7 @@ pub fn figure_5(sets: &[RepeatedSet], spread: &SearchSpread) -> Figure {
             spread
                 .runs
                 .iter()
-                .map(|(run, points)| Series {
-                    label: run_label(*run),
-                    points: points.clone(),
-                })
+                .map(|(run, points)| Series::new(run_label(*run), points.clone()))
                 .collect(),
         ));
     }
@@ -114,10 +113,7 @@ pub fn figure_6(points: &[NoisePoint], modes: &[NoiseMode]) -> Figure {
                 let xy = (point.level * 100.0, point.accuracy.scaled(100.0));
                 match series.iter_mut().find(|s| s.label == label) {
                     Some(existing) => existing.points.push(xy),
-                    None => series.push(Series {
-                        label,
-                        points: vec![xy],
-                    }),
+                    None => series.push(Series::new(label, vec![xy])),
                 }
             }
             let baseline =
@@ -162,16 +158,33 @@ pub fn figure_7(result: &ExternalResult, dataset: &str) -> Figure {
         result
             .sets
             .iter()
-            .map(|set| Series {
-                label: set_label(&set.name, set.used.len() as u32),
-                points: set
-                    .points
-                    .iter()
-                    .map(|p| (p.level * 100.0, value(p)))
-                    .collect(),
+            .map(|set| {
+                Series::new(
+                    set_label(&set.name, set.used.len() as u32),
+                    set.points
+                        .iter()
+                        .map(|p| (p.level * 100.0, value(p)))
+                        .collect(),
+                )
             })
             .collect()
     };
+    // Accuracy's bars: the 95 % Wilson interval of each mean accuracy over the dataset's rows
+    // (how far 80 grasps can pin an accuracy down), not the sd over repeats.
+    let accuracy: Vec<Series> = series(|p| p.accuracy.scaled(100.0))
+        .into_iter()
+        .map(|mut s| {
+            s.intervals = s
+                .points
+                .iter()
+                .map(|(_, y)| {
+                    let (low, high) = wilson_95(y.mean / 100.0, result.rows);
+                    (low * 100.0, high * 100.0)
+                })
+                .collect();
+            s
+        })
+        .collect();
     let panel = |title: &str, y_label: &str, series, horizontal| Panel {
         title: title.to_owned(),
         x_label: "Training noise level p (% of each metric's training range)".to_owned(),
@@ -195,7 +208,7 @@ pub fn figure_7(result: &ExternalResult, dataset: &str) -> Figure {
             panel(
                 "Accuracy",
                 "Accuracy on the external dataset (%)",
-                series(|p| p.accuracy.scaled(100.0)),
+                accuracy,
                 vec![
                     // The value in the label tells the two dashed lines apart.
                     RefLine {

@@ -16,12 +16,15 @@ pub mod metric_count;
 pub mod paper;
 pub mod plot;
 pub mod predictions;
+pub mod quote;
 pub mod replays;
 pub mod report;
 pub mod stability;
 pub mod stage;
+pub mod success_rates;
 pub mod summary;
 pub mod table;
 pub mod tables;
+pub mod without_bowls;
 
 pub use stage::EvaluateStage;

@@ -57,6 +57,11 @@ pub const HEADLINE_NOISE_LEVEL: f64 = 0.10;
 /// Best accuracy of a simulation-trained classifier on the paper's 80 real-robot grasps (Fig. 7).
 pub const REAL_ROBOT_BEST_ACCURACY: f64 = 0.76;
 
+/// The paper's real-robot grasps and their successes (Section III-F: "a database of 80 grasps
+/// (51 successful, 29 unsuccessful)").
+pub const REAL_ROBOT_GRASPS: usize = 80;
+pub const REAL_ROBOT_SUCCESSES: usize = 51;
+
 /// The training noise level of that best real-robot classifier (Section V).
 pub const REAL_ROBOT_BEST_NOISE_LEVEL: f64 = 0.075;
 

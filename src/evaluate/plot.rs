@@ -26,6 +26,29 @@ pub struct PlotError {
 pub struct Series {
     pub label: String,
     pub points: Vec<(f64, MeanSd)>,
+    /// Error bars from these (low, high) per point instead of mean ± sd (e.g. a binomial
+    /// confidence interval); empty: mean ± sd.
+    pub intervals: Vec<(f64, f64)>,
+}
+
+impl Series {
+    /// A curve with mean ± sd error bars.
+    pub fn new(label: impl Into<String>, points: Vec<(f64, MeanSd)>) -> Series {
+        Series {
+            label: label.into(),
+            points,
+            intervals: Vec::new(),
+        }
+    }
+
+    /// The error bar of point `index`: its interval, or mean ± sd.
+    fn bar(&self, index: usize) -> (f64, f64) {
+        let y = self.points[index].1;
+        self.intervals
+            .get(index)
+            .copied()
+            .unwrap_or((y.mean - y.sd, y.mean + y.sd))
+    }
 }
 
 /// A reference line across a panel (horizontal at y, or vertical at x).
@@ -58,9 +81,10 @@ pub struct Figure {
     pub panels: Vec<Panel>,
 }
 
-/// Colours of the series (matplotlib's "tab10", distinguishable in print and for most colour
-/// vision); a series keeps its colour in every panel of a figure.
-const PALETTE: [RGBColor; 10] = [
+/// Colours of the series (matplotlib's "tab20" order: "tab10", then its light shades, so the
+/// first ten are the most distinguishable in print and for most colour vision); a series keeps
+/// its colour and marker in every panel of a figure.
+const PALETTE: [RGBColor; 20] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -71,7 +95,62 @@ const PALETTE: [RGBColor; 10] = [
     RGBColor(127, 127, 127),
     RGBColor(188, 189, 34),
     RGBColor(23, 190, 207),
+    RGBColor(174, 199, 232),
+    RGBColor(255, 187, 120),
+    RGBColor(152, 223, 138),
+    RGBColor(255, 152, 150),
+    RGBColor(197, 176, 213),
+    RGBColor(196, 156, 148),
+    RGBColor(247, 182, 210),
+    RGBColor(199, 199, 199),
+    RGBColor(219, 219, 141),
+    RGBColor(158, 218, 229),
 ];
+
+/// Marker shapes; series `i` gets colour `i mod 20` and marker `(i + i / 20) mod 4`, so no two
+/// of the first 80 series share both, and neighbours in the legend differ in both.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Marker {
+    Circle,
+    Square,
+    Triangle,
+    Diamond,
+}
+
+impl Marker {
+    fn of(index: usize) -> Marker {
+        [
+            Marker::Circle,
+            Marker::Square,
+            Marker::Triangle,
+            Marker::Diamond,
+        ][(index + index / PALETTE.len()) % 4]
+    }
+
+    /// Draws the marker at `at` (any coordinate system) on `area`.
+    fn draw<DB: DrawingBackend, CT: CoordTranslate>(
+        self,
+        area: &DrawingArea<DB, CT>,
+        at: CT::From,
+        colour: RGBColor,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>
+    where
+        CT::From: Clone + 'static,
+    {
+        let style = colour.filled();
+        match self {
+            Marker::Circle => area.draw(&Circle::new(at, 4, style)),
+            Marker::Square => {
+                area.draw(&(EmptyElement::at(at) + Rectangle::new([(-4, -4), (4, 4)], style)))
+            }
+            Marker::Triangle => area.draw(&TriangleMarker::new(at, 6, style)),
+            Marker::Diamond => area.draw(
+                &(EmptyElement::at(at)
+                    + Polygon::new(vec![(0, -6), (6, 0), (0, 6), (-6, 0)], style)),
+            ),
+        }
+    }
+}
 const REFERENCE_COLOUR: RGBColor = RGBColor(40, 40, 40);
 
 const PANEL_WIDTH: u32 = 720;
@@ -143,13 +222,14 @@ impl Figure {
         entries
     }
 
-    fn colour_of(&self, label: &str) -> RGBColor {
+    /// The colour and marker of series `label`.
+    fn style_of(&self, label: &str) -> (RGBColor, Marker) {
         let index = self
             .legend_entries()
             .iter()
             .find(|e| !e.reference && e.label == label)
             .map_or(0, |e| e.colour);
-        PALETTE[index % PALETTE.len()]
+        (PALETTE[index % PALETTE.len()], Marker::of(index))
     }
 
     /// The figure as an SVG document.
@@ -297,7 +377,7 @@ impl Figure {
         let dodge = (x_range.1 - x_range.0) * 0.006;
         let centre = (panel.series.len() as f64 - 1.0) / 2.0;
         for (index, series) in panel.series.iter().enumerate() {
-            let colour = self.colour_of(&series.label);
+            let (colour, marker) = self.style_of(&series.label);
             let shift = (index as f64 - centre) * dodge;
             let points: Vec<(f64, MeanSd)> = series
                 .points
@@ -310,25 +390,31 @@ impl Figure {
                     ShapeStyle::from(colour).stroke_width(2),
                 ))
                 .map_err(|e| self.error(e))?;
+            let bars: Vec<(f64, f64, f64, f64)> = (0..points.len())
+                .map(|i| {
+                    let (low, high) = series.bar(i);
+                    (points[i].0, low, points[i].1.mean, high)
+                })
+                .filter(|(_, low, _, high)| high > low)
+                .collect();
             chart
-                .draw_series(points.iter().filter(|(_, y)| y.sd > 0.0).map(|(x, y)| {
+                .draw_series(bars.iter().map(|&(x, low, mean, high)| {
                     ErrorBar::new_vertical(
-                        *x,
-                        y.mean - y.sd,
-                        y.mean,
-                        y.mean + y.sd,
+                        x,
+                        low,
+                        mean,
+                        high,
                         ShapeStyle::from(colour).stroke_width(2),
                         8,
                     )
                 }))
                 .map_err(|e| self.error(e))?;
-            chart
-                .draw_series(
-                    points
-                        .iter()
-                        .map(|(x, y)| Circle::new((*x, y.mean), 4, colour.filled())),
-                )
-                .map_err(|e| self.error(e))?;
+            let area = chart.plotting_area();
+            for (x, y) in &points {
+                marker
+                    .draw(area, (*x, y.mean), colour)
+                    .map_err(|e| self.error(e))?;
+            }
         }
         Ok(())
     }
@@ -361,7 +447,8 @@ impl Figure {
                     ShapeStyle::from(colour).stroke_width(2),
                 ))
                 .map_err(|e| self.error(e))?;
-                area.draw(&Circle::new((x + 18, y), 4, colour.filled()))
+                Marker::of(entry.colour)
+                    .draw(area, (x + 18, y), colour)
                     .map_err(|e| self.error(e))?;
             }
             area.draw(&Text::new(
@@ -398,9 +485,10 @@ impl Panel {
         x_min -= x_margin;
         x_max += x_margin;
         let ys = self.series.iter().flat_map(|s| {
-            s.points
-                .iter()
-                .flat_map(|p| [p.1.mean - p.1.sd, p.1.mean + p.1.sd])
+            (0..s.points.len()).flat_map(|i| {
+                let (low, high) = s.bar(i);
+                [low, high]
+            })
         });
         let (y_min, y_max) = min_max(ys.chain(self.horizontal.iter().map(|l| l.value)));
         let span = (y_max - y_min).max(0.02);
@@ -450,14 +538,8 @@ mod tests {
             x_reversed: false,
             x_integer: false,
             series: vec![
-                Series {
-                    label: "a".into(),
-                    points: vec![point(0.0, 95.0, 0.5), point(10.0, 90.0, 1.0)],
-                },
-                Series {
-                    label: "b".into(),
-                    points: vec![point(0.0, 93.0, 0.5), point(10.0, 80.0, 2.0)],
-                },
+                Series::new("a", vec![point(0.0, 95.0, 0.5), point(10.0, 90.0, 1.0)]),
+                Series::new("b", vec![point(0.0, 93.0, 0.5), point(10.0, 80.0, 2.0)]),
             ],
             horizontal: vec![RefLine {
                 label: "always predict failure".into(),
@@ -518,9 +600,41 @@ mod tests {
     }
 
     #[test]
+    fn twenty_five_series_differ_in_colour_or_marker_and_neighbours_in_both() {
+        let styles: Vec<(usize, Marker)> = (0..25)
+            .map(|i| (i % PALETTE.len(), Marker::of(i)))
+            .collect();
+        for (i, a) in styles.iter().enumerate() {
+            for b in &styles[i + 1..] {
+                assert_ne!(a, b);
+            }
+        }
+        // The paper run's Figure 6 has 11 series: all of distinct colours.
+        assert_eq!(Marker::of(10), Marker::Triangle);
+        assert_ne!(PALETTE[0], PALETTE[10]);
+        for i in 0..24 {
+            assert_ne!(Marker::of(i), Marker::of(i + 1));
+        }
+    }
+
+    #[test]
+    fn intervals_replace_the_sd_bars_and_widen_the_axis() {
+        let mut series = Series::new("a", vec![point(0.0, 70.0, 5.0)]);
+        assert_eq!(series.bar(0), (65.0, 75.0));
+        series.intervals = vec![(59.0, 79.0)];
+        assert_eq!(series.bar(0), (59.0, 79.0));
+        let panel = Panel {
+            series: vec![series],
+            ..figure().panels[0].clone()
+        };
+        let (_, (low, high)) = panel.ranges();
+        assert!(low < 59.0 && high > 79.0);
+    }
+
+    #[test]
     fn series_keep_their_colour_across_panels() {
         let figure = figure();
-        assert_eq!(figure.colour_of("b"), PALETTE[1]);
+        assert_eq!(figure.style_of("b"), (PALETTE[1], Marker::Square));
         let entries = figure.legend_entries();
         assert_eq!(entries.len(), 3);
         assert!(entries[2].reference);

@@ -30,8 +30,12 @@ pub struct ReportContext<'a> {
     /// Stage → wall time (see [`TIMINGS_BEGIN`]).
     pub timings: Table,
     pub plot_formats: &'a [PlotFormat],
-    /// The `[evaluate] discussion` file's Markdown, shown after the headline numbers.
+    /// The `[evaluate] discussion` file's Markdown (placeholders filled), shown after the
+    /// headline numbers.
     pub discussion: Option<&'a str>,
+    /// Its part after the wall-time marker, shown under the wall-time table (it quotes times,
+    /// which differ between runs).
+    pub wall_time_discussion: Option<&'a str>,
     /// Pictures of attempts (None: not asked for).
     pub gallery: Option<&'a Gallery>,
 }
@@ -43,10 +47,10 @@ fn caption(stem: &str) -> &'static str {
             "AUC and accuracy of the best set at each backward-elimination iteration of search seed 0 (mean ± sd over the repeats: fresh resplits of one dataset). With several search seeds, the right panel shows each run's search score of its kept set, mean ± sd over the seeds: how much the path itself moves when the search is re-run. The dashed line marks 3 groups remaining, the paper's 12-metric models. Paper: 96.7 ± 0.1 % with and 96.2 ± 0.1 % without rangefinders at 3 groups."
         }
         "figure_6" => {
-            "Accuracy against the noise level p of Equation 3, noise on training and test data (left) and on test data only (right); mean ± sd over repeats. The dashed line is the accuracy of always predicting failure. Paper: all classifiers trained with noise beat that line up to 25 % noise; about 90 % at 10 %."
+            "Accuracy against the noise level p of Equation 3, noise on training and test data (left) and on test data only (right); mean ± sd over repeats. Every feature set has its own colour and marker. The dashed line is the accuracy of always predicting failure. Paper: all classifiers trained with noise beat that line up to 25 % noise; about 90 % at 10 %."
         }
         "figure_7" => {
-            "Accuracy (left) and AUC (right) on the external dataset of forests trained on the simulation with noise of level p on their training data, one curve per feature set restricted to the columns the dataset holds (mean ± sd over repeats). The dashed lines are the accuracy of always predicting success and of always predicting failure, and chance AUC. Paper: best 76 % on its 80 real-robot grasps, trained at 7.5 % noise."
+            "Accuracy (left) and AUC (right) on the external dataset of forests trained on the simulation with noise of level p on their training data, one curve per feature set restricted to the columns the dataset holds (mean over repeats). Accuracy's error bars are the 95 % Wilson score interval of the mean accuracy over the dataset's rows (how closely that many grasps pin an accuracy down); AUC's are ± sd over repeats. The overview table below gives each set's best single forest beside its best mean. The dashed lines are the accuracy of always predicting success and of always predicting failure, and chance AUC. Paper: best 76 % (the best of the networks it tried) on its 80 real-robot grasps, 51 of them successes, trained at 7.5 % noise."
         }
         _ => "",
     }
@@ -200,7 +204,7 @@ pub fn report_markdown(evaluation: &Evaluation, context: &ReportContext<'_>) -> 
             table_section(&mut out, table("external_columns"));
             let _ = writeln!(
                 out,
-                "Every training noise level with AUC: [tables/external.md](tables/external.md), [tables/external.csv](tables/external.csv); every forest's prediction for every row: [external_predictions.parquet](external_predictions.parquet)\n"
+                "Every training noise level with AUC: [tables/external.md](tables/external.md), [tables/external.csv](tables/external.csv); every forest's prediction for every row: `external_predictions.parquet` beside this report (a run's Parquet files are not committed)\n"
             );
         }
         None => {
@@ -211,12 +215,26 @@ pub fn report_markdown(evaluation: &Evaluation, context: &ReportContext<'_>) -> 
         }
     }
     table_section(&mut out, table("replays"));
+    if let Some(rates) = table("success_rates") {
+        let _ = writeln!(out, "## Simulated attempts\n");
+        table_section(&mut out, Some(rates));
+        if let Some(by_configuration) = table("success_rates_by_configuration") {
+            let _ = writeln!(
+                out,
+                "Per (shape, size, orientation): [tables/{0}.md](tables/{0}.md), [tables/{0}.csv](tables/{0}.csv)\n",
+                by_configuration.stem
+            );
+        }
+    }
     if let Some(gallery) = context.gallery {
         gallery_section(&mut out, gallery);
     }
     let _ = writeln!(out, "## Wall time per stage\n");
     let _ = writeln!(out, "{TIMINGS_BEGIN}");
     let _ = writeln!(out, "{}", context.timings.to_markdown());
+    if let Some(text) = context.wall_time_discussion {
+        let _ = writeln!(out, "{}\n", text.trim());
+    }
     let _ = writeln!(out, "{TIMINGS_END}");
     out
 }
@@ -245,6 +263,7 @@ mod tests {
             timings,
             plot_formats: &[PlotFormat::Png],
             discussion: None,
+            wall_time_discussion: None,
             gallery: None,
         };
         let evaluation = crate::evaluate::assemble::assemble(
@@ -280,6 +299,8 @@ mod tests {
                 accuracy_at_10_percent_noise: None,
                 selection: Default::default(),
                 external: None,
+                simulated: None,
+                without_bowls: Default::default(),
                 replays: None,
                 paper: Default::default(),
             },

@@ -11,11 +11,15 @@ use std::time::Instant;
 use anyhow::Context;
 use serde_json::json;
 
-use super::assemble::{AnalysisRows, Evaluation, ExternalRun, assemble, resolve_feature_set};
+use super::assemble::{
+    AnalysisRows, Evaluation, ExternalRun, assemble, headline_table, resolve_feature_set,
+};
 use super::external::{ExternalSettings, SetSpec, evaluate_external, plan_sets};
 use super::predictions::{PREDICTIONS_FILE, predictions_batch, predictions_schema};
+use super::quote::{CsvTable, Sources};
 use super::replays;
 use super::report::{ReportContext, report_markdown};
+use super::success_rates::{SimulatedCounts, read_attempts, success_rate_tables};
 use super::summary::AttemptCounts;
 use super::table::{Cell, Column, Table};
 use super::tables::level_percent;
@@ -34,6 +38,7 @@ use crate::manifest::{
 };
 use crate::noise::artifacts::NoiseRow;
 use crate::render::gallery::{self, Gallery};
+use crate::select::SelectStage;
 use crate::select::artifacts::{
     FeatureSetRow, ImportanceRow, MarginRow, RepeatRow, SelectionRow, SurvivalRow,
 };
@@ -44,6 +49,11 @@ use crate::vocabulary::features::FeatureItem;
 /// Files at the top of the stage's output.
 pub const REPORT_FILE: &str = "report.md";
 pub const SUMMARY_FILE: &str = "summary.json";
+
+/// A line of the `[evaluate] discussion` file after which the text quotes wall times: that
+/// part is shown under the wall-time table, inside the block that differs between runs, and
+/// only there may it quote `table:timings:…`.
+pub const WALL_TIME_MARKER: &str = "<!-- wall time -->";
 
 /// The `[evaluate] discussion` file, read when the stage is built so that its text is part of
 /// the stage's key.
@@ -111,8 +121,8 @@ impl EvaluateStage {
         }
     }
 
-    /// The manifest summary the report shows.
-    fn configuration(&self) -> Table {
+    /// The manifest summary the report shows, with the attempts the run simulated.
+    fn configuration(&self, simulated: &SimulatedCounts) -> Table {
         let list = |names: Vec<&str>| names.join(", ");
         let s = &self.simulate;
         let configurations = (s.shapes.len() * s.sizes.len() * s.orientations.len()) as u64;
@@ -128,9 +138,16 @@ impl EvaluateStage {
             (
                 "Attempts",
                 format!(
-                    "{} per configuration × {configurations} configurations = {}",
+                    "{} per configuration × {configurations} configurations = {}{}; {} simulated, {} recorded",
                     s.attempts_per_configuration,
-                    s.attempts_per_configuration * configurations
+                    s.attempts_per_configuration * configurations,
+                    if s.balance.enabled {
+                        " to record (the class balance's target)"
+                    } else {
+                        ""
+                    },
+                    simulated.simulated,
+                    simulated.recorded
                 ),
             ),
             (
@@ -338,8 +355,9 @@ impl EvaluateStage {
         )))
     }
 
-    /// The gallery: each shape's first success and first failure, drawn (or why not).
-    fn gallery(&self, ctx: &StageContext) -> anyhow::Result<Gallery> {
+    /// The gallery: each shape's first success and first failure, drawn (or why not), from
+    /// `episodes` (the simulate stage's episodes.parquet, at `file`).
+    fn gallery(&self, ctx: &StageContext, episodes: &engine::Table<'_>) -> anyhow::Result<Gallery> {
         // The design depends on the seed and the section only, not on the replays' dataset.
         let design = SimulateStage {
             seed: self.seed,
@@ -347,10 +365,7 @@ impl EvaluateStage {
             replay_dataset: None,
         }
         .design();
-        let episodes = ctx.input_file(StageId::Simulate, EPISODES_FILE)?;
-        let batch = read_parquet(&episodes)?;
-        let file = episodes.display().to_string();
-        let candidates = gallery::candidates(&engine::Table::new(&file, &batch))?;
+        let candidates = gallery::candidates(episodes)?;
         let picked = gallery::pick(&self.simulate.shapes, &candidates);
         let drawable = picked.iter().filter(|(_, _, pick)| pick.is_some()).count();
         let progress = ctx.progress("pictures", drawable as u64);
@@ -439,6 +454,79 @@ impl EvaluateStage {
     }
 }
 
+impl EvaluateStage {
+    /// Each run's 3-group set without the bowls (see [`super::without_bowls`]), into the
+    /// summary and the headline.
+    fn without_bowls(
+        &self,
+        ctx: &StageContext,
+        table: &MetricsTable,
+        rows: &AnalysisRows,
+        evaluation: &mut Evaluation,
+    ) -> anyhow::Result<()> {
+        let select = SelectStage {
+            seed: self.seed,
+            select: self.select.clone(),
+            classifier: self.classifier.clone(),
+        };
+        let reduced: Vec<&FeatureSetRow> = rows
+            .feature_sets
+            .iter()
+            .filter(|set| set.role == SetRole::Reduced)
+            .collect();
+        let progress = ctx.progress("without bowls", reduced.len() as u64);
+        for set in reduced {
+            if let Some(scored) =
+                super::without_bowls::without_bowls(&select, table, &rows.repeats, set)?
+            {
+                evaluation
+                    .summary
+                    .without_bowls
+                    .insert(set.run.name().to_owned(), scored);
+            }
+            progress.inc(1);
+        }
+        progress.finish();
+        evaluation.headline = headline_table(&evaluation.summary);
+        Ok(())
+    }
+
+    /// The discussion with its placeholders filled from the run ([`super::quote`]): the part
+    /// before [`WALL_TIME_MARKER`], and the part after it (which may quote the wall times).
+    fn render_discussion(
+        &self,
+        text: &str,
+        evaluation: &Evaluation,
+        timings: &Table,
+    ) -> anyhow::Result<(String, Option<String>)> {
+        let file = self
+            .discussion
+            .as_ref()
+            .map_or(String::new(), |d| d.path.display().to_string());
+        let sources = Sources::of(
+            &evaluation.summary,
+            std::iter::once(&evaluation.headline).chain(evaluation.tables.values()),
+        )?;
+        let (main, wall) = match text.find(WALL_TIME_MARKER) {
+            Some(at) => (&text[..at], Some(&text[at + WALL_TIME_MARKER.len()..])),
+            None => (text, None),
+        };
+        let main = sources.render(&file, main)?;
+        let wall = match wall {
+            Some(wall) => {
+                let mut with_timings = sources;
+                with_timings
+                    .tables
+                    .insert(timings.stem.clone(), CsvTable::parse(&timings.to_csv()));
+                let first_line = text[..text.len() - wall.len()].matches('\n').count() + 1;
+                Some(with_timings.render_from(&file, wall, first_line)?)
+            }
+            None => None,
+        };
+        Ok((main, wall))
+    }
+}
+
 /// The roles of the select stage's sets that Figure 7 also scores (with
 /// `external_include_selected`): each run's start set, its 3-group set and its forward result.
 pub const EXTERNAL_SELECTED_ROLES: [SetRole; 3] =
@@ -484,8 +572,12 @@ impl Stage for EvaluateStage {
     /// 5: survival and margins tables, Figure 5's spread over search seeds, accuracy at the
     ///    paper's class mix, the correction notes.
     /// 6: the gallery of rendered attempts.
+    /// 7: the discussion's placeholders filled from the run; success-rate tables; the
+    ///    headline without the bowls; simulated and recorded attempts in the configuration and
+    ///    summary; Figure 6 in distinct colours and markers; Figure 7's Wilson intervals and
+    ///    best single forest.
     fn code_version(&self) -> u32 {
-        6
+        7
     }
 
     fn parameters(&self) -> serde_json::Value {
@@ -539,14 +631,32 @@ impl Stage for EvaluateStage {
             evaluation.tables.insert(table.stem.clone(), table);
             evaluation.summary.replays = Some(summary);
         }
-        let gallery = self.gallery(ctx)?;
+        let path = ctx.input_file(StageId::Simulate, EPISODES_FILE)?;
+        let (batch, file) = (read_parquet(&path)?, path.display().to_string());
+        let episodes = engine::Table::new(&file, &batch);
+        let (rates, by_configuration, simulated) = success_rate_tables(&read_attempts(&episodes)?);
+        for table in [rates, by_configuration] {
+            evaluation.tables.insert(table.stem.clone(), table);
+        }
+        evaluation.summary.simulated = Some(simulated);
+        self.without_bowls(ctx, &table, &rows, &mut evaluation)?;
+        let gallery = self.gallery(ctx, &episodes)?;
+        let timings = Self::timings(ctx, started)?;
+        let (discussion, wall_time) = match discussion {
+            Some(text) => {
+                let (main, wall) = self.render_discussion(text, &evaluation, &timings)?;
+                (Some(main), wall)
+            }
+            None => (None, None),
+        };
         let context = ReportContext {
             experiment: &self.name,
             description: &self.description,
-            configuration: self.configuration(),
-            timings: Self::timings(ctx, started)?,
+            configuration: self.configuration(&simulated),
+            timings,
             plot_formats: &self.evaluate.plot_formats,
-            discussion,
+            discussion: discussion.as_deref(),
+            wall_time_discussion: wall_time.as_deref(),
             gallery: Some(&gallery),
         };
         let report = report_markdown(&evaluation, &context);

@@ -29,6 +29,12 @@ pub struct Summary {
     /// How the selection's searches scored and how stable their 3-group sets were.
     pub selection: SelectionSummary,
     pub external: Option<ExternalSummary>,
+    /// Every simulated attempt, recorded or not (from `episodes.parquet`; the tables
+    /// `success_rates` and `success_rates_by_configuration` break it down).
+    pub simulated: Option<super::success_rates::SimulatedCounts>,
+    /// Per selection run: its 3-group set's forests scored on the test rows of every shape
+    /// but the bowls (empty when the run has no bowls).
+    pub without_bowls: BTreeMap<String, super::without_bowls::SetWithoutBowls>,
     /// The simulate stage's replays of measured start poses, when the manifest asks for them.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub replays: Option<super::replays::ReplaySummary>,
@@ -93,6 +99,10 @@ pub struct ExternalSummary {
     pub always_success_accuracy: f64,
     pub best_training_noise_level: Option<f64>,
     pub best_accuracy: Option<MeanSd>,
+    /// The 95 % Wilson interval of `best_accuracy`'s mean over the `rows` scored.
+    pub best_accuracy_interval_95: Option<(f64, f64)>,
+    /// The best single forest (the paper's 76 % is the best of its networks).
+    pub best_forest: Option<BestForest>,
     /// (training noise level, accuracy) for every level.
     pub accuracy_by_level: Vec<(f64, MeanSd)>,
     /// (training noise level, AUC) for every level.
@@ -104,6 +114,19 @@ pub struct ExternalSummary {
     /// The paper's best real-robot accuracy and the training noise level it came from.
     pub paper_best_accuracy: f64,
     pub paper_best_training_noise_level: f64,
+    /// The paper's real grasps and their successes (Section III-F).
+    pub paper_rows: usize,
+    pub paper_successes: usize,
+}
+
+/// One forest on the external dataset: its accuracy, where it was trained, and the 95 %
+/// Wilson interval of that accuracy over the rows scored.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BestForest {
+    pub accuracy: f64,
+    pub training_noise_level: f64,
+    pub repeat: u32,
+    pub interval_95: (f64, f64),
 }
 
 /// One feature set scored on the external dataset.
@@ -116,6 +139,8 @@ pub struct ExternalSetSummary {
     pub columns_dropped: Vec<String>,
     pub best_training_noise_level: Option<f64>,
     pub best_accuracy: Option<MeanSd>,
+    pub best_accuracy_interval_95: Option<(f64, f64)>,
+    pub best_forest: Option<BestForest>,
     pub accuracy_by_level: Vec<(f64, MeanSd)>,
     pub auc_by_level: Vec<(f64, MeanSd)>,
 }

@@ -82,7 +82,31 @@ impl SelectStage {
         )
     }
 
-    fn train(
+    /// The forest seed of repeat `repeat` of the set kept at (`direction`, `iteration`) of
+    /// `run`'s search seed 0: what evaluate re-trains to score the same forests on part of
+    /// the test rows.
+    pub fn repeat_seed(
+        &self,
+        run: SelectRun,
+        direction: Direction,
+        iteration: u32,
+        repeat: usize,
+    ) -> u64 {
+        keyed_seed(
+            self.seed,
+            &[
+                &"select",
+                &"repeat",
+                &run.name(),
+                &direction,
+                &iteration,
+                &repeat,
+            ],
+        )
+    }
+
+    /// A forest of `seed` on `groups`, trained on `split.train` and scored on `split.test`.
+    pub fn train(
         &self,
         table: &MetricsTable,
         split: &Split,
@@ -171,17 +195,7 @@ impl SelectStage {
             .par_iter()
             .map(|&(set, repeat)| -> anyhow::Result<_> {
                 let probe = sets[set];
-                let seed = keyed_seed(
-                    self.seed,
-                    &[
-                        &"select",
-                        &"repeat",
-                        &run.name(),
-                        &probe.direction,
-                        &probe.iteration,
-                        &repeat,
-                    ],
-                );
+                let seed = self.repeat_seed(run, probe.direction, probe.iteration, repeat);
                 let model = self.train(table, &splits[repeat], &probe.groups, seed)?;
                 progress.inc(1);
                 Ok((set, repeat, model))
