@@ -760,7 +760,11 @@ mod tests {
         );
         assert!(errors[1].help.contains("margins"));
         assert_eq!(errors[2].line, 3);
-        assert!(errors[2].help.contains("summary:external is null"), "{}", errors[2].help);
+        assert!(
+            errors[2].help.contains("summary:external is null"),
+            "{}",
+            errors[2].help
+        );
         assert!(errors[3].problem.contains("no format"));
         assert!(errors[4].problem.contains("never closed"));
         assert!(
