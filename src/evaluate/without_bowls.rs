@@ -91,3 +91,105 @@ pub fn without_bowls(
         auc: MeanSd::of(scores.iter().map(|s| s.auc)),
     }))
 }
+
+#[cfg(test)]
+mod tests {
+    use ndarray::Array2;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+    use crate::manifest::{ClassifierSection, SelectRun, SelectSection, SetRole};
+    use crate::select::Direction;
+    use crate::vocabulary::registry::MetricGroup;
+
+    /// Boxes succeed when obj_pos.x < 0.5 (with 20 % of labels flipped); bowls never do.
+    fn table() -> MetricsTable {
+        let groups = [MetricGroup::ObjPos, MetricGroup::ObjSize];
+        let columns: Vec<_> = groups.iter().flat_map(|g| g.columns()).collect();
+        let rows = 1200;
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let features = Array2::from_shape_fn((rows, columns.len()), |_| rng.r#gen::<f64>());
+        let mut features = features;
+        let strata: Vec<u32> = (0..rows).map(|r| (r % 3 == 0) as u32).collect();
+        // A bowl is larger than any box (its first obj_size column), so a forest tells them apart.
+        for r in (0..rows).filter(|&r| strata[r] == 1) {
+            features[[r, 3]] += 2.0;
+        }
+        let labels = (0..rows)
+            .map(|r| strata[r] == 0 && (features[[r, 0]] < 0.5) != (rng.r#gen::<f64>() < 0.2))
+            .collect();
+        MetricsTable {
+            path: "bowls.parquet".into(),
+            columns,
+            features,
+            labels,
+            episodes: (0..rows as u64).collect(),
+            strata,
+            strata_names: vec![
+                ("box".to_owned(), "large".to_owned()),
+                ("rounded_bowl".to_owned(), "large".to_owned()),
+            ],
+            unstable_dropped: 0,
+        }
+    }
+
+    #[test]
+    fn the_select_stages_forests_are_rescored_without_the_bowls() {
+        let table = table();
+        let select = SelectStage {
+            seed: 3,
+            select: SelectSection {
+                repeats: 2,
+                ..SelectSection::default()
+            },
+            classifier: ClassifierSection::default(),
+        };
+        let set = FeatureSetRow {
+            run: SelectRun::AllGroups,
+            role: SetRole::Reduced,
+            groups: vec![MetricGroup::ObjPos, MetricGroup::ObjSize],
+        };
+        // What the select stage stores for the set's repeats.
+        let stored: Vec<RepeatRow> = (0..2)
+            .map(|repeat| {
+                let split = select.split(&table, repeat);
+                let seed = select.repeat_seed(set.run, Direction::Backward, 4, repeat);
+                RepeatRow {
+                    run: set.run,
+                    direction: Direction::Backward,
+                    iteration: 4,
+                    groups: set.groups.clone(),
+                    repeat: repeat as u32,
+                    score: select
+                        .train(&table, &split, &set.groups, seed)
+                        .unwrap()
+                        .score,
+                }
+            })
+            .collect();
+        let scored = without_bowls(&select, &table, &stored, &set)
+            .unwrap()
+            .expect("the table has bowl rows");
+        assert_eq!((scored.rows, scored.bowl_rows), (800, 400));
+        let all = MeanSd::of(stored.iter().map(|r| r.score.accuracy)).unwrap();
+        let without = scored.accuracy.unwrap();
+        assert_eq!(without.n, 2);
+        // The bowls are easy failures: leaving them out lowers accuracy.
+        assert!(without.mean < all.mean, "{without:?} against {all:?}");
+        assert!(scored.test_rows > 100.0 && scored.test_rows < 800.0);
+
+        // A stored score that is not this forest's is an error with the fix.
+        let mut changed = stored.clone();
+        changed[1].score.accuracy += 0.01;
+        let error = without_bowls(&select, &table, &changed, &set)
+            .unwrap_err()
+            .to_string();
+        assert!(error.contains("graspx run --force select"), "{error}");
+
+        // No bowls: nothing to leave out.
+        let mut boxes = table.clone();
+        boxes.strata_names[1].0 = "cylinder".into();
+        assert_eq!(without_bowls(&select, &boxes, &stored, &set).unwrap(), None);
+    }
+}
