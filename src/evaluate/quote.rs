@@ -210,7 +210,7 @@ fn group_digits(n: i64) -> String {
     }
     let mut out = String::new();
     for (i, c) in digits.chars().enumerate() {
-        if i > 0 && (digits.len() - i) % 3 == 0 {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
             out.push(' ');
         }
         out.push(c);
@@ -318,13 +318,12 @@ impl Sources {
     fn table_value(&self, reference: &str) -> Result<Value, Problem> {
         // The stem ends at the first colon and the column starts after the last, so a filter
         // value may hold colons (`stage=select: of which …`).
-        let split =
-            reference
-                .split_once(':')
-                .and_then(|(stem, rest)| match rest.rsplit_once(':') {
-                    Some((filters, column)) => Some((stem, filters, column)),
-                    None => Some((stem, "", rest)),
-                });
+        let split = reference
+            .split_once(':')
+            .map(|(stem, rest)| match rest.rsplit_once(':') {
+                Some((filters, column)) => (stem, filters, column),
+                None => (stem, "", rest),
+            });
         let Some((stem, filters, column)) = split else {
             return Err(Problem::new(
                 format!("`table:{reference}` names no column"),
