@@ -93,6 +93,33 @@ impl SelectStage {
         )
     }
 
+    /// The forest seed of repeat `repeat` of the set of `columns` (table column indices): the
+    /// seed [`Self::train_repeats`] trains it with, and what evaluate re-trains to score the
+    /// same forests on part of the test rows.
+    pub fn repeat_seed(&self, table: &MetricsTable, columns: &[usize], repeat: usize) -> u64 {
+        keyed_seed(
+            self.seed,
+            &[&"select", &"repeat", &table.column_key(columns), &repeat],
+        )
+    }
+
+    /// Repeat `repeat`'s forest of `groups`, trained on its split's training rows and scored on
+    /// its test rows: the forest the stage trained (quantising the rows once per repeat grows
+    /// the same trees as this one-off fit).
+    pub fn train(
+        &self,
+        table: &MetricsTable,
+        split: &Split,
+        groups: &[MetricGroup],
+        repeat: usize,
+    ) -> anyhow::Result<FittedModel> {
+        let columns = table.column_indices(groups)?;
+        let params = forest_params(&self.classifier, self.repeat_seed(table, &columns, repeat));
+        Ok(crate::dataset::model::fit_on_split(
+            table, split, &columns, &params,
+        )?)
+    }
+
     /// Every run's search (elimination, then forward selection) under search seed
     /// `search_seed`, scored on `rows`; the runs in turn, sharing the seed's scores by column
     /// set.
@@ -227,10 +254,7 @@ impl SelectStage {
             let trained: Vec<(Vec<usize>, FittedModel)> = distinct
                 .par_iter()
                 .map(|columns| -> anyhow::Result<_> {
-                    let seed = keyed_seed(
-                        self.seed,
-                        &[&"select", &"repeat", &table.column_key(columns), &repeat],
-                    );
+                    let seed = self.repeat_seed(table, columns, repeat);
                     let test = table.gather(&split.test, columns);
                     let model = fit.fit_and_score(
                         &forest_params(&self.classifier, seed),
