@@ -10,6 +10,7 @@ use std::process::Command;
 
 fn main() {
     compile_onnx_proto();
+    record_commit();
     println!("cargo::rerun-if-env-changed=MUJOCO_DYNAMIC_LINK_DIR");
     println!("cargo::rerun-if-changed=.mujoco/fetch.py");
     if std::env::var_os("DOCS_RS").is_some() {
@@ -46,6 +47,38 @@ fn fetch_pinned_library() -> PathBuf {
         );
     }
     lib_dir
+}
+
+/// The commit built, for `graspx --version` (GRASPX_COMMIT; "unknown" outside a git checkout,
+/// with "-modified" when the work tree differs from it).
+fn record_commit() {
+    let git = |args: &[&str]| {
+        Command::new("git")
+            .args(args)
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
+    };
+    let commit = match git(&["rev-parse", "--short=12", "HEAD"]) {
+        Some(hash) if !hash.is_empty() => {
+            let dirty = git(&["status", "--porcelain", "--untracked-files=no"])
+                .is_some_and(|changes| !changes.is_empty());
+            if dirty {
+                format!("{hash}-modified")
+            } else {
+                hash
+            }
+        }
+        _ => "unknown".to_owned(),
+    };
+    println!("cargo::rustc-env=GRASPX_COMMIT={commit}");
+    if let Some(head) = git(&["rev-parse", "--git-path", "HEAD"]) {
+        println!("cargo::rerun-if-changed={head}");
+    }
+    if let Some(index) = git(&["rev-parse", "--git-path", "index"]) {
+        println!("cargo::rerun-if-changed={index}");
+    }
 }
 
 /// `proto/onnx.proto` → `$OUT_DIR/onnx.rs`, with protox parsing it so no `protoc` is needed.

@@ -1,11 +1,13 @@
-"""ONNX Runtime's side of benches/onnx_latency.rs: scores every row of a Parquet table one row
-at a time (one [1, 1] array per model input, named by the table's columns, of the input's
-declared element type: float64 or float32) and prints
-the fastest pass's microseconds per row.
+"""ONNX Runtime's side of benches/onnx_latency.rs: scores the rows of a Parquet table with an
+export's one [N, F] input (columns in the order of the metadata `graspx.columns`, in the input's
+declared element type: float64 or float32), once one row per call ([1, F]) and once 1000 rows
+per call ([1000, F], the table's rows repeated in order), and prints the fastest pass's
+microseconds per row and per 1000-row batch.
 
 Usage: python onnx_latency.py MODEL.onnx TABLE.parquet PASSES
 """
 
+import json
 import sys
 import time
 
@@ -13,37 +15,52 @@ import numpy as np
 import onnxruntime
 import pyarrow.parquet as pq
 
+BATCH = 1000
+
+
+def fastest(passes, one_pass):
+    one_pass()  # warm-up
+    best = float("inf")
+    for _ in range(passes):
+        start = time.perf_counter()
+        one_pass()
+        best = min(best, time.perf_counter() - start)
+    return best
+
 
 def main(model_path, table_path, passes):
+    passes = int(passes)
     options = onnxruntime.SessionOptions()
     options.intra_op_num_threads = 1
     session = onnxruntime.InferenceSession(
         model_path, options, providers=["CPUExecutionProvider"]
     )
-    names = [i.name for i in session.get_inputs()]
-    dtypes = [np.float64 if i.type == "tensor(double)" else np.float32 for i in session.get_inputs()]
+    columns = json.loads(session.get_modelmeta().custom_metadata_map["graspx.columns"])
+    (features,) = session.get_inputs()
+    dtype = np.float64 if features.type == "tensor(double)" else np.float32
     table = pq.read_table(table_path)
-    columns = [
-        np.asarray(table.column(n), dtype=np.float64).astype(t) for n, t in zip(names, dtypes)
-    ]
-    rows = [
-        {n: c[r : r + 1, None] for n, c in zip(names, columns)} for r in range(len(columns[0]))
-    ]
-    repeat = -(-20_000 // len(rows))
+    matrix = np.column_stack(
+        [np.asarray(table.column(n), dtype=np.float64) for n in columns]
+    ).astype(dtype)
+    rows = [np.ascontiguousarray(matrix[r : r + 1]) for r in range(len(matrix))]
+    batch = np.ascontiguousarray(matrix[np.arange(BATCH) % len(matrix)])
     outputs = ["probabilities"]
+    repeat = -(-20_000 // len(rows))
 
-    def one_pass():
+    def row_pass():
         for _ in range(repeat):
-            for feed in rows:
-                session.run(outputs, feed)
+            for row in rows:
+                session.run(outputs, {features.name: row})
 
-    one_pass()  # warm-up
-    best = float("inf")
-    for _ in range(int(passes)):
-        start = time.perf_counter()
-        one_pass()
-        best = min(best, time.perf_counter() - start)
-    print(best / (repeat * len(rows)) * 1e6)
+    batches = 20
+
+    def batch_pass():
+        for _ in range(batches):
+            session.run(outputs, {features.name: batch})
+
+    per_row = fastest(passes, row_pass) / (repeat * len(rows)) * 1e6
+    per_batch = fastest(passes, batch_pass) / batches * 1e6
+    print(per_row, per_batch)
 
 
 if __name__ == "__main__":

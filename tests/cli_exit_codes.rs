@@ -60,3 +60,86 @@ fn bad_input_exits_2_and_a_failed_run_1() {
     assert_exit(d, &["run", "m.toml"], 1, "is in use by another graspx run");
     drop(held);
 }
+
+/// The README's exit-code table: every command exits 2 on a bad input. Each subcommand clap
+/// knows must have a case here, so a new command cannot go unchecked.
+#[test]
+fn every_command_exits_2_on_a_bad_input() {
+    use clap::CommandFactory;
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("m.toml"), MANIFEST).unwrap();
+    std::fs::write(d.join("bad.toml"), "[experiment]\nname = 3\n").unwrap();
+    std::fs::write(d.join("t.csv"), "a,ok\n1.0,true\n").unwrap();
+    std::fs::write(d.join("model.json"), "{\"columns\": []}").unwrap();
+    let cases: &[(&str, &[&str], &str)] = &[
+        ("run", &["run", "bad.toml"], "bad.toml"),
+        ("merge", &["merge", "bad.toml"], "bad.toml"),
+        (
+            "submit",
+            &["submit", "slurm", "m.toml", "--shards", "0"],
+            "--shards 0",
+        ),
+        (
+            "status",
+            &["status", "missing.toml"],
+            "cannot read the manifest",
+        ),
+        ("clean", &["clean", "bad.toml"], "bad.toml"),
+        ("gc", &["gc", "missing.toml"], "cannot read the manifest"),
+        ("validate", &["validate", "bad.toml"], "bad.toml"),
+        ("schema", &["schema", "--bogus"], "unexpected argument"),
+        ("scene", &["scene", "--shape", "cube"], "invalid value"),
+        (
+            "train",
+            &[
+                "train", "--input", "t.csv", "--label", "nope", "--output", "o.json",
+            ],
+            "nope",
+        ),
+        (
+            "predict",
+            &["predict", "--model", "model.json", "--input", "t.csv"],
+            "model.json",
+        ),
+        (
+            "export",
+            &["export", "--model", "missing.json", "--output", "o.onnx"],
+            "missing.json",
+        ),
+        (
+            "render",
+            &[
+                "render",
+                "bad.toml",
+                "--shape",
+                "box",
+                "--size",
+                "large",
+                "--orientation",
+                "normal",
+                "--attempt",
+                "0",
+                "--output",
+                "a.png",
+            ],
+            "bad.toml",
+        ),
+        ("completions", &["completions", "nosh"], "invalid value"),
+    ];
+    let names: Vec<String> = graspx::cli::Cli::command()
+        .get_subcommands()
+        .map(|c| c.get_name().to_owned())
+        .filter(|name| name != "help")
+        .collect();
+    for name in &names {
+        assert!(
+            cases.iter().any(|(case, _, _)| case == name),
+            "no bad-input case for `graspx {name}`"
+        );
+    }
+    for (_, args, says) in cases {
+        assert_exit(d, args, 2, says);
+    }
+    assert!(!d.join("o.json").exists() && !d.join("o.onnx").exists());
+}

@@ -13,8 +13,9 @@ use arrow::datatypes::{DataType, Field, Schema, SchemaRef};
 use arrow::record_batch::RecordBatch;
 use graspx::engine::parquet_io::{read_parquet, write_parquet_atomic};
 use graspx::engine::{
-    EngineError, Key, Outcome, Pipeline, ProgressFactory, PublishedState, RunOptions, Stage,
-    StageContext, StageId, StageOutput, StageRecord, StageStatus, StaleReason,
+    CleanOptions, EngineError, Key, Outcome, ParameterChange, Pipeline, ProgressFactory,
+    PublishedState, RunOptions, Stage, StageContext, StageId, StageOutput, StageRecord,
+    StageStatus, StaleReason, collect_garbage,
 };
 use serde_json::{Value, json};
 
@@ -392,7 +393,16 @@ fn status_reports_fresh_stale_with_reasons_and_missing() {
     let status = statuses(&setup, dir.path());
     let stale = |reasons: Vec<StaleReason>| StageStatus::Stale { reasons };
     assert_eq!(status[0], StageStatus::Fresh);
-    assert_eq!(status[1], stale(vec![StaleReason::ParametersChanged]));
+    assert_eq!(
+        status[1],
+        stale(vec![StaleReason::ParametersChanged(vec![
+            ParameterChange {
+                key: "factor".into(),
+                was: "3.0".into(),
+                now: "7.0".into(),
+            }
+        ])])
+    );
     assert_eq!(
         status[2],
         stale(vec![StaleReason::InputChanged(StageId::Extract)])
@@ -541,7 +551,7 @@ fn clean_removes_only_what_the_engine_wrote() {
     let setup = Setup::new();
     run(&setup, &out, all());
     std::fs::write(out.join("notes.txt"), b"mine").unwrap();
-    let report = setup.pipeline(&out).clean().unwrap();
+    let report = setup.pipeline(&out).clean(CleanOptions::default()).unwrap();
     assert!(report.removed.contains(&out.join("evaluate.parquet")));
     let remaining: Vec<String> = std::fs::read_dir(&out)
         .unwrap()
@@ -551,10 +561,83 @@ fn clean_removes_only_what_the_engine_wrote() {
 
     std::fs::remove_file(out.join("notes.txt")).unwrap();
     run(&setup, &out, all());
-    setup.pipeline(&out).clean().unwrap();
+    setup.pipeline(&out).clean(CleanOptions::default()).unwrap();
     assert!(!out.exists());
     assert!(dir.path().join("results").exists());
     assert_eq!(setup.counts(), vec![2; 5]);
+}
+
+#[test]
+fn clean_keeps_the_reuse_folders_unless_all_and_a_dry_run_removes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("results/smoke");
+    let setup = Setup::new();
+    run(&setup, &out, all());
+    // What the simulate stage keeps across keys: the attempt cache.
+    let reuse = out.join(".cache/simulate/reuse/attempts");
+    std::fs::create_dir_all(&reuse).unwrap();
+    std::fs::write(reuse.join("attempts-0000000-0000010.parquet"), b"hour").unwrap();
+    let listed = setup
+        .pipeline(&out)
+        .clean(CleanOptions {
+            all: true,
+            dry_run: true,
+        })
+        .unwrap();
+    assert!(listed.removed.contains(&out.join(".cache")), "{listed:?}");
+    assert!(listed.bytes >= 4);
+    assert!(
+        out.join("evaluate.parquet").is_file(),
+        "a dry run removes nothing"
+    );
+    assert!(reuse.is_dir());
+
+    let report = setup.pipeline(&out).clean(CleanOptions::default()).unwrap();
+    assert!(report.removed.contains(&out.join("evaluate.parquet")));
+    assert_eq!(report.kept, vec![out.join(".cache/simulate/reuse")]);
+    assert!(reuse.join("attempts-0000000-0000010.parquet").is_file());
+    assert!(!out.join("evaluate.parquet").exists());
+    assert!(!out.join(".cache/evaluate").exists());
+
+    setup
+        .pipeline(&out)
+        .clean(CleanOptions {
+            all: true,
+            dry_run: false,
+        })
+        .unwrap();
+    assert!(!out.exists());
+}
+
+#[test]
+fn gc_removes_the_stored_runs_no_current_key_uses() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let mut setup = Setup::new();
+    run(&setup, &out, all());
+    let old_keys = setup.pipeline(&out).keys();
+    // An edit of the last stage, run, then edited again and not run: the first evaluate run
+    // is neither current nor published.
+    setup
+        .parameters
+        .insert(StageId::Evaluate, json!({"rows": 5, "factor": 1.0}));
+    run(&setup, &out, all());
+    setup
+        .parameters
+        .insert(StageId::Evaluate, json!({"rows": 6, "factor": 1.0}));
+    let current: std::collections::BTreeSet<(StageId, Key)> =
+        setup.pipeline(&out).keys().into_iter().collect();
+    let first_evaluate = out.join(".cache/evaluate").join(old_keys[4].1.to_string());
+    assert!(first_evaluate.is_dir());
+    let dry = collect_garbage(&out, &current, true).unwrap();
+    assert_eq!(dry.removed, vec![first_evaluate.clone()]);
+    assert!(first_evaluate.is_dir());
+    let report = collect_garbage(&out, &current, false).unwrap();
+    assert_eq!(report.removed, vec![first_evaluate.clone()]);
+    assert!(!first_evaluate.exists());
+    // The published evaluate run and every other stage's run stay.
+    let statuses = statuses(&setup, &out);
+    assert_eq!(statuses[..4], vec![StageStatus::Fresh; 4]);
 }
 
 #[test]

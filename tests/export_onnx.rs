@@ -4,7 +4,9 @@
 //! every row of `metrics.parquet` and must give `graspx predict`'s probabilities to 1e-6 and its
 //! labels: the default (`--precision double`) export on the metrics as they are (ONNX Runtime;
 //! tract refuses double thresholds, checked too), the `--precision float` export (the one tract
-//! runs) on the metrics rounded to float32, the inputs it is exact for, by both runtimes.
+//! runs) on the metrics rounded to float32, the inputs it is exact for, by both runtimes. Both
+//! feed the model's one `[N, F]` input with the table's columns in the order the model's
+//! metadata names, as a user would.
 
 mod support;
 
@@ -136,16 +138,16 @@ fn compare(case: &Case, runtime: &str, probabilities: &[[f64; 2]], labels: &[i64
     );
 }
 
-/// Scores the rows with tract: one [N, 1] float32 tensor per model column.
+/// Scores the rows with tract: one [N, F] float32 tensor, the model's columns in order.
 fn check_with_tract(case: &Case) {
     let table = FeatureTable::read(&case.table, Some(&case.model.columns), None).unwrap();
     let rows = table.records.nrows();
-    let inputs: TVec<TValue> = (0..table.records.ncols())
-        .map(|j| {
-            let column: Vec<f32> = table.records.column(j).iter().map(|&x| x as f32).collect();
-            Tensor::from_shape(&[rows, 1], &column).unwrap().into()
-        })
-        .collect();
+    let values: Vec<f32> = table.records.iter().map(|&x| x as f32).collect();
+    let inputs: TVec<TValue> = tvec![
+        Tensor::from_shape(&[rows, table.records.ncols()], &values)
+            .unwrap()
+            .into()
+    ];
     let model = tract_onnx::onnx()
         .model_for_path(&case.onnx)
         .unwrap()
@@ -192,6 +194,7 @@ struct PythonRun {
     opsets: std::collections::BTreeMap<String, i64>,
     inputs: Vec<String>,
     input_types: Vec<String>,
+    input_shapes: Vec<Vec<serde_json::Value>>,
     outputs: Vec<String>,
     metadata: std::collections::BTreeMap<String, String>,
     label: Vec<i64>,
@@ -217,9 +220,14 @@ fn check_with_onnxruntime(python: &str, case: &Case) {
     assert_eq!(run.ir_version, IR_VERSION);
     assert_eq!(run.opsets["ai.onnx"], OPSET);
     assert_eq!(run.opsets["ai.onnx.ml"], ML_OPSET);
+    assert_eq!(run.inputs, ["features"], "one input");
     assert_eq!(
-        run.inputs, case.model.columns,
-        "inputs named by the columns"
+        run.input_shapes,
+        [vec![
+            serde_json::Value::from("N"),
+            serde_json::Value::from(case.model.columns.len())
+        ]],
+        "[N, F] with a free batch dimension"
     );
     let element = if case.name.contains("(float)") {
         "tensor(float)"
@@ -234,7 +242,11 @@ fn check_with_onnxruntime(python: &str, case: &Case) {
     );
     assert_eq!(run.outputs, ["label", "probabilities"]);
     assert_eq!(run.metadata["graspx.label"], case.model.label);
-    assert_eq!(run.metadata["graspx.columns"], case.model.columns.join(","));
+    let columns: Vec<String> = serde_json::from_str(&run.metadata["graspx.columns"]).unwrap();
+    assert_eq!(
+        columns, case.model.columns,
+        "the column order in the metadata"
+    );
     compare(case, "onnxruntime", &run.probabilities, &run.label);
 }
 

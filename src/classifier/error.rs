@@ -12,6 +12,8 @@ use crate::forest::ForestError;
 pub enum ClassifierError {
     #[error("{path}: cannot read the table: {reason}")]
     Read { path: PathBuf, reason: String },
+    #[error("{path}: {reason}")]
+    ReadModel { path: PathBuf, reason: String },
     #[error("{path}: unsupported table type; give a .csv or .parquet file")]
     UnsupportedFormat { path: PathBuf },
     /// A missing column, a column of the wrong type, or a cell that is empty or not a value the

@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::ClassifierError;
 use crate::engine::atomic::write_file_atomic;
+use crate::engine::input::{MODEL_LIMIT, read_regular};
 use crate::forest::RandomForest;
 
 /// A forest with the names of its feature columns and of its label.
@@ -36,12 +37,28 @@ impl TrainedClassifier {
             path: path.to_path_buf(),
             reason,
         };
-        let text = std::fs::read_to_string(path).map_err(|e| ClassifierError::Read {
-            path: path.to_path_buf(),
-            reason: e.to_string(),
+        let bytes = read_regular(path, "the model", MODEL_LIMIT).map_err(|e| {
+            ClassifierError::ReadModel {
+                path: path.to_path_buf(),
+                reason: e.to_string(),
+            }
+        })?;
+        // Two steps, so that a syntax error keeps its line and column while a well-formed JSON
+        // of the wrong shape is not pinned to the position where the parser noticed (the end
+        // of an object, on a model written as one line: the end of the file).
+        let value: serde_json::Value = serde_json::from_slice(&bytes).map_err(|e| {
+            model_error(format!(
+                "not JSON ({e}); give a model JSON written by `graspx train` or the select \
+                 stage{}",
+                if path.extension().is_some_and(|x| x == "onnx") {
+                    " (an .onnx file is an export graspx writes, not reads)"
+                } else {
+                    ""
+                }
+            ))
         })?;
         let model: TrainedClassifier =
-            serde_json::from_str(&text).map_err(|e| model_error(e.to_string()))?;
+            serde_json::from_value(value).map_err(|e| model_error(e.to_string()))?;
         if model.columns.len() != model.forest.features() {
             return Err(model_error(format!(
                 "{} column names for a forest of {} features",

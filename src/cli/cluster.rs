@@ -23,8 +23,8 @@ pub struct MergeArgs {
     /// Stop after this stage.
     #[arg(long)]
     pub until: Option<StageId>,
-    /// Worker threads (default: one per core).
-    #[arg(long, short = 'j', default_value_t = 0)]
+    /// Worker threads (0: one per core; at most 4 per core).
+    #[arg(long, short = 'j', default_value_t = 0, value_parser = super::jobs::parse_jobs)]
     pub jobs: usize,
 }
 
@@ -136,8 +136,12 @@ fn job_of(
     workdir: PathBuf,
     program: PathBuf,
 ) -> Result<ClusterJob, Failure> {
-    if common.shards == 0 {
-        return Err(Failure::input(anyhow!("--shards must be at least 1")));
+    if common.shards == 0 || common.shards > crate::engine::shard::MAX_SHARD_COUNT {
+        return Err(Failure::input(anyhow!(
+            "--shards {}: give 1 to {}",
+            common.shards,
+            crate::engine::shard::MAX_SHARD_COUNT
+        )));
     }
     Ok(ClusterJob {
         experiment: manifest.experiment.name.clone(),

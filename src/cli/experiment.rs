@@ -4,7 +4,12 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use crate::cli::Failure;
-use crate::engine::{Outcome, Pipeline, ProgressFactory, RunOptions, Shard, ShardOutcome, StageId};
+use std::collections::BTreeSet;
+
+use crate::engine::{
+    CleanOptions, CleanReport, Key, Outcome, Pipeline, ProgressFactory, RunOptions, Shard,
+    ShardOutcome, StageId, collect_garbage,
+};
 use crate::manifest::Manifest;
 use crate::pipeline;
 
@@ -24,8 +29,8 @@ pub struct RunArgs {
     /// Recompute this stage (and everything after it) even if cached. Repeatable.
     #[arg(long)]
     pub force: Vec<StageId>,
-    /// Worker threads (default: one per core).
-    #[arg(long, short = 'j', default_value_t = 0)]
+    /// Worker threads (0: one per core; at most 4 per core).
+    #[arg(long, short = 'j', default_value_t = 0, value_parser = super::jobs::parse_jobs)]
     pub jobs: usize,
     /// Compute only shard I of N of the simulate stage (`I/N`, 0-based: the chunks whose index
     /// is I mod N), then stop; `graspx merge` assembles the shards. `auto` takes I from
@@ -86,12 +91,15 @@ pub fn run_pipeline(
             ),
             (Outcome::Cached, _) => "cached".to_owned(),
         };
+        // Rows only for tables: a report or a figure has none to count.
         let rows: Vec<String> = stage
             .rows
             .iter()
-            .map(|(file, n)| format!("{file}: {n} rows"))
+            .filter(|(file, _)| file.ends_with(".parquet") || file.ends_with(".csv"))
+            .map(|(file, n)| format!("{file}: {n} row{}", if *n == 1 { "" } else { "s" }))
             .collect();
-        eprintln!(
+        // The summary is the command's result, so stdout (progress and warnings: stderr).
+        println!(
             "{:9} {}  {}  {}",
             stage.stage.name(),
             stage.key.short(),
@@ -99,7 +107,7 @@ pub fn run_pipeline(
             rows.join(", ")
         );
     }
-    eprintln!(
+    println!(
         "{}: done in {:.1} s; results in {}",
         manifest.experiment.name,
         started.elapsed().as_secs_f64(),
@@ -146,15 +154,77 @@ pub fn status(args: &ManifestArg) -> Result<(), Failure> {
     Ok(())
 }
 
-pub fn clean(args: &ManifestArg) -> Result<(), Failure> {
+#[derive(Debug, clap::Args)]
+pub struct CleanArgs {
+    /// The experiment manifest (TOML).
+    pub manifest: PathBuf,
+    /// Also remove the attempt cache (`.cache/simulate/reuse`: every simulated attempt, shared
+    /// by manifests with the same physics; the paper's hour of simulation).
+    #[arg(long)]
+    pub all: bool,
+    /// List what would be removed, and remove nothing.
+    #[arg(long)]
+    pub dry_run: bool,
+}
+
+pub fn clean(args: &CleanArgs) -> Result<(), Failure> {
     let manifest = load(&args.manifest)?;
     let pipeline = pipeline::pipeline(&manifest, &current_dir()?, ProgressFactory::silent())?;
-    let report = pipeline.clean()?;
-    eprintln!(
-        "removed {} paths under {}",
+    let report = pipeline.clean(CleanOptions {
+        all: args.all,
+        dry_run: args.dry_run,
+    })?;
+    print_removal(&report, args.dry_run, pipeline.output_dir());
+    for kept in &report.kept {
+        println!(
+            "kept {} (the attempt cache; `graspx clean --all` removes it too)",
+            kept.display()
+        );
+    }
+    Ok(())
+}
+
+/// One line per path removed (or to be removed), then the total.
+fn print_removal(report: &CleanReport, dry_run: bool, dir: &Path) {
+    let verb = if dry_run { "would remove" } else { "removed" };
+    for path in &report.removed {
+        println!("{verb} {}", path.display());
+    }
+    println!(
+        "{verb} {} paths ({:.1} MB) under {}",
         report.removed.len(),
-        pipeline.output_dir().display()
+        report.bytes as f64 / 1e6,
+        dir.display()
     );
+}
+
+#[derive(Debug, clap::Args)]
+pub struct GcArgs {
+    /// The manifests whose current stage keys to keep (all that share output folders).
+    #[arg(required = true)]
+    pub manifests: Vec<PathBuf>,
+    /// List what would be removed, and remove nothing.
+    #[arg(long)]
+    pub dry_run: bool,
+}
+
+/// `graspx gc M…`: in each output folder of the manifests, removes the stored runs that none
+/// of their current keys uses and that are not published (the attempt cache stays).
+pub fn gc(args: &GcArgs) -> Result<(), Failure> {
+    let cwd = current_dir()?;
+    let mut keep: std::collections::BTreeMap<PathBuf, BTreeSet<(StageId, Key)>> =
+        Default::default();
+    for path in &args.manifests {
+        let manifest = load(path)?;
+        let pipeline = pipeline::pipeline(&manifest, &cwd, ProgressFactory::silent())?;
+        keep.entry(pipeline.output_dir().to_path_buf())
+            .or_default()
+            .extend(pipeline.keys());
+    }
+    for (dir, keys) in &keep {
+        let report = collect_garbage(dir, keys, args.dry_run).map_err(Failure::engine)?;
+        print_removal(&report, args.dry_run, dir);
+    }
     Ok(())
 }
 

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use anyhow::Context;
 
 use super::Failure;
+use super::output::OutputFile;
 use crate::classifier::TrainedClassifier;
 use crate::engine::atomic::write_file_atomic;
 use crate::export::{OnnxExport, Precision};
@@ -35,22 +36,26 @@ pub struct ExportArgs {
 }
 
 pub fn run(args: &ExportArgs) -> Result<(), Failure> {
+    let output = OutputFile::check("--output", &args.output, &[("--model", &args.model)])?;
     let model = TrainedClassifier::load(&args.model).map_err(Failure::input)?;
     match args.format {
         ExportFormat::Onnx => {
             let export = OnnxExport::new(&model, args.precision)
                 .with_context(|| format!("{}", args.model.display()))
                 .map_err(Failure::input)?;
-            write_file_atomic(&args.output, &export.bytes)
-                .with_context(|| format!("writing {}", args.output.display()))?;
+            write_file_atomic(&output.target, &export.bytes)
+                .with_context(|| format!("writing {}", output.target.display()))?;
             eprintln!(
-                "wrote {}: {} trees, {} nodes; inputs {} ({} [N, 1] each), outputs label, \
-                 probabilities",
-                args.output.display(),
+                "wrote {}: {} trees, {} nodes; input `{}` ({} [N, {}]: the columns {} in this \
+                 order, also in the metadata `{}`), outputs label, probabilities",
+                output.describe(),
                 export.trees,
                 export.nodes,
+                crate::export::onnx::FEATURES_INPUT,
+                args.precision.element_name(),
+                model.columns.len(),
                 model.columns.join(", "),
-                args.precision.element_name()
+                crate::export::onnx::COLUMNS_METADATA,
             );
         }
     }

@@ -5,12 +5,14 @@
 mod cluster;
 mod experiment;
 mod export;
+mod jobs;
+mod output;
 mod predict;
 mod render;
 mod scene;
 mod train;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 /// Reproducible near-contact grasp-quality research: simulate, extract metrics, select
 /// feature groups, test noise robustness, evaluate — from one TOML manifest.
@@ -21,9 +23,33 @@ pub struct Cli {
     pub command: Command,
 }
 
+impl Cli {
+    /// Parses the process's arguments, with `--version` naming the commit built and the MuJoCo
+    /// library loaded (asked of the library itself: `MUJOCO_DYNAMIC_LINK_DIR` may point at
+    /// another build than the pinned one).
+    pub fn parse_with_versions() -> Cli {
+        // Once per process; clap takes a `&'static str` without its `string` feature.
+        let version: &'static str = Box::leak(version_text().into_boxed_str());
+        let command = Cli::command().version(version).long_version(version);
+        let matches = command.get_matches();
+        Cli::from_arg_matches(&matches).unwrap_or_else(|error| error.exit())
+    }
+}
+
+/// `0.1.0 (commit 1a2b3c4d5e6f, MuJoCo 3.17.0)`.
+pub fn version_text() -> String {
+    format!(
+        "{} (commit {}, MuJoCo {})",
+        env!("CARGO_PKG_VERSION"),
+        env!("GRASPX_COMMIT"),
+        mujoco_rs::mujoco_version()
+    )
+}
+
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Run an experiment's stages (cached: only what changed is recomputed).
+    #[command(after_help = STAGES_HELP)]
     Run(experiment::RunArgs),
     /// Assemble the shards of a cluster run and carry on through the later stages.
     Merge(cluster::MergeArgs),
@@ -32,8 +58,12 @@ pub enum Command {
     Submit(cluster::SubmitCommand),
     /// Show each stage as fresh, stale (and why) or missing.
     Status(experiment::ManifestArg),
-    /// Remove an experiment's cached and published artifacts.
-    Clean(experiment::ManifestArg),
+    /// Remove an experiment's cached and published artifacts (the attempt cache only with
+    /// --all); --dry-run lists them.
+    Clean(experiment::CleanArgs),
+    /// Remove the cached stage runs that none of the given manifests' current keys uses (and
+    /// that are not published); the attempt cache stays.
+    Gc(experiment::GcArgs),
     /// Check a manifest and print its full configuration with defaults filled in.
     Validate(experiment::ManifestArg),
     /// Print the manifest's JSON Schema, or write the intermediates' Arrow schemas.
@@ -48,7 +78,23 @@ pub enum Command {
     Export(export::ExportArgs),
     /// Draw one attempt offscreen with MuJoCo's renderer (PNG).
     Render(render::RenderArgs),
+    /// Print a shell completion script, e.g. `graspx completions bash >
+    /// ~/.local/share/bash-completion/completions/graspx`.
+    Completions {
+        /// The shell to complete in.
+        #[arg(value_enum)]
+        shell: clap_complete::Shell,
+    },
 }
+
+/// The stages, for `run --help` (the names `--until` and `--force` take).
+const STAGES_HELP: &str = "Stages, in order (names for --until and --force):
+  simulate  grasp attempts in MuJoCo                 → episodes.parquet
+  extract   the spatial metrics of each attempt      → metrics.parquet
+  select    feature groups searched, forests trained → repeats.parquet, model_<run>.json
+  noise     the selected models under sensor noise   → noise.parquet
+  evaluate  figures, tables and the report           → report.md, summary.json
+Forcing a stage recomputes it and every stage after it.";
 
 #[derive(Debug, clap::Args)]
 pub struct SchemaArgs {
@@ -84,6 +130,29 @@ impl Failure {
     }
 }
 
+impl Failure {
+    /// The engine's advice says `graspx run MANIFEST …` (it does not know the path); a command
+    /// that has the manifest's path puts it in, so the advice can be pasted as it is.
+    pub fn naming_manifest(self, manifest: &std::path::Path) -> Failure {
+        let text = format!("{:#}", self.error);
+        if !text.contains("graspx run MANIFEST") {
+            return self;
+        }
+        let shown = manifest.display().to_string();
+        let shown = if shown.contains(char::is_whitespace) {
+            format!("'{shown}'")
+        } else {
+            shown
+        };
+        Failure {
+            code: self.code,
+            error: anyhow::anyhow!(
+                text.replace("graspx run MANIFEST", &format!("graspx run {shown}"))
+            ),
+        }
+    }
+}
+
 impl<E: Into<anyhow::Error>> From<E> for Failure {
     fn from(error: E) -> Failure {
         Failure {
@@ -96,11 +165,14 @@ impl<E: Into<anyhow::Error>> From<E> for Failure {
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
-        Command::Run(args) => experiment::run(&args),
-        Command::Merge(args) => cluster::merge(&args),
+        Command::Run(args) => experiment::run(&args).map_err(|f| f.naming_manifest(&args.manifest)),
+        Command::Merge(args) => {
+            cluster::merge(&args).map_err(|f| f.naming_manifest(&args.manifest))
+        }
         Command::Submit(command) => cluster::submit(&command),
         Command::Status(args) => experiment::status(&args),
         Command::Clean(args) => experiment::clean(&args),
+        Command::Gc(args) => experiment::gc(&args),
         Command::Validate(args) => experiment::validate(&args),
         Command::Schema(args) => match args.artifacts {
             None => {
@@ -119,5 +191,9 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Predict(args) => predict::run(&args),
         Command::Export(args) => export::run(&args),
         Command::Render(args) => render::run(&args),
+        Command::Completions { shell } => {
+            clap_complete::generate(shell, &mut Cli::command(), "graspx", &mut std::io::stdout());
+            Ok(())
+        }
     }
 }

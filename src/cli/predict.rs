@@ -10,6 +10,7 @@ use arrow::array::{Float64Array, RecordBatch};
 use arrow::datatypes::{DataType, Field, Schema};
 
 use super::Failure;
+use super::output::OutputFile;
 use crate::classifier::{ClassifierError, FeatureTable, TrainedClassifier};
 use crate::engine::atomic::write_file_atomic;
 use crate::engine::parquet_io::write_parquet_atomic;
@@ -31,6 +32,14 @@ pub struct PredictArgs {
 }
 
 pub fn run(args: &PredictArgs) -> Result<(), Failure> {
+    let output = match &args.output {
+        None => None,
+        Some(path) => Some(OutputFile::check(
+            "--output",
+            path,
+            &[("--model", &args.model), ("--input", &args.input)],
+        )?),
+    };
     let model = TrainedClassifier::load(&args.model).map_err(Failure::input)?;
     let table =
         FeatureTable::read(&args.input, Some(&model.columns), None).map_err(Failure::input)?;
@@ -44,11 +53,12 @@ pub fn run(args: &PredictArgs) -> Result<(), Failure> {
             })
         })?
         .to_vec();
-    match &args.output {
+    let count = probabilities.len();
+    match &output {
         None => print!("{}", csv_text(&probabilities)),
-        Some(path) => match path.extension().and_then(|e| e.to_str()) {
-            Some("csv") => write_file_atomic(path, csv_text(&probabilities).as_bytes())
-                .with_context(|| format!("writing {}", path.display()))?,
+        Some(output) => match output.given.extension().and_then(|e| e.to_str()) {
+            Some("csv") => write_file_atomic(&output.target, csv_text(&probabilities).as_bytes())
+                .with_context(|| format!("writing {}", output.target.display()))?,
             Some("parquet") => {
                 let schema = Arc::new(Schema::new(vec![Field::new(
                     PROBABILITY_COLUMN,
@@ -59,16 +69,19 @@ pub fn run(args: &PredictArgs) -> Result<(), Failure> {
                     Arc::clone(&schema),
                     vec![Arc::new(Float64Array::from(probabilities))],
                 )?;
-                write_parquet_atomic(path, &schema, &[batch])
-                    .with_context(|| format!("writing {}", path.display()))?;
+                write_parquet_atomic(&output.target, &schema, &[batch])
+                    .with_context(|| format!("writing {}", output.target.display()))?;
             }
             _ => {
                 return Err(Failure::input(anyhow::anyhow!(
                     "--output {}: give a .csv or .parquet file name",
-                    path.display()
+                    output.given.display()
                 )));
             }
         },
+    }
+    if let Some(output) = &output {
+        eprintln!("wrote {}: {} probabilities", output.describe(), count);
     }
     Ok(())
 }

@@ -7,6 +7,7 @@ use anyhow::Context;
 
 use super::Failure;
 use super::experiment::load;
+use super::output::OutputFile;
 use crate::engine::atomic::write_file_atomic;
 use crate::geometry;
 use crate::render::gallery::closing_speeds;
@@ -50,6 +51,7 @@ pub struct RenderArgs {
 }
 
 pub fn run(args: &RenderArgs) -> Result<(), Failure> {
+    let output = OutputFile::check("--output", &args.output, &[("MANIFEST", &args.manifest)])?;
     let manifest = load(&args.manifest)?;
     let design = SimulateStage::new(&manifest).design();
     let key = attempt_key(args, &design)?;
@@ -66,12 +68,12 @@ pub fn run(args: &RenderArgs) -> Result<(), Failure> {
         .camera
         .pose(palm, object, geometry::norm(state.world.object.dimensions));
     let image = offscreen.render(&state.world.model, &state.qpos, &view)?;
-    write_file_atomic(&args.output, &image.to_png())
-        .with_context(|| format!("writing {}", args.output.display()))?;
+    write_file_atomic(&output.target, &image.to_png())
+        .with_context(|| format!("writing {}", output.target.display()))?;
     eprintln!(
         "wrote {}: {} {} {} attempt {}, {} moment, {} camera; {}: {} (`{}`), the object's centre \
-         at most {:.3} m above the table; {}",
-        args.output.display(),
+         peaked at {:.3} m above the table; {}",
+        output.describe(),
         key.shape.name(),
         key.size.name(),
         key.orientation.name(),

@@ -8,6 +8,7 @@ use linfa::Dataset;
 use linfa::traits::Fit;
 
 use super::Failure;
+use super::output::OutputFile;
 use crate::classifier::{ClassifierError, FeatureTable, TrainedClassifier, forest_params};
 use crate::manifest::{ClassifierSection, MaxFeatures};
 
@@ -31,8 +32,9 @@ pub struct TrainArgs {
     /// Seed of the forest's random draws.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Training threads (default: all cores); the model does not depend on it.
-    #[arg(long)]
+    /// Training threads (default: all cores; at most 4 per core); the model does not depend
+    /// on it.
+    #[arg(long, value_parser = super::jobs::parse_jobs)]
     pub threads: Option<usize>,
     /// Where to write the model JSON.
     #[arg(long, value_name = "MODEL")]
@@ -59,6 +61,7 @@ pub fn run(args: &TrainArgs) -> Result<(), Failure> {
             "--threads must be at least 1"
         )));
     }
+    let output = OutputFile::check("--output", &args.output, &[("--input", &args.input)])?;
     let table = FeatureTable::read(&args.input, args.features.as_deref(), Some(&args.label))
         .map_err(Failure::input)?;
     let section = ClassifierSection {
@@ -83,14 +86,14 @@ pub fn run(args: &TrainArgs) -> Result<(), Failure> {
         forest,
     };
     model
-        .save(&args.output)
-        .with_context(|| format!("saving the model to {}", args.output.display()))?;
+        .save(&output.target)
+        .with_context(|| format!("saving the model to {}", output.target.display()))?;
     eprintln!(
         "trained {} trees on {} rows × {} features; wrote {}",
         model.forest.tree_count(),
         rows,
         model.columns.len(),
-        args.output.display()
+        output.describe()
     );
     Ok(())
 }

@@ -139,7 +139,10 @@ pub enum EngineError {
         dir: PathBuf,
     },
 
-    #[error("shard {index} of {count} is impossible: need count >= 1 and index < count")]
+    #[error(
+        "shard {index} of {count} is impossible: need 1 <= count <= {} and index < count",
+        super::shard::MAX_SHARD_COUNT
+    )]
     InvalidShard { index: u64, count: u64 },
 
     #[error(

@@ -164,7 +164,7 @@ mod tests {
         // A run opens the lock file, then `clean` takes the lock, deletes the file and the
         // empty directory, and lets go, all before the run locks its (now deleted) file.
         let opened = File::open(out.join(LOCK_FILE)).unwrap();
-        crate::engine::clean_output(&out).unwrap();
+        crate::engine::clean_output(&out, crate::engine::CleanOptions::default()).unwrap();
         assert!(!out.exists());
         let stale = OutputLock::lock_opened(&out, opened, LockKind::Exclusive).unwrap();
         assert!(stale.is_none(), "a deleted lock file was taken as the lock");

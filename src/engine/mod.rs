@@ -11,6 +11,7 @@ pub mod chunks;
 pub mod clean;
 pub mod columns;
 pub mod error;
+pub mod input;
 pub mod key;
 pub mod lock;
 pub mod parquet_io;
@@ -29,7 +30,7 @@ pub mod timestamp;
 pub mod verify;
 
 pub use chunks::ChunkSet;
-pub use clean::{CleanReport, clean_output};
+pub use clean::{CleanOptions, CleanReport, clean_output, collect_garbage};
 pub use error::EngineError;
 pub use key::Key;
 pub use lock::OutputLock;
@@ -42,7 +43,7 @@ pub use runner::{
 pub use shard::{Shard, ShardMarker};
 pub use stage::{Chunking, Stage, StageContext, StageOutput};
 pub use stage_id::StageId;
-pub use status::{StageStatus, StaleReason, StatusLine};
+pub use status::{ParameterChange, StageStatus, StaleReason, StatusLine};
 pub use store::{ArtifactStore, Lookup};
 pub use table::{Column, Table, TableError};
 pub use verify::{ArtifactDigest, Corruption, Damage, Verifier};

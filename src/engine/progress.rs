@@ -239,19 +239,48 @@ impl StageProgress {
 
     /// Ends the bar; in log mode prints the closing line with the total time.
     pub fn finish(&self) {
+        self.finish_reusing(0, "");
+    }
+
+    /// Ends the bar, saying that `reused` further units were not computed but read (from
+    /// `source`, e.g. a cache): the closing line then counts them apart from the work done and
+    /// is printed in bar mode too, so a forced stage that reused work says so.
+    pub fn finish_reusing(&self, reused: u64, source: &str) {
         // `abandon`, not `finish`: finish would jump the count to the total.
         self.bar.abandon();
-        if let Some((sink, _)) = &self.log {
-            let elapsed = self.started.elapsed();
-            let position = self.bar.position();
-            sink.line(&format!(
+        let elapsed = self.started.elapsed();
+        let position = self.bar.position();
+        let line = if reused > 0 {
+            format!(
+                "{}: {position} {} computed in {}, {reused} reused {source}",
+                self.label,
+                self.unit,
+                format_duration(elapsed.as_secs_f64()),
+            )
+        } else if position > self.total {
+            // The total was an estimate, passed: no "820/788".
+            format!(
+                "{}: {position} {} done in {} (estimated {}), {}/s",
+                self.label,
+                self.unit,
+                format_duration(elapsed.as_secs_f64()),
+                self.total,
+                format_rate(rate(position.saturating_sub(self.resumed), elapsed)),
+            )
+        } else {
+            format!(
                 "{}: {position}/{} {} done in {}, {}/s",
                 self.label,
                 self.total,
                 self.unit,
                 format_duration(elapsed.as_secs_f64()),
                 format_rate(rate(position.saturating_sub(self.resumed), elapsed)),
-            ));
+            )
+        };
+        match &self.log {
+            Some((sink, _)) => sink.line(&line),
+            None if reused > 0 => self.bar.println(&line),
+            None => {}
         }
     }
 

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::atomic::is_temp_name;
-use super::clean::{CleanReport, clean_output};
+use super::clean::{CleanOptions, CleanReport, clean_output};
 use super::error::EngineError;
 use super::key::Key;
 use super::lock::{LOCK_FILE, OutputLock};
@@ -451,8 +451,8 @@ impl Pipeline {
     }
 
     /// Removes everything the engine wrote into the output directory.
-    pub fn clean(&self) -> Result<CleanReport, EngineError> {
-        clean_output(&self.output_dir)
+    pub fn clean(&self, options: CleanOptions) -> Result<CleanReport, EngineError> {
+        clean_output(&self.output_dir, options)
     }
 
     fn position(&self, option: &'static str, stage: StageId) -> Result<usize, EngineError> {

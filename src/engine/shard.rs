@@ -36,6 +36,10 @@ pub const K8S_COMPLETION_INDEX: &str = "JOB_COMPLETION_INDEX";
 /// submitted in, 1 for a task re-submitted alone.
 pub const SHARD_COUNT_VAR: &str = "GRASPX_SHARD_COUNT";
 
+/// The most shards a stage is split into: far more than any array a cluster runs at once, and
+/// few enough that every marker name keeps its four-digit width.
+pub const MAX_SHARD_COUNT: u64 = 9_999;
+
 /// Shard `index` of `count` (0-based).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Shard {
@@ -48,6 +52,11 @@ pub struct Shard {
 pub enum ShardSpecError {
     #[error("--shard {0:?}: expected I/N with 0 <= I < N (e.g. 0/4), or \"auto\"")]
     Syntax(String),
+    #[error(
+        "--shard {text:?}: {count} shards is more than the {MAX_SHARD_COUNT} a stage is split \
+         into; give N of at most {MAX_SHARD_COUNT}"
+    )]
+    TooMany { text: String, count: u64 },
     #[error(
         "--shard auto: no shard in the environment; expected {SLURM_TASK_ID} (a Slurm job \
          array) or {K8S_COMPLETION_INDEX} (a Kubernetes Indexed Job) for the index, and \
@@ -72,7 +81,7 @@ pub enum ShardSpecError {
 
 impl Shard {
     pub fn new(index: u64, count: u64) -> Result<Shard, EngineError> {
-        if count == 0 || index >= count {
+        if count == 0 || index >= count || count > MAX_SHARD_COUNT {
             return Err(EngineError::InvalidShard { index, count });
         }
         Ok(Shard { index, count })
@@ -106,6 +115,12 @@ impl Shard {
             },
         };
         let count = number(SHARD_COUNT_VAR)?.ok_or(ShardSpecError::NoCount { variable })?;
+        if count > MAX_SHARD_COUNT {
+            return Err(ShardSpecError::TooMany {
+                text: format!("auto ({SHARD_COUNT_VAR}={count})"),
+                count,
+            });
+        }
         Shard::new(index, count).map_err(|_| ShardSpecError::OutOfRange { index, count })
     }
 
@@ -135,6 +150,12 @@ impl FromStr for Shard {
         let (index, count) = text.split_once('/').ok_or_else(syntax)?;
         let index: u64 = index.trim().parse().map_err(|_| syntax())?;
         let count: u64 = count.trim().parse().map_err(|_| syntax())?;
+        if count > MAX_SHARD_COUNT {
+            return Err(ShardSpecError::TooMany {
+                text: text.to_owned(),
+                count,
+            });
+        }
         Shard::new(index, count).map_err(|_| syntax())
     }
 }

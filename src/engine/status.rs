@@ -28,7 +28,9 @@ pub enum StageStatus {
 /// Why a published run is out of date.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum StaleReason {
-    ParametersChanged,
+    /// These parameters changed (`key: was → now`, dotted paths into the stage's parameters;
+    /// an input file's digest is one of them), or, if empty, something that no key shows.
+    ParametersChanged(Vec<ParameterChange>),
     CodeVersionChanged {
         was: u32,
         now: u32,
@@ -38,10 +40,37 @@ pub enum StaleReason {
     CachedRunMissing,
 }
 
+/// One parameter whose value differs from the published run's.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ParameterChange {
+    /// Dotted path, e.g. `repeats` or `external.blake3`.
+    pub key: String,
+    /// The values as JSON text (`absent` when the key is new or gone), shortened.
+    pub was: String,
+    pub now: String,
+}
+
+/// Most changes named in one status line; the rest are counted.
+const CHANGES_SHOWN: usize = 5;
+
 impl fmt::Display for StaleReason {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            StaleReason::ParametersChanged => f.write_str("parameters changed"),
+            StaleReason::ParametersChanged(changes) if changes.is_empty() => {
+                f.write_str("parameters changed")
+            }
+            StaleReason::ParametersChanged(changes) => {
+                let shown: Vec<String> = changes
+                    .iter()
+                    .take(CHANGES_SHOWN)
+                    .map(|c| format!("{} {} → {}", c.key, c.was, c.now))
+                    .collect();
+                write!(f, "parameters changed: {}", shown.join(", "))?;
+                if changes.len() > CHANGES_SHOWN {
+                    write!(f, " and {} more", changes.len() - CHANGES_SHOWN)?;
+                }
+                Ok(())
+            }
             StaleReason::CodeVersionChanged { was, now } => {
                 write!(f, "code version changed ({was} → {now})")
             }
@@ -124,7 +153,9 @@ fn status_of(
         &previous_inputs,
     );
     if rekeyed != previous.key {
-        reasons.push(StaleReason::ParametersChanged);
+        let mut changes = Vec::new();
+        parameter_changes("", &previous.parameters, &planned.parameters, &mut changes);
+        reasons.push(StaleReason::ParametersChanged(changes));
     }
     if previous.code_version != planned.code_version {
         reasons.push(StaleReason::CodeVersionChanged {
@@ -152,4 +183,89 @@ fn status_of(
         reasons.push(StaleReason::CachedRunMissing);
     }
     StageStatus::Stale { reasons }
+}
+
+/// The leaves where `was` and `now` differ, as dotted paths under `prefix` (array items as
+/// `[i]`); an object compared with a non-object is one change.
+fn parameter_changes(
+    prefix: &str,
+    was: &serde_json::Value,
+    now: &serde_json::Value,
+    out: &mut Vec<ParameterChange>,
+) {
+    use serde_json::Value;
+    let join = |key: &str| {
+        if prefix.is_empty() {
+            key.to_owned()
+        } else {
+            format!("{prefix}.{key}")
+        }
+    };
+    match (was, now) {
+        (Value::Object(a), Value::Object(b)) => {
+            let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
+            keys.sort();
+            keys.dedup();
+            for key in keys {
+                let path = join(key);
+                match (a.get(key), b.get(key)) {
+                    (Some(x), Some(y)) => parameter_changes(&path, x, y, out),
+                    (x, y) => out.push(ParameterChange {
+                        key: path,
+                        was: x.map_or("absent".into(), shown),
+                        now: y.map_or("absent".into(), shown),
+                    }),
+                }
+            }
+        }
+        (Value::Array(a), Value::Array(b)) if a.len() == b.len() => {
+            for (index, (x, y)) in a.iter().zip(b).enumerate() {
+                parameter_changes(&format!("{prefix}[{index}]"), x, y, out);
+            }
+        }
+        (x, y) if x != y => out.push(ParameterChange {
+            key: if prefix.is_empty() {
+                "(all)".into()
+            } else {
+                prefix.to_owned()
+            },
+            was: shown(x),
+            now: shown(y),
+        }),
+        _ => {}
+    }
+}
+
+/// A value as short JSON text (long ones cut with an ellipsis).
+fn shown(value: &serde_json::Value) -> String {
+    const MAX: usize = 40;
+    let text = value.to_string();
+    match text.char_indices().nth(MAX) {
+        Some((cut, _)) => format!("{}…", &text[..cut]),
+        None => text,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn changed_parameters_are_named_with_both_values() {
+        let mut changes = Vec::new();
+        parameter_changes(
+            "",
+            &json!({"repeats": 3, "external": {"path": "a.csv", "blake3": "00"}, "g": [1, 2]}),
+            &json!({"repeats": 2, "external": {"path": "a.csv", "blake3": "ff"}, "g": [1, 3],
+                    "new": true}),
+            &mut changes,
+        );
+        let text = StaleReason::ParametersChanged(changes).to_string();
+        assert_eq!(
+            text,
+            "parameters changed: external.blake3 \"00\" → \"ff\", g[1] 2 → 3, new absent → \
+             true, repeats 3 → 2"
+        );
+    }
 }

@@ -68,6 +68,21 @@ impl Origin {
     }
 }
 
+/// Most column names a message lists; a wide table (120 metric columns) gets a count instead.
+const NAMES_SHOWN: usize = 12;
+
+/// `a, b, c`, or the first [`NAMES_SHOWN`] and how many more.
+fn shown_names(names: &[&str]) -> String {
+    if names.len() <= NAMES_SHOWN {
+        return names.join(", ");
+    }
+    format!(
+        "{}, … and {} more",
+        names[..NAMES_SHOWN].join(", "),
+        names.len() - NAMES_SHOWN
+    )
+}
+
 /// Why a table could not be read. Rows are numbered as the table's [`Origin`] says.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TableError {
@@ -190,7 +205,7 @@ impl<'a> Table<'a> {
             file: self.file.to_owned(),
             column: column.to_owned(),
             suggestion: did_you_mean(column, names.iter().copied()).map(str::to_owned),
-            found: names.join(", "),
+            found: shown_names(&names),
             origin: self.origin,
         }
     }

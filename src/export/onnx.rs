@@ -1,13 +1,16 @@
 //! A trained classifier as an ONNX model: the forest becomes one ONNX-ML
-//! `TreeEnsembleClassifier` (domain `ai.onnx.ml`, opset 3), fed by a `Concat` of one input per
-//! feature column, named by the model's columns in order, so a robot runs the classifier with
-//! ONNX Runtime (or tract, or any ONNX-ML runtime) and no graspx.
+//! `TreeEnsembleClassifier` (domain `ai.onnx.ml`, opset 3) reading one `[N, F]` input, so a
+//! robot runs the classifier with ONNX Runtime (or tract, or any ONNX-ML runtime) and no graspx.
 //!
-//! The graph: inputs `<column>` (float32, or float64, shape [N, 1] each) → `Concat(axis = 1)` →
-//! `TreeEnsembleClassifier` → outputs `label` (int64 [N], 1 = the model's label holds) and
-//! `probabilities` (float32 [N, 2]: P(not label), P(label)). The model's `metadata_props`
-//! name the columns, the label and the classes. IR version 8 with opsets 17 (default domain)
-//! and `ai.onnx.ml` 3: what ONNX Runtime ≥ 1.10 and tract load.
+//! The graph: input `features` (float32, or float64, shape [N, F]: N rows, a free batch
+//! dimension; F the model's feature columns in the model's order) → `TreeEnsembleClassifier` →
+//! outputs `label` (int64 [N], 1 = the model's label holds) and `probabilities` (float32 [N, 2]:
+//! P(not label), P(label)). That is the layout of every runtime's examples and of skl2onnx: one
+//! tensor per call, filled row by row, rather than one tensor per column. The column order is
+//! in the model's `metadata_props` (`graspx.columns`: a JSON array of the names, so a name may
+//! hold any character) and in the input's doc string; the metadata also names the label and the
+//! classes. IR version 8 with opsets 17 (default domain) and `ai.onnx.ml` 3: what ONNX Runtime
+//! ≥ 1.10 and tract load.
 //!
 //! ## Thresholds and float32
 //! `TreeEnsembleClassifier` compares in float32 (`nodes_values` are floats, and runtimes such
@@ -64,8 +67,10 @@ pub const ML_OPSET: i64 = 3;
 /// Output names.
 pub const LABEL_OUTPUT: &str = "label";
 pub const PROBABILITIES_OUTPUT: &str = "probabilities";
-/// The concatenated [N, features] tensor between the inputs and the classifier.
-const FEATURES_TENSOR: &str = "graspx_features";
+/// The one input: [N, F], the model's feature columns in order.
+pub const FEATURES_INPUT: &str = "features";
+/// The metadata property naming the feature columns, in order (a JSON array).
+pub const COLUMNS_METADATA: &str = "graspx.columns";
 /// The symbolic batch dimension.
 const BATCH: &str = "N";
 
@@ -82,12 +87,7 @@ pub enum Precision {
 
 #[derive(Debug, Error)]
 pub enum ExportError {
-    #[error(
-        "feature column `{column}` has the name of an ONNX output or internal tensor; rename \
-         the column in the training table and train again"
-    )]
-    NameClash { column: String },
-    #[error("feature column `{column}` appears twice; ONNX inputs need distinct names")]
+    #[error("feature column `{column}` appears twice; a model's columns must be distinct")]
     Duplicate { column: String },
 }
 
@@ -105,11 +105,6 @@ impl OnnxExport {
         for (index, column) in model.columns.iter().enumerate() {
             if model.columns[..index].contains(column) {
                 return Err(ExportError::Duplicate {
-                    column: column.clone(),
-                });
-            }
-            if [LABEL_OUTPUT, PROBABILITIES_OUTPUT, FEATURES_TENSOR].contains(&column.as_str()) {
-                return Err(ExportError::NameClash {
                     column: column.clone(),
                 });
             }
@@ -137,7 +132,10 @@ pub fn f32_threshold(t: f64) -> f32 {
 fn model_proto(model: &TrainedClassifier, precision: Precision) -> pb::ModelProto {
     let label = &model.label;
     let metadata = [
-        ("graspx.columns", model.columns.join(",")),
+        (
+            COLUMNS_METADATA,
+            serde_json::to_string(&model.columns).expect("strings serialise"),
+        ),
         ("graspx.label", label.clone()),
         ("graspx.classes", format!("0: not {label}, 1: {label}")),
     ];
@@ -156,11 +154,13 @@ fn model_proto(model: &TrainedClassifier, precision: Precision) -> pb::ModelProt
         producer_name: Some("graspx".into()),
         producer_version: Some(env!("CARGO_PKG_VERSION").into()),
         doc_string: Some(format!(
-            "graspx random forest predicting `{label}` from {} feature columns (one {} [N, 1] \
-             input each, in the model's column order); outputs `{LABEL_OUTPUT}` (1 = {label}) \
-             and `{PROBABILITIES_OUTPUT}` [P(not {label}), P({label})].",
+            "graspx random forest predicting `{label}` from {} feature columns: input \
+             `{FEATURES_INPUT}`, {} [N, {}], one row per grasp, the columns in the order of the \
+             metadata `{COLUMNS_METADATA}`; outputs `{LABEL_OUTPUT}` (1 = {label}) and \
+             `{PROBABILITIES_OUTPUT}` [P(not {label}), P({label})].",
             model.columns.len(),
-            precision.element_name()
+            precision.element_name(),
+            model.columns.len()
         )),
         graph: Some(graph(model, precision)),
         metadata_props: metadata
@@ -192,16 +192,8 @@ impl Precision {
 }
 
 fn graph(model: &TrainedClassifier, precision: Precision) -> pb::GraphProto {
-    let concat = pb::NodeProto {
-        input: model.columns.clone(),
-        output: vec![FEATURES_TENSOR.into()],
-        name: Some("concat_features".into()),
-        op_type: Some("Concat".into()),
-        attribute: vec![int_attribute("axis", 1)],
-        ..Default::default()
-    };
     let classifier = pb::NodeProto {
-        input: vec![FEATURES_TENSOR.into()],
+        input: vec![FEATURES_INPUT.into()],
         output: vec![LABEL_OUTPUT.into(), PROBABILITIES_OUTPUT.into()],
         name: Some("forest".into()),
         op_type: Some("TreeEnsembleClassifier".into()),
@@ -217,14 +209,19 @@ fn graph(model: &TrainedClassifier, precision: Precision) -> pb::GraphProto {
         value: Some(dimension::Value::DimValue(size)),
         ..Default::default()
     };
+    let mut input = tensor_value(
+        FEATURES_INPUT,
+        precision.element(),
+        vec![batch(), fixed(model.columns.len() as i64)],
+    );
+    input.doc_string = Some(format!(
+        "one row per grasp; columns in order: {}",
+        model.columns.join(", ")
+    ));
     pb::GraphProto {
         name: Some("graspx_forest".into()),
-        node: vec![concat, classifier],
-        input: model
-            .columns
-            .iter()
-            .map(|column| tensor_value(column, precision.element(), vec![batch(), fixed(1)]))
-            .collect(),
+        node: vec![classifier],
+        input: vec![input],
         output: vec![
             tensor_value(LABEL_OUTPUT, DataType::Int64, vec![batch()]),
             tensor_value(
@@ -348,13 +345,6 @@ fn attribute(name: &str, kind: AttributeType) -> pb::AttributeProto {
     }
 }
 
-fn int_attribute(name: &str, value: i64) -> pb::AttributeProto {
-    pb::AttributeProto {
-        i: Some(value),
-        ..attribute(name, AttributeType::Int)
-    }
-}
-
 fn ints_attribute(name: &str, values: Vec<i64>) -> pb::AttributeProto {
     pb::AttributeProto {
         ints: values,
@@ -416,21 +406,54 @@ mod tests {
     }
 
     #[test]
-    fn a_column_named_like_an_output_is_refused() {
+    fn one_batch_input_of_every_column_and_the_order_in_the_metadata() {
         use crate::forest::RandomForestParams;
         use ndarray::{Array1, Array2};
-        let records = Array2::from_shape_fn((40, 2), |(i, j)| (i * (j + 1)) as f64);
+        let records = Array2::from_shape_fn((40, 3), |(i, j)| (i * (j + 1)) as f64);
         let targets = Array1::from_shape_fn(40, |i| i % 3 == 0);
         let forest = RandomForestParams::new()
             .trees(2)
             .fit_records(records.view(), targets.view())
             .unwrap();
+        // A column may now be named like an output, or hold a comma.
+        let columns = vec!["b,c".to_owned(), LABEL_OUTPUT.into(), "a".into()];
         let model = TrainedClassifier {
-            columns: vec!["a".into(), LABEL_OUTPUT.into()],
+            columns: columns.clone(),
             label: "ok".into(),
             forest,
         };
-        let error = OnnxExport::new(&model, Precision::Float).unwrap_err();
-        assert!(error.to_string().contains("`label`"), "{error}");
+        let bytes = OnnxExport::new(&model, Precision::Float).unwrap().bytes;
+        let proto = pb::ModelProto::decode(bytes.as_slice()).unwrap();
+        let graph = proto.graph.unwrap();
+        assert_eq!(graph.input.len(), 1);
+        let input = &graph.input[0];
+        assert_eq!(input.name.as_deref(), Some(FEATURES_INPUT));
+        let Some(type_proto::Value::TensorType(tensor)) =
+            input.r#type.as_ref().unwrap().value.as_ref()
+        else {
+            panic!("a tensor input");
+        };
+        let dims: Vec<_> = tensor
+            .shape
+            .as_ref()
+            .unwrap()
+            .dim
+            .iter()
+            .map(|d| d.value.clone())
+            .collect();
+        assert_eq!(
+            dims,
+            [
+                Some(dimension::Value::DimParam(BATCH.into())),
+                Some(dimension::Value::DimValue(3))
+            ]
+        );
+        let metadata = proto
+            .metadata_props
+            .iter()
+            .find(|p| p.key.as_deref() == Some(COLUMNS_METADATA))
+            .unwrap();
+        let named: Vec<String> = serde_json::from_str(metadata.value.as_deref().unwrap()).unwrap();
+        assert_eq!(named, columns);
     }
 }

@@ -74,18 +74,31 @@ impl Manifest {
     /// Reads and validates the manifest at `path` (labelled in messages as the path given).
     pub fn load(path: &Path) -> Result<Manifest, ManifestError> {
         let label = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|error| {
+        let unreadable = |message: String| {
             ManifestError::new(Diagnostic {
                 kind: ErrorKind::Unreadable,
                 file: label.clone(),
                 line: 0,
                 column: 0,
                 key: String::new(),
-                message: format!("cannot read the manifest: {error}"),
+                message,
                 found: None,
                 allowed: None,
                 suggestion: None,
             })
+        };
+        // Only a regular file of bounded size: `/dev/zero` or a FIFO would never end.
+        let bytes = crate::engine::input::read_regular(
+            path,
+            "the manifest",
+            crate::engine::input::MANIFEST_LIMIT,
+        )
+        .map_err(|error| unreadable(error.to_string()))?;
+        let text = String::from_utf8(bytes).map_err(|error| {
+            unreadable(format!(
+                "the manifest is not UTF-8 text (byte {}); give a TOML file",
+                error.utf8_error().valid_up_to()
+            ))
         })?;
         Manifest::from_str(&text, &label)
     }

@@ -130,7 +130,7 @@ pub fn render(
         }
         let mut caption = format!(
             "{}: {} {} {}, attempt {} (episode {episode}); the lift ended as {} (`{}`), the \
-             object's centre at most {:.3} m above the table.",
+             object's centre peaked at {:.3} m above the table.",
             if state.episode.success {
                 "Success"
             } else {

@@ -184,7 +184,10 @@ impl Stage for SimulateStage {
                 chunks.write_chunk(index, &schema, &rows.batches)?;
                 Ok(())
             })?;
-        progress.finish();
+        progress.finish_reusing(
+            store.reused(),
+            "from the attempt cache, .cache/simulate/reuse (`graspx clean --all` removes it)",
+        );
         Ok(())
     }
 

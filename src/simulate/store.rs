@@ -11,6 +11,8 @@
 
 use std::ops::Range;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use arrow::record_batch::RecordBatch;
 use rayon::prelude::*;
@@ -24,6 +26,9 @@ use crate::vocabulary::{Orientation, Shape, Size};
 #[derive(Debug, Clone)]
 pub struct AttemptStore {
     dir: PathBuf,
+    /// Attempts read from the store rather than simulated (for the run's summary: `--force
+    /// simulate` rebuilds the stage from these, and says so).
+    reused: Arc<AtomicU64>,
 }
 
 /// A stored file of attempts `[start, end)`.
@@ -52,7 +57,13 @@ impl AttemptStore {
     pub fn new(root: &Path, physics_key: &str) -> AttemptStore {
         AttemptStore {
             dir: root.join(physics_key),
+            reused: Arc::default(),
         }
+    }
+
+    /// Attempts read from the store so far (by this value and its clones).
+    pub fn reused(&self) -> u64 {
+        self.reused.load(Ordering::Relaxed)
     }
 
     fn config_dir(&self, (shape, size, orientation): (Shape, Size, Orientation)) -> PathBuf {
@@ -133,6 +144,7 @@ impl AttemptStore {
                                 batch.num_rows()
                             );
                         }
+                        self.reused.fetch_add(rows as u64, Ordering::Relaxed);
                         Ok(batch.slice(offset, rows))
                     }
                     Piece::Simulate(wanted) => {

@@ -101,7 +101,14 @@ fn main() {
         lines.push(line);
     }
     // The paper run's output may live in another checkout (read only).
-    let paper = std::env::var_os("GRASPX_SUITE_PAPER_METRICS")
+    let paper_from_env = std::env::var_os("GRASPX_SUITE_PAPER_METRICS");
+    // How the report names it: never this machine's absolute path.
+    let paper_shown = if paper_from_env.is_some() {
+        "the file GRASPX_SUITE_PAPER_METRICS names"
+    } else {
+        "results/paper/metrics.parquet"
+    };
+    let paper = paper_from_env
         .map(std::path::PathBuf::from)
         .unwrap_or_else(|| repo.join("results/paper/metrics.parquet"));
     match experiment_metrics("paper", &paper, PAPER_SEED).filter(|_| settings.includes("paper")) {
@@ -130,11 +137,14 @@ fn main() {
             lines.push(line);
         }
         None => notes.push(format!(
-            "paper metrics: not in the table ({} is not on this machine; the paper run writes it)",
-            paper.display()
+            "paper metrics: not in the table ({paper_shown} is not on this machine; the paper \
+             run writes it)"
         )),
     }
-    notes.push(format!("scikit-learn {version} via `{python}`"));
+    notes.push(format!(
+        "scikit-learn {version} via {}",
+        support::python_shown(&python)
+    ));
     notes.push(format!(
         "load average (1, 5, 15 min) at start: {load_at_start}; at end: {}; {:.0} s in all",
         load_average(),

@@ -118,7 +118,10 @@ fn main() {
                         };
                         their_best = Some(fastest(their_best, row));
                         if !notes.iter().any(|n: &String| n.contains("scikit-learn")) {
-                            notes.push(format!("scikit-learn {version} via `{python}`"));
+                            notes.push(format!(
+                                "scikit-learn {version} via {}",
+                                support::python_shown(&python)
+                            ));
                         }
                     }
                     Err(reason) => sklearn_skipped = Some(reason),

@@ -198,3 +198,16 @@ pub fn sklearn(
         version: value["version"].as_str().unwrap_or("?").to_owned(),
     })
 }
+
+/// The interpreter as a committed report names it: its file name (`python3`, or a venv's
+/// `python` and that it came from GRASPX_PYTHON), never this machine's absolute path.
+pub fn python_shown(python: &str) -> String {
+    let name = Path::new(python)
+        .file_name()
+        .map_or_else(|| python.to_owned(), |n| n.to_string_lossy().into_owned());
+    if std::env::var_os("GRASPX_PYTHON").is_some() {
+        format!("`{name}` (GRASPX_PYTHON)")
+    } else {
+        format!("`{name}`")
+    }
+}
