@@ -419,7 +419,10 @@ fn status_reports_fresh_stale_with_reasons_and_missing() {
         status[3].to_string(),
         "stale (code version changed (1 → 3); input extract changed; input select changed)"
     );
-    assert_eq!(status[1].to_string(), "stale (parameters changed)");
+    assert_eq!(
+        status[1].to_string(),
+        "stale (parameters changed: factor 3.0 → 7.0)"
+    );
 
     run(&setup, dir.path(), all());
     assert_eq!(statuses(&setup, dir.path()), vec![StageStatus::Fresh; 5]);
