@@ -303,7 +303,10 @@ impl SimulateStage {
             })
             .collect::<anyhow::Result<BTreeMap<_, _>>>()?;
         if let Some(bar) = tally.bar() {
-            bar.finish();
+            bar.finish_reusing(
+                store.reused(),
+                "from the attempt cache, .cache/simulate/reuse (`graspx clean --all` removes it)",
+            );
         }
         Ok(costs)
     }
