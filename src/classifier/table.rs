@@ -114,14 +114,10 @@ pub(crate) fn read_batch(path: &Path) -> Result<RecordBatch, ClassifierError> {
         path: path.to_path_buf(),
         reason,
     };
-<<<<<<< HEAD
-    let batch = match path.extension().and_then(|e| e.to_str()) {
-=======
     // Only a regular file of bounded size (not a FIFO, a device, a directory).
     crate::engine::input::open_regular(path, "the table", crate::engine::input::TABLE_LIMIT)
         .map_err(|e| read_error(e.reason()))?;
-    match path.extension().and_then(|e| e.to_str()) {
->>>>>>> reliab-b
+    let batch = match path.extension().and_then(|e| e.to_str()) {
         Some("parquet") => read_parquet(path).map_err(|e| read_error(e.to_string())),
         Some("csv") => {
             let open = || File::open(path).map_err(|e| read_error(e.to_string()));

@@ -4,17 +4,13 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use crate::cli::Failure;
-<<<<<<< HEAD
-use crate::cli::data_files::check_data_files;
-use crate::engine::{Outcome, Pipeline, ProgressFactory, RunOptions, Shard, ShardOutcome, StageId};
-=======
 use std::collections::BTreeSet;
 
+use crate::cli::data_files::check_data_files;
 use crate::engine::{
     CleanOptions, CleanReport, Key, Outcome, Pipeline, ProgressFactory, RunOptions, Shard,
     ShardOutcome, StageId, collect_garbage,
 };
->>>>>>> reliab-b
 use crate::manifest::Manifest;
 use crate::pipeline;
 
@@ -104,14 +100,11 @@ pub fn run_pipeline(
             ),
             (Outcome::Cached, _) => "cached".to_owned(),
         };
-<<<<<<< HEAD
         // Shown where it differs from this run's time: a cached stage, or reused attempts.
         if stage.from_scratch_s > stage.wall_time_s {
             outcome += &format!(" ({:.1} s from scratch)", stage.from_scratch_s);
         }
-=======
         // Rows only for tables: a report or a figure has none to count.
->>>>>>> reliab-b
         let rows: Vec<String> = stage
             .rows
             .iter()

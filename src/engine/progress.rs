@@ -327,50 +327,23 @@ impl StageProgress {
     pub fn finish_reusing(&self, reused: u64, source: &str) {
         // `abandon`, not `finish`: finish would jump the count to the total.
         self.bar.abandon();
-<<<<<<< HEAD
-        if let Some((sink, _)) = &self.log {
-            let counts = self.tally.counts(self.bar.position());
-            sink.line(&closing_line(
-                &self.label,
-                &self.unit,
-                counts,
-                self.tally.started.elapsed(),
-            ));
-=======
-        let elapsed = self.started.elapsed();
-        let position = self.bar.position();
+        let counts = self.tally.counts(self.bar.position());
+        let elapsed = self.tally.started.elapsed();
         let line = if reused > 0 {
             format!(
-                "{}: {position} {} computed in {}, {reused} reused {source}",
+                "{}: {} {} computed in {}, {reused} reused {source}",
                 self.label,
+                counts.position,
                 self.unit,
                 format_duration(elapsed.as_secs_f64()),
-            )
-        } else if position > self.total {
-            // The total was an estimate, passed: no "820/788".
-            format!(
-                "{}: {position} {} done in {} (estimated {}), {}/s",
-                self.label,
-                self.unit,
-                format_duration(elapsed.as_secs_f64()),
-                self.total,
-                format_rate(rate(position.saturating_sub(self.resumed), elapsed)),
             )
         } else {
-            format!(
-                "{}: {position}/{} {} done in {}, {}/s",
-                self.label,
-                self.total,
-                self.unit,
-                format_duration(elapsed.as_secs_f64()),
-                format_rate(rate(position.saturating_sub(self.resumed), elapsed)),
-            )
+            closing_line(&self.label, &self.unit, counts, elapsed)
         };
         match &self.log {
             Some((sink, _)) => sink.line(&line),
             None if reused > 0 => self.bar.println(&line),
             None => {}
->>>>>>> reliab-b
         }
     }
 
@@ -400,6 +373,14 @@ pub fn closing_line(label: &str, unit: &str, counts: Counts, elapsed: Duration) 
     } else {
         String::new()
     };
+    if position > total {
+        // The total was an estimate, passed: no "820/788".
+        return format!(
+            "{label}: {position} {unit} done in {} (estimated {total}), {}/s{from_cache}",
+            format_duration(elapsed.as_secs_f64()),
+            format_rate(counts.rate(elapsed)),
+        );
+    }
     format!(
         "{label}: {position}/{total} {unit} done in {}, {}/s{from_cache}",
         format_duration(elapsed.as_secs_f64()),
