@@ -10,7 +10,8 @@
 //! above its own line, never from its own line's other modules or from below
 //! (`tests/layering.rs` reads this list and checks every `crate::` path in `src/`):
 //!
-//! 1. `geometry`, `stats`, `suggest`: 3-D vectors and rotations; mean ± sd; did-you-mean.
+//! 1. `geometry`, `stats`, `suggest`, `bounded_read`: 3-D vectors and rotations; mean ± sd;
+//!    did-you-mean; reads of user-named files bounded in kind and size.
 //! 2. `vocabulary`: the closed lists of names (shapes, sizes, orientations, metric groups and
 //!    their columns) and the hand's dimensions.
 //! 3. `manifest`, `engine`: what the user asks for; the cached stage engine, which knows no
@@ -29,6 +30,7 @@
 //! 15. `cluster`: the pipeline as Slurm or Kubernetes jobs.
 //! 16. `cli`: the command line.
 
+pub mod bounded_read;
 pub mod classifier;
 pub mod cli;
 pub mod cluster;

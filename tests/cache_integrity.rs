@@ -82,7 +82,10 @@ fn a_truncated_cached_file_is_reported_and_recomputed_never_published() {
             .any(|l| l.starts_with("simulate") && l.ends_with("fresh"))
     );
 
-    let log = String::from_utf8(graspx(dir.path(), &run).stderr).unwrap();
+    // Warnings go to stderr, the run's summary (one line per stage) to stdout.
+    let output = graspx(dir.path(), &run);
+    let log =
+        String::from_utf8(output.stderr).unwrap() + &String::from_utf8(output.stdout).unwrap();
     assert!(
         log.contains(&format!(
             "warning: extract: the stored run is damaged: {} is 100 bytes",

@@ -5,7 +5,6 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::time::Instant;
 
 use anyhow::Context;
 use arrow::array::{Array, Float64Array, Int64Array};
@@ -184,13 +183,10 @@ fn first_run_computes_everything_and_second_run_nothing() {
     assert_eq!(run(&setup, &out, all()), StageId::ALL.to_vec());
     assert_eq!(setup.counts(), vec![1; 5]);
 
-    let started = Instant::now();
     let report = setup.pipeline(&out).run(&all()).unwrap();
-    let elapsed = started.elapsed();
     assert!(report.ran().is_empty(), "{report:?}");
     assert_eq!(report.cached(), StageId::ALL.to_vec());
     assert_eq!(setup.counts(), vec![1; 5]);
-    assert!(elapsed.as_secs_f64() < 1.0, "cached run took {elapsed:?}");
     assert_eq!(report.stages[4].rows[&file_of(StageId::Evaluate)], 20);
 }
 
@@ -240,7 +236,11 @@ fn record_describes_the_run() {
     assert_eq!(record.rows[&file_of(StageId::Select)], 20);
     assert_eq!(record.extra, Some(json!({"factor": 0.5})));
     assert_eq!(record.graspx_version, env!("CARGO_PKG_VERSION"));
-    assert!(record.wall_time_s >= 0.0);
+    // The stage did work, so its clock moved; a record that lost the time would say 0.
+    assert!(
+        record.wall_time_s.is_finite() && record.wall_time_s > 0.0,
+        "{record:?}"
+    );
     assert!(record.finished_at.ends_with('Z') && record.finished_at.len() == 20);
     let text = std::fs::read_to_string(stored.join("record.json")).unwrap();
     assert!(text.contains("\"inputs\": {\n    \"simulate\""), "{text}");

@@ -86,6 +86,27 @@ fn noise() -> Vec<NoiseRow> {
 }
 
 fn check(figure: &Figure) {
+    // Every panel draws something: a figure of empty series would render deterministically too.
+    for panel in &figure.panels {
+        assert!(!panel.series.is_empty(), "{}: no series", panel.title);
+        for series in &panel.series {
+            assert!(
+                !series.points.is_empty(),
+                "{} / {}: no points",
+                panel.title,
+                series.label
+            );
+            assert!(
+                series
+                    .points
+                    .iter()
+                    .all(|(x, y)| x.is_finite() && y.mean.is_finite()),
+                "{} / {}: a point is not finite",
+                panel.title,
+                series.label
+            );
+        }
+    }
     let svg = figure.to_svg().unwrap();
     let png = figure.to_png().unwrap();
     assert_eq!(

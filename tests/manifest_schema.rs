@@ -73,6 +73,6 @@ fn checked_in_schema_is_current() {
     let checked_in = std::fs::read_to_string(path).expect("schemas/manifest.schema.json exists");
     assert!(
         checked_in == json_schema(),
-        "schemas/manifest.schema.json is stale: regenerate it from graspx::manifest::json_schema()"
+        "schemas/manifest.schema.json is stale: regenerate it with `cargo run --release -- schema > schemas/manifest.schema.json`"
     );
 }

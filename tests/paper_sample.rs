@@ -46,7 +46,10 @@ fn a_two_percent_sample_is_near_not_grasping_and_balanced_like_the_paper() {
 
     let (mut recorded, mut successes, mut touching, mut near, mut unstable) = (0, 0, 0, 0, 0);
     let mut by: BTreeMap<String, (usize, usize)> = BTreeMap::new();
+    let target = design.file_target();
     for file in &files {
+        // (attempts, their successes, recorded, recorded failures) of this (shape, size) file.
+        let mut walk = (0usize, 0usize, 0usize, 0usize);
         for batch in &file.batches {
             let kept = typed::<BooleanArray>(batch, "recorded");
             let success = typed::<BooleanArray>(batch, "success");
@@ -55,7 +58,11 @@ fn a_two_percent_sample_is_near_not_grasping_and_balanced_like_the_paper() {
             let shape = typed::<StringArray>(batch, "shape");
             let orientation = typed::<StringArray>(batch, "orientation");
             unstable += typed::<BooleanArray>(batch, "unstable").true_count();
+            walk.0 += batch.num_rows();
+            walk.1 += success.true_count();
             for row in (0..batch.num_rows()).filter(|&row| kept.value(row)) {
+                walk.2 += 1;
+                walk.3 += usize::from(!success.value(row));
                 recorded += 1;
                 successes += usize::from(success.value(row));
                 touching += usize::from(contacts.value(row) > 0);
@@ -70,6 +77,19 @@ fn a_two_percent_sample_is_near_not_grasping_and_balanced_like_the_paper() {
                 }
             }
         }
+        // The reference's balance (data_collection_modified_weight.py:245-255 @ 6e58e23) stops
+        // recording failures at 75 % of the file's target and never drops a success, so a
+        // file's recorded share of successes is at least its natural rate.
+        let (attempts, natural, kept, failures) = walk;
+        assert!(
+            failures as f64 <= 0.75 * target as f64 + 1.0,
+            "{failures} failures recorded of a {target}-row file"
+        );
+        assert!(
+            (kept - failures) as f64 / kept as f64 >= natural as f64 / attempts as f64 - 1e-12,
+            "recorded {} of {kept} successes, natural {natural} of {attempts}",
+            kept - failures
+        );
     }
     let share = |n: usize| n as f64 / recorded as f64;
     let table: Vec<String> = by
@@ -92,11 +112,12 @@ fn a_two_percent_sample_is_near_not_grasping_and_balanced_like_the_paper() {
         share(near) >= 0.90,
         "{near} of {recorded} saved states are near"
     );
-    // The paper records about a quarter of successes; with the common completion this sample
-    // records 30.2 % (natural rate 22 %: the balance records every attempt of a file whose
-    // natural rate is above a quarter), so the bound is the balance's floor to a third.
+    // The paper records 24 % successes (Section III-C), the reference's natural rate under its
+    // one-sided balance. Here the natural rate is higher (the common completion closes every
+    // finger before the lift, and the failed lift runs to the reference's wrist point): this
+    // sample records 37.6 %, so the bound is the balance's floor to its natural-rate ceiling.
     assert!(
-        (0.20..=1.0 / 3.0).contains(&share(successes)),
+        (0.20..=0.45).contains(&share(successes)),
         "recorded positives {:.3}",
         share(successes)
     );

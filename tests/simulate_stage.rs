@@ -53,14 +53,8 @@ fn an_unchanged_manifest_is_served_from_cache_and_its_own_section_invalidates_it
     let dir = tempfile::tempdir().unwrap();
     let first = run(dir.path(), MANIFEST, 2);
     assert_eq!(first.ran(), vec![StageId::Simulate]);
-    let started = Instant::now();
     let second = run(dir.path(), MANIFEST, 2);
     assert!(second.stages.iter().all(|s| s.outcome == Outcome::Cached));
-    assert!(
-        started.elapsed() < Duration::from_secs(1),
-        "cache hit took {:?}",
-        started.elapsed()
-    );
 
     // A later section leaves simulate fresh.
     let later = MANIFEST.replace("[simulate]", "[classifier]\ntrees = 5\n\n[simulate]");

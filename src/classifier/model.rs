@@ -7,8 +7,8 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::error::ClassifierError;
+use crate::bounded_read::{MODEL_LIMIT, read_regular};
 use crate::engine::atomic::write_file_atomic;
-use crate::engine::input::{MODEL_LIMIT, read_regular};
 use crate::forest::RandomForest;
 
 /// A forest with the names of its feature columns and of its label.

@@ -115,7 +115,7 @@ pub(crate) fn read_batch(path: &Path) -> Result<RecordBatch, ClassifierError> {
         reason,
     };
     // Only a regular file of bounded size (not a FIFO, a device, a directory).
-    crate::engine::input::open_regular(path, "the table", crate::engine::input::TABLE_LIMIT)
+    crate::bounded_read::open_regular(path, "the table", crate::bounded_read::TABLE_LIMIT)
         .map_err(|e| read_error(e.reason()))?;
     let batch = match path.extension().and_then(|e| e.to_str()) {
         Some("parquet") => read_parquet(path).map_err(|e| read_error(e.to_string())),

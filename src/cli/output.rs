@@ -12,7 +12,7 @@
 use std::path::{Path, PathBuf};
 
 use super::Failure;
-use crate::engine::input::file_kind;
+use crate::bounded_read::file_kind;
 
 /// Where to write an output, once checked.
 #[derive(Debug, Clone)]

@@ -10,6 +10,7 @@ use linfa::traits::Fit;
 use super::Failure;
 use super::output::OutputFile;
 use crate::classifier::{ClassifierError, FeatureTable, TrainedClassifier, forest_params};
+use crate::forest::ForestError;
 use crate::manifest::{ClassifierSection, MaxFeatures};
 
 #[derive(Debug, clap::Args)]
@@ -24,8 +25,8 @@ pub struct TrainArgs {
     /// columns, often ids such as `trial`, only when named).
     #[arg(long, value_name = "A,B,…", value_delimiter = ',')]
     pub features: Option<Vec<String>>,
-    /// Number of trees.
-    #[arg(long, default_value_t = 20)]
+    /// Number of trees (the manifest's `[classifier] trees` default).
+    #[arg(long, default_value_t = ClassifierSection::default().trees)]
     pub trees: usize,
     /// Features per split: sqrt, log2, all, or a fraction in (0, 1].
     #[arg(long, default_value = "sqrt", value_parser = parse_max_features)]
@@ -52,11 +53,23 @@ fn parse_max_features(text: &str) -> Result<MaxFeatures, String> {
 }
 
 pub fn run(args: &TrainArgs) -> Result<(), Failure> {
-    if args.trees == 0 {
-        return Err(Failure::input(anyhow::anyhow!(
-            "--trees must be at least 1"
-        )));
-    }
+    let section = ClassifierSection {
+        trees: args.trees,
+        max_features: args.max_features,
+        threads: args.threads,
+        ..ClassifierSection::default()
+    };
+    // The forest's own checks, before the table is read: one place says what is in range.
+    forest_params(&section, args.seed)
+        .validate()
+        .map_err(|error| {
+            Failure::input(match error {
+                ForestError::InvalidParameter { name, reason } => {
+                    anyhow::anyhow!("--{}: {reason}", name.replace('_', "-"))
+                }
+                other => other.into(),
+            })
+        })?;
     if args.threads == Some(0) {
         return Err(Failure::input(anyhow::anyhow!(
             "--threads must be at least 1"
@@ -77,12 +90,6 @@ pub fn run(args: &TrainArgs) -> Result<(), Failure> {
             );
         }
     }
-    let section = ClassifierSection {
-        trees: args.trees,
-        max_features: args.max_features,
-        threads: args.threads,
-        ..ClassifierSection::default()
-    };
     let rows = table.records.nrows();
     let labels = table.labels.clone().unwrap_or_default();
     let forest = forest_params(&section, args.seed)

@@ -18,7 +18,7 @@ pub mod table;
 
 pub use error::DatasetError;
 pub use model::{FittedModel, fit_and_score};
-pub use perturb::{Perturbation, column_spans};
+pub use perturb::{Perturbation, column_spans, perturb_columns};
 pub use score::{Confusion, Score};
 pub use seed::{keyed_rng, keyed_seed};
 pub use split::{Split, stratified_split, stratified_split_of};

@@ -7,6 +7,8 @@
 //! other columns share the matrix.
 
 use ndarray::{ArrayView2, ArrayViewMut2};
+
+use super::MetricsTable;
 use rand::Rng;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -40,6 +42,30 @@ impl Perturbation {
             }
         }
     }
+}
+
+/// Level `level` noise on `matrix`, which holds `columns` of `table` in that order: v is
+/// `spans` (per table column, from [`column_spans`] over the training rows), the bounds are the
+/// registry's, and column `c` draws from the stream `column_seed(name of c)`. The one place the
+/// stages that noise metrics (noise, Figure 7) build Equation 3 from a table.
+pub fn perturb_columns(
+    matrix: ArrayViewMut2<f64>,
+    table: &MetricsTable,
+    columns: &[usize],
+    spans: &[f64],
+    level: f64,
+    column_seed: impl Fn(&str) -> u64,
+) {
+    let perturbation = Perturbation {
+        level,
+        spans: columns.iter().map(|&c| spans[c]).collect(),
+        bounds: columns.iter().map(|&c| table.columns[c].range).collect(),
+    };
+    let seeds: Vec<u64> = columns
+        .iter()
+        .map(|&c| column_seed(table.columns[c].name))
+        .collect();
+    perturbation.apply(matrix, &seeds);
 }
 
 /// v per column of `matrix`: max − min over `rows` (0 for no rows).

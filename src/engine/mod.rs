@@ -11,7 +11,6 @@ pub mod chunks;
 pub mod clean;
 pub mod columns;
 pub mod error;
-pub mod input;
 pub mod key;
 pub mod lock;
 pub mod parquet_io;

@@ -321,25 +321,18 @@ impl StageProgress {
         self.finish_reusing(0, "");
     }
 
-    /// Ends the bar, saying that `reused` further units were not computed but read (from
-    /// `source`, e.g. a cache): the closing line then counts them apart from the work done and
-    /// is printed in bar mode too, so a forced stage that reused work says so.
+    /// Ends the bar; when `reused` units were read rather than computed (counted as resumed),
+    /// the closing line names `source` and is printed in bar mode too, so a forced stage that
+    /// reused work says so.
     pub fn finish_reusing(&self, reused: u64, source: &str) {
         // `abandon`, not `finish`: finish would jump the count to the total.
         self.bar.abandon();
         let counts = self.tally.counts(self.bar.position());
         let elapsed = self.tally.started.elapsed();
-        let line = if reused > 0 {
-            format!(
-                "{}: {} {} computed in {}, {reused} reused {source}",
-                self.label,
-                counts.position,
-                self.unit,
-                format_duration(elapsed.as_secs_f64()),
-            )
-        } else {
-            closing_line(&self.label, &self.unit, counts, elapsed)
-        };
+        let mut line = closing_line(&self.label, &self.unit, counts, elapsed);
+        if reused > 0 {
+            line += &format!(" ({source})");
+        }
         match &self.log {
             Some((sink, _)) => sink.line(&line),
             None if reused > 0 => self.bar.println(&line),

@@ -21,9 +21,6 @@ pub enum StageId {
     Evaluate,
 }
 
-/// Below this Jaro–Winkler similarity a typo is too far from every stage to suggest one.
-const SUGGESTION_THRESHOLD: f64 = 0.7;
-
 impl StageId {
     /// Every stage, in pipeline order.
     pub const ALL: [StageId; 5] = [
@@ -52,13 +49,8 @@ impl StageId {
 
     /// The stage whose name is closest to `text`, if any is close enough to be a likely typo.
     pub fn closest(text: &str) -> Option<StageId> {
-        let lowered = text.to_ascii_lowercase();
-        StageId::ALL
-            .into_iter()
-            .map(|stage| (stage, strsim::jaro_winkler(&lowered, stage.name())))
-            .filter(|(_, score)| *score >= SUGGESTION_THRESHOLD)
-            .max_by(|a, b| a.1.total_cmp(&b.1))
-            .map(|(stage, _)| stage)
+        let name = crate::suggest::did_you_mean(text, StageId::ALL.map(StageId::name))?;
+        StageId::ALL.into_iter().find(|stage| stage.name() == name)
     }
 }
 

@@ -22,7 +22,7 @@ use crate::dataset::model::TrainingRows;
 use crate::dataset::score::always_failure_accuracy;
 use crate::dataset::table::gather;
 use crate::dataset::{
-    MetricsTable, Perturbation, Score, column_spans, keyed_rng, keyed_seed, stratified_split,
+    MetricsTable, Score, column_spans, keyed_rng, keyed_seed, perturb_columns, stratified_split,
 };
 use crate::engine::StageProgress;
 use crate::manifest::{ClassifierSection, NoiseSection, SelectSection};
@@ -293,22 +293,19 @@ pub fn evaluate_external(
     for (level, &noise_level) in levels.iter().enumerate() {
         for (repeat, (split, spans)) in splits.iter().enumerate() {
             let mut train = table.gather(&split.train, &union);
-            let perturbation = Perturbation {
-                level: noise_level,
-                spans: union.iter().map(|&c| spans[c]).collect(),
-                bounds: union.iter().map(|&c| table.columns[c].range).collect(),
-            };
-            let noise_seeds: Vec<u64> = union
-                .iter()
-                .map(|&c| {
-                    let column = table.columns[c].name;
+            perturb_columns(
+                train.view_mut(),
+                table,
+                &union,
+                spans,
+                noise_level,
+                |column| {
                     keyed_seed(
                         settings.seed,
                         &[&"evaluate", &"external", &"train", &repeat, &level, &column],
                     )
-                })
-                .collect();
-            perturbation.apply(train.view_mut(), &noise_seeds);
+                },
+            );
             let fit = TrainingRows::new(train.view(), table.labels_of(&split.train));
             drop(train);
             let scored: Vec<(usize, Score, Vec<f64>)> = (0..sets.len())

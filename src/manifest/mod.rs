@@ -95,10 +95,10 @@ impl Manifest {
             })
         };
         // Only a regular file of bounded size: `/dev/zero` or a FIFO would never end.
-        let bytes = crate::engine::input::read_regular(
+        let bytes = crate::bounded_read::read_regular(
             path,
             "the manifest",
-            crate::engine::input::MANIFEST_LIMIT,
+            crate::bounded_read::MANIFEST_LIMIT,
         )
         .map_err(|error| unreadable(error.to_string()))?;
         let text = String::from_utf8(bytes).map_err(|error| {

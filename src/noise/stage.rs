@@ -27,7 +27,8 @@ use crate::classifier::forest_params;
 use crate::dataset::model::{TrainingRows, classifier_parameters, score};
 use crate::dataset::score::always_failure_accuracy;
 use crate::dataset::{
-    MetricsTable, Perturbation, Score, Split, column_spans, keyed_rng, keyed_seed, stratified_split,
+    MetricsTable, Score, Split, column_spans, keyed_rng, keyed_seed, perturb_columns,
+    stratified_split,
 };
 use crate::engine::columns::Artifact;
 use crate::engine::parquet_io::write_parquet_atomic;
@@ -132,21 +133,14 @@ impl NoiseStage {
     ) -> ndarray::Array2<f64> {
         let (index, shared) = repeat;
         let mut matrix = table.gather(rows, columns);
-        let perturbation = Perturbation {
-            level: self.noise.levels()[level],
-            spans: columns.iter().map(|&c| shared.spans[c]).collect(),
-            bounds: columns.iter().map(|&c| table.columns[c].range).collect(),
-        };
-        let seeds: Vec<u64> = columns
-            .iter()
-            .map(|&c| {
-                keyed_seed(
-                    self.seed,
-                    &[&"noise", &part, &index, &level, &table.columns[c].name],
-                )
-            })
-            .collect();
-        perturbation.apply(matrix.view_mut(), &seeds);
+        perturb_columns(
+            matrix.view_mut(),
+            table,
+            columns,
+            &shared.spans,
+            self.noise.levels()[level],
+            |column| keyed_seed(self.seed, &[&"noise", &part, &index, &level, &column]),
+        );
         matrix
     }
 

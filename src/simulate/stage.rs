@@ -305,7 +305,7 @@ impl SimulateStage {
         if let Some(bar) = tally.bar() {
             bar.finish_reusing(
                 store.reused(),
-                "from the attempt cache, .cache/simulate/reuse (`graspx clean --all` removes it)",
+                "the attempt cache: .cache/simulate/reuse; `graspx clean --all` removes it",
             );
         }
         Ok(costs)
