@@ -519,8 +519,9 @@ impl Stage for EvaluateStage {
     ///    headline without the bowls; simulated and recorded attempts in the configuration and
     ///    summary; Figure 6 in distinct colours and markers; Figure 7's Wilson intervals and
     ///    best single forest.
+    /// 8: the saved states' touching and near shares in the summary.
     fn code_version(&self) -> u32 {
-        7
+        8
     }
 
     fn parameters(&self) -> serde_json::Value {
@@ -577,7 +578,10 @@ impl Stage for EvaluateStage {
         let path = ctx.input_file(StageId::Simulate, EPISODES_FILE)?;
         let (batch, file) = (read_parquet(&path)?, path.display().to_string());
         let episodes = engine::Table::new(&file, &batch);
-        let (rates, by_configuration, simulated) = success_rate_tables(&read_attempts(&episodes)?);
+        let (rates, by_configuration, simulated) = success_rate_tables(&read_attempts(
+            &episodes,
+            self.simulate.near_contact_distance,
+        )?);
         for table in [rates, by_configuration] {
             evaluation.tables.insert(table.stem.clone(), table);
         }

@@ -21,15 +21,25 @@ pub struct Attempt {
     /// Recorded and stable: an analysis row.
     pub analysed: bool,
     pub success: bool,
+    /// At the saved state: a finger link touches the object (MuJoCo contacts).
+    pub touching: bool,
+    /// At the saved state: a distal link is within the near-contact distance of the object.
+    pub near: bool,
 }
 
-/// Reads the attempts of `episodes.parquet`.
-pub fn read_attempts(table: &Frame<'_>) -> Result<Vec<Attempt>, TableError> {
+/// Reads the attempts of `episodes.parquet`; a saved state is near when a distal link is within
+/// `near_contact_distance` (m, the manifest's `[simulate]` value) of the object.
+pub fn read_attempts(
+    table: &Frame<'_>,
+    near_contact_distance: f64,
+) -> Result<Vec<Attempt>, TableError> {
     let (shape, size) = (table.strings("shape")?, table.strings("size")?);
     let orientation = table.strings("orientation")?;
     let success = table.bools(crate::dataset::measured::LABEL_COLUMN)?;
     let unstable = table.bools("unstable")?;
     let recorded = table.bools("recorded")?;
+    let finger_contacts = table.u32s("closed.finger_contacts")?;
+    let distal_gap = table.f64s("closed.distal_gap")?;
     (0..table.rows())
         .map(|row| {
             let recorded = recorded.get(row)?;
@@ -40,6 +50,8 @@ pub fn read_attempts(table: &Frame<'_>) -> Result<Vec<Attempt>, TableError> {
                 recorded,
                 analysed: recorded && !unstable.get(row)?,
                 success: success.get(row)?,
+                touching: finger_contacts.get(row)? > 0,
+                near: distal_gap.get(row)? < near_contact_distance,
             })
         })
         .collect()
@@ -53,6 +65,10 @@ pub struct SimulatedCounts {
     pub recorded: usize,
     /// Successes among every simulated attempt.
     pub natural_success_rate: f64,
+    /// Of the analysis rows' saved states: the share with a finger touching the object, and
+    /// with a distal link within 5 cm of it (the paper's "near" and "not yet grasping").
+    pub touching_fraction: f64,
+    pub near_fraction: f64,
 }
 
 #[derive(Default)]
@@ -181,10 +197,16 @@ pub fn success_rate_tables(attempts: &[Attempt]) -> (Table, Table, SimulatedCoun
             })
             .collect(),
     };
+    let analysed_share = |keep: fn(&Attempt) -> bool| {
+        attempts.iter().filter(|a| a.analysed && keep(a)).count() as f64
+            / analysed_total.max(1) as f64
+    };
     let counts = SimulatedCounts {
         simulated: all.attempts,
         recorded: all.recorded,
         natural_success_rate: all.successes as f64 / all.attempts.max(1) as f64,
+        touching_fraction: analysed_share(|a| a.touching),
+        near_fraction: analysed_share(|a| a.near),
     };
     (overview, configurations, counts)
 }
@@ -202,6 +224,8 @@ mod tests {
             recorded,
             analysed: recorded,
             success,
+            touching: success,
+            near: shape == Shape::Box,
         };
         let attempts = [
             attempt(Shape::Box, true, true),
@@ -216,7 +240,10 @@ mod tests {
             SimulatedCounts {
                 simulated: 5,
                 recorded: 3,
-                natural_success_rate: 0.2
+                natural_success_rate: 0.2,
+                // Of the 3 analysis rows: one success (touching), two boxes (near).
+                touching_fraction: 1.0 / 3.0,
+                near_fraction: 2.0 / 3.0,
             }
         );
         let csv = overview.to_csv();
