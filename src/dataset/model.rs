@@ -12,15 +12,30 @@ use super::error::DatasetError;
 use super::score::Score;
 use super::split::Split;
 use super::table::MetricsTable;
+use crate::engine::key::section_key;
 use crate::forest::{QuantisedTable, RandomForest, RandomForestParams};
 use crate::manifest::ClassifierSection;
 
 /// The `[classifier]` section as it enters a stage's cache key: everything but `threads`,
 /// which never changes a result, plus the forest's algorithm version, which does.
 pub fn classifier_parameters(section: &ClassifierSection) -> serde_json::Value {
-    let mut value = serde_json::to_value(section).unwrap_or_default();
+    let mut value = section_key!(
+        section,
+        ClassifierSection {
+            key: [
+                trees,
+                max_features,
+                criterion,
+                max_depth,
+                min_samples_split,
+                min_samples_leaf,
+                class_weight
+            ],
+            // Results do not depend on the thread count.
+            not_in_key: [threads],
+        }
+    );
     if let Some(map) = value.as_object_mut() {
-        map.remove("threads");
         map.insert(
             "forest_algorithm".to_owned(),
             serde_json::Value::from(crate::forest::ALGORITHM_VERSION),
@@ -179,4 +194,30 @@ fn both_classes(part: &'static str, labels: &[bool]) -> Result<(), DatasetError>
         class,
         rows: labels.len(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_classifier_key_is_every_setting_but_the_threads() {
+        let section = ClassifierSection {
+            max_depth: Some(7),
+            threads: Some(3),
+            ..ClassifierSection::default()
+        };
+        let mut expected = serde_json::to_value(&section).unwrap();
+        let map = expected.as_object_mut().unwrap();
+        assert!(map.remove("threads").is_some());
+        map.insert(
+            "forest_algorithm".to_owned(),
+            serde_json::Value::from(crate::forest::ALGORITHM_VERSION),
+        );
+        assert_eq!(classifier_parameters(&section), expected);
+        assert_eq!(
+            classifier_parameters(&section)["max_depth"],
+            serde_json::json!(7)
+        );
+    }
 }

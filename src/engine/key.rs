@@ -24,6 +24,23 @@ use super::canonical_json::canonical_json;
 use super::error::EngineError;
 use super::stage_id::StageId;
 
+/// The part of a manifest section that enters a cache key: the section serialised, keeping the
+/// fields listed under `key` and dropping those under `not_in_key`. Every field of the struct
+/// must be in one of the two lists (the exhaustive pattern does not compile otherwise), so a new
+/// field cannot slip into a key, or stay out of one, unnoticed. Field names are the serialised
+/// names (the sections rename none).
+macro_rules! section_key {
+    ($section:expr, $ty:ident { key: [$($kept:ident),* $(,)?], not_in_key: [$($dropped:ident),* $(,)?] $(,)? }) => {{
+        let $ty { $($kept: _,)* $($dropped: _,)* } = &$section;
+        let mut value = serde_json::to_value(&$section).unwrap_or_default();
+        if let Some(map) = value.as_object_mut() {
+            map.retain(|name, _| [$(stringify!($kept)),*].contains(&name.as_str()));
+        }
+        value
+    }};
+}
+pub(crate) use section_key;
+
 const DOMAIN: &[u8] = b"graspx/stage-key/v1";
 
 /// A 32-byte blake3 content key, shown and serialised as 64 lowercase hex digits.

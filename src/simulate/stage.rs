@@ -19,6 +19,7 @@ use rayon::prelude::*;
 use serde_json::json;
 
 use crate::dataset::measured::{LABEL_COLUMN, MeasuredFile};
+use crate::engine::key::section_key;
 use crate::engine::parquet_io::{read_parquet_with_metadata, write_parquet_atomic};
 use crate::engine::{Chunking, Stage, StageContext, StageId, StageOutput, Table};
 use crate::manifest::Manifest;
@@ -115,20 +116,49 @@ impl SimulateStage {
     /// What a single attempt depends on: the seed, the code and every physics setting, not the
     /// design's lists, attempt counts, chunking or balance.
     fn physics(&self) -> serde_json::Value {
-        let mut section = serde_json::to_value(&self.section).unwrap_or_default();
-        if let Some(map) = section.as_object_mut() {
-            for design_only in [
-                "shapes",
-                "sizes",
-                "orientations",
-                "attempts_per_configuration",
-                "chunk_size",
-                "balance",
-                "replay",
-            ] {
-                map.remove(design_only);
+        let section = section_key!(
+            self.section,
+            SimulateSection {
+                key: [
+                    timestep,
+                    finger_start_duration,
+                    finger_start_duration_bowls,
+                    settle_duration,
+                    close_duration,
+                    grasp_duration,
+                    completion,
+                    completion_speed,
+                    completion_ends_at_rest,
+                    rest_finger_speed,
+                    rest_object_speed,
+                    rest_duration,
+                    random_motion_fraction,
+                    closing_speed,
+                    random_motion_speed,
+                    lift_speed,
+                    lift_finger_speed,
+                    lift_duration,
+                    success_height,
+                    lift_end_height,
+                    end_when_decided,
+                    tilt_noise_sigma,
+                    tilt_noise_clip,
+                    object_offset,
+                    near_contact_distance,
+                    start_clearance
+                ],
+                // Which attempts, how many and which are recorded: not how one attempt goes.
+                not_in_key: [
+                    shapes,
+                    sizes,
+                    orientations,
+                    attempts_per_configuration,
+                    chunk_size,
+                    balance,
+                    replay
+                ],
             }
-        }
+        );
         json!({ "code_version": CODE_VERSION, "seed": self.seed, "physics": section })
     }
 
@@ -162,11 +192,47 @@ impl Stage for SimulateStage {
     }
 
     fn parameters(&self) -> serde_json::Value {
-        let mut section = serde_json::to_value(&self.section).unwrap_or_default();
-        if let Some(map) = section.as_object_mut() {
-            // How the work is cut changes no value.
-            map.remove("chunk_size");
-        }
+        let section = section_key!(
+            self.section,
+            SimulateSection {
+                key: [
+                    shapes,
+                    sizes,
+                    orientations,
+                    attempts_per_configuration,
+                    timestep,
+                    finger_start_duration,
+                    finger_start_duration_bowls,
+                    settle_duration,
+                    close_duration,
+                    grasp_duration,
+                    completion,
+                    completion_speed,
+                    completion_ends_at_rest,
+                    rest_finger_speed,
+                    rest_object_speed,
+                    rest_duration,
+                    random_motion_fraction,
+                    closing_speed,
+                    random_motion_speed,
+                    lift_speed,
+                    lift_finger_speed,
+                    lift_duration,
+                    success_height,
+                    lift_end_height,
+                    end_when_decided,
+                    tilt_noise_sigma,
+                    tilt_noise_clip,
+                    object_offset,
+                    near_contact_distance,
+                    start_clearance,
+                    balance,
+                    replay
+                ],
+                // How the work is cut changes no value.
+                not_in_key: [chunk_size],
+            }
+        );
         json!({
             "seed": self.seed,
             "simulate": section,
@@ -379,4 +445,39 @@ fn summarise(path: &std::path::Path) -> anyhow::Result<Summary> {
         summary.unstable += u64::from(unstable.get(row)?);
     }
     Ok(summary)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The keys are the section minus what their lists leave out, field for field: every
+    /// serialised field is named in a list (none is lost to a renamed field).
+    #[test]
+    fn the_keys_are_the_section_minus_the_fields_left_out() {
+        let manifest = Manifest::from_str("[experiment]\nname = \"keys\"\n", "keys.toml").unwrap();
+        let stage = SimulateStage::new(&manifest);
+        let section = serde_json::to_value(&stage.section).unwrap();
+        let without = |dropped: &[&str]| {
+            let mut value = section.clone();
+            for name in dropped {
+                assert!(
+                    value.as_object_mut().unwrap().remove(*name).is_some(),
+                    "{name}"
+                );
+            }
+            value
+        };
+        assert_eq!(stage.parameters()["simulate"], without(&["chunk_size"]));
+        let design_only = [
+            "shapes",
+            "sizes",
+            "orientations",
+            "attempts_per_configuration",
+            "chunk_size",
+            "balance",
+            "replay",
+        ];
+        assert_eq!(stage.physics()["physics"], without(&design_only));
+    }
 }
