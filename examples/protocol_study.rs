@@ -21,6 +21,7 @@ use ndarray::{Array1, Array2};
 
 struct Run {
     name: String,
+    dir: std::path::PathBuf,
     natural: (u64, u64),
     recorded: (u64, u64),
     /// Per recorded row: the metric columns by name, the commanded speeds, the label.
@@ -97,6 +98,7 @@ fn load(dir: &Path) -> Run {
         .unwrap_or(serde_json::Value::Null);
     Run {
         name: dir.file_name().unwrap().to_string_lossy().into_owned(),
+        dir: dir.to_path_buf(),
         natural,
         recorded: recorded_counts,
         metrics,
@@ -160,6 +162,26 @@ fn auc(run: &Run, x: &Array2<f64>) -> f64 {
     total / 5.0
 }
 
+/// The groups of `selection` ("With rangefinders" or "Without rangefinders") that were in the
+/// 3-group set of at least one search seed, as `group (k of n)`, from the run's
+/// `tables/survival.csv`.
+fn survivors(run: &Run, selection: &str) -> String {
+    let path = run.dir.join("tables/survival.csv");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return format!("no {}", path.display());
+    };
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).expect(name);
+    let (run_at, group_at, reduced_at) = (column("run"), column("group"), column("in_reduced"));
+    let kept: Vec<String> = lines
+        .map(|line| line.split(',').collect::<Vec<_>>())
+        .filter(|cells| cells[run_at] == selection && !cells[reduced_at].starts_with("0 of"))
+        .map(|cells| format!("{} ({})", cells[group_at], cells[reduced_at]))
+        .collect();
+    kept.join(", ")
+}
+
 fn pct(n: (u64, u64)) -> String {
     format!(
         "{:.1} % ({} of {})",
@@ -211,6 +233,17 @@ fn main() {
         };
         println!(
             "| backward elimination, {set} (search seed 0) | {} | {} |",
+            cell(&runs[0]),
+            cell(&runs[1])
+        );
+    }
+    // Over every search seed: the groups that reached each run's 3-group set, with how often
+    // (the evaluate stage's survival table).
+    for selection in ["With rangefinders", "Without rangefinders"] {
+        let cell = |run: &Run| survivors(run, selection);
+        println!(
+            "| in the 3-group set over all search seeds, {} | {} | {} |",
+            selection.to_lowercase(),
             cell(&runs[0]),
             cell(&runs[1])
         );
