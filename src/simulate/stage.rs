@@ -38,6 +38,60 @@ pub const EPISODES_FILE: &str = "episodes.parquet";
 /// The stage's code version; part of both the stage key and the attempt cache's key.
 const CODE_VERSION: u32 = 5;
 
+/// The simulate section's two keys from one classification of its fields: `physics` (how one
+/// attempt goes: the attempt cache's key), `design` (which attempts, how many, which are
+/// recorded) and `neither` (how the work is cut). The stage key holds physics and design.
+macro_rules! simulate_keys {
+    (physics: [$($p:ident),* $(,)?], design: [$($d:ident),* $(,)?], neither: [$($n:ident),* $(,)?] $(,)?) => {
+        fn physics_section(section: &SimulateSection) -> serde_json::Value {
+            section_key!(
+                *section,
+                SimulateSection { key: [$($p),*], not_in_key: [$($d,)* $($n),*] }
+            )
+        }
+
+        fn parameters_section(section: &SimulateSection) -> serde_json::Value {
+            section_key!(
+                *section,
+                SimulateSection { key: [$($p,)* $($d),*], not_in_key: [$($n),*] }
+            )
+        }
+    };
+}
+
+simulate_keys!(
+    physics: [
+        timestep,
+        finger_start_duration,
+        finger_start_duration_bowls,
+        settle_duration,
+        close_duration,
+        grasp_duration,
+        completion,
+        completion_speed,
+        completion_ends_at_rest,
+        rest_finger_speed,
+        rest_object_speed,
+        rest_duration,
+        random_motion_fraction,
+        closing_speed,
+        random_motion_speed,
+        lift_speed,
+        lift_finger_speed,
+        lift_duration,
+        success_height,
+        lift_end_height,
+        end_when_decided,
+        tilt_noise_sigma,
+        tilt_noise_clip,
+        object_offset,
+        near_contact_distance,
+        start_clearance,
+    ],
+    design: [shapes, sizes, orientations, attempts_per_configuration, balance, replay],
+    neither: [chunk_size],
+);
+
 /// The simulate stage of one experiment.
 pub struct SimulateStage {
     pub seed: u64,
@@ -116,49 +170,7 @@ impl SimulateStage {
     /// What a single attempt depends on: the seed, the code and every physics setting, not the
     /// design's lists, attempt counts, chunking or balance.
     fn physics(&self) -> serde_json::Value {
-        let section = section_key!(
-            self.section,
-            SimulateSection {
-                key: [
-                    timestep,
-                    finger_start_duration,
-                    finger_start_duration_bowls,
-                    settle_duration,
-                    close_duration,
-                    grasp_duration,
-                    completion,
-                    completion_speed,
-                    completion_ends_at_rest,
-                    rest_finger_speed,
-                    rest_object_speed,
-                    rest_duration,
-                    random_motion_fraction,
-                    closing_speed,
-                    random_motion_speed,
-                    lift_speed,
-                    lift_finger_speed,
-                    lift_duration,
-                    success_height,
-                    lift_end_height,
-                    end_when_decided,
-                    tilt_noise_sigma,
-                    tilt_noise_clip,
-                    object_offset,
-                    near_contact_distance,
-                    start_clearance
-                ],
-                // Which attempts, how many and which are recorded: not how one attempt goes.
-                not_in_key: [
-                    shapes,
-                    sizes,
-                    orientations,
-                    attempts_per_configuration,
-                    chunk_size,
-                    balance,
-                    replay
-                ],
-            }
-        );
+        let section = physics_section(&self.section);
         json!({ "code_version": CODE_VERSION, "seed": self.seed, "physics": section })
     }
 
@@ -192,47 +204,7 @@ impl Stage for SimulateStage {
     }
 
     fn parameters(&self) -> serde_json::Value {
-        let section = section_key!(
-            self.section,
-            SimulateSection {
-                key: [
-                    shapes,
-                    sizes,
-                    orientations,
-                    attempts_per_configuration,
-                    timestep,
-                    finger_start_duration,
-                    finger_start_duration_bowls,
-                    settle_duration,
-                    close_duration,
-                    grasp_duration,
-                    completion,
-                    completion_speed,
-                    completion_ends_at_rest,
-                    rest_finger_speed,
-                    rest_object_speed,
-                    rest_duration,
-                    random_motion_fraction,
-                    closing_speed,
-                    random_motion_speed,
-                    lift_speed,
-                    lift_finger_speed,
-                    lift_duration,
-                    success_height,
-                    lift_end_height,
-                    end_when_decided,
-                    tilt_noise_sigma,
-                    tilt_noise_clip,
-                    object_offset,
-                    near_contact_distance,
-                    start_clearance,
-                    balance,
-                    replay
-                ],
-                // How the work is cut changes no value.
-                not_in_key: [chunk_size],
-            }
-        );
+        let section = parameters_section(&self.section);
         json!({
             "seed": self.seed,
             "simulate": section,
