@@ -341,8 +341,9 @@ impl SimulateStage {
             })
             .collect::<anyhow::Result<BTreeMap<_, _>>>()?;
         if let Some(bar) = tally.bar() {
+            // The attempts the tally counted as loaded are the ones read from the store.
             bar.finish_reusing(
-                store.reused(),
+                bar.resumed(),
                 "the attempt cache: .cache/simulate/reuse; `graspx clean --all` removes it",
             );
         }

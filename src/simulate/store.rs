@@ -17,8 +17,6 @@
 use std::collections::BTreeMap;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
-use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 use arrow::record_batch::RecordBatch;
@@ -67,9 +65,6 @@ pub struct Attempts {
 #[derive(Debug, Clone)]
 pub struct AttemptStore {
     dir: PathBuf,
-    /// Attempts read from the store rather than simulated (for the run's summary: `--force
-    /// simulate` rebuilds the stage from these, and says so).
-    reused: Arc<AtomicU64>,
 }
 
 /// A stored file of attempts `[start, end)`.
@@ -98,13 +93,7 @@ impl AttemptStore {
     pub fn new(root: &Path, physics_key: &str) -> AttemptStore {
         AttemptStore {
             dir: root.join(physics_key),
-            reused: Arc::default(),
         }
-    }
-
-    /// Attempts read from the store so far (by this value and its clones).
-    pub fn reused(&self) -> u64 {
-        self.reused.load(Ordering::Relaxed)
     }
 
     fn config_dir(&self, (shape, size, orientation): (Shape, Size, Orientation)) -> PathBuf {
@@ -200,7 +189,6 @@ impl AttemptStore {
                             },
                         };
                         tally.loaded(stored);
-                        self.reused.fetch_add(stored, Ordering::Relaxed);
                         Ok(Attempts {
                             batch,
                             cost,
