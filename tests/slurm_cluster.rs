@@ -312,7 +312,7 @@ fn a_killed_task_resubmitted_alone_completes_the_merge_to_the_single_machine_byt
     assert_eq!(refused.status.code(), Some(2), "{}", text(&refused));
     let message = text(&refused);
     assert!(
-        message.contains("`graspx run MANIFEST --shard 2/4`")
+        message.contains("`graspx run m.toml --shard 2/4`")
             && message.contains("`sbatch --array=2 simulate.sbatch`")
             && message.contains(&format!("{} of its 24 chunks are missing", 6 - kept.len())),
         "{message}"
