@@ -4,7 +4,9 @@
 //! the damaged file, and publishes the same bytes as before.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+
+mod support;
+use support::graspx_ok;
 
 const MANIFEST: &str = r#"
 [experiment]
@@ -18,20 +20,6 @@ sizes = ["medium"]
 orientations = ["normal", "rotated"]
 attempts_per_configuration = 3
 "#;
-
-fn graspx(dir: &Path, args: &[&str]) -> Output {
-    let output = Command::new(env!("CARGO_BIN_EXE_graspx"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap();
-    assert!(
-        output.status.success(),
-        "graspx {args:?}: {}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    output
-}
 
 /// The one stored `metrics.parquet` under `.cache/extract/<key>/`.
 fn stored_metrics(out: &Path) -> PathBuf {
@@ -49,7 +37,7 @@ fn a_truncated_cached_file_is_reported_and_recomputed_never_published() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("m.toml"), MANIFEST).unwrap();
     let run = ["run", "m.toml", "--until", "extract", "--jobs", "2"];
-    graspx(dir.path(), &run);
+    graspx_ok(dir.path(), &run);
     let out = dir.path().join("out");
     let original = std::fs::read(out.join("metrics.parquet")).unwrap();
 
@@ -65,7 +53,7 @@ fn a_truncated_cached_file_is_reported_and_recomputed_never_published() {
         .set_len(100)
         .unwrap();
 
-    let status = String::from_utf8(graspx(dir.path(), &["status", "m.toml"]).stdout).unwrap();
+    let status = String::from_utf8(graspx_ok(dir.path(), &["status", "m.toml"]).stdout).unwrap();
     let extract = status
         .lines()
         .find(|l| l.starts_with("extract"))
@@ -83,7 +71,7 @@ fn a_truncated_cached_file_is_reported_and_recomputed_never_published() {
     );
 
     // Warnings go to stderr, the run's summary (one line per stage) to stdout.
-    let output = graspx(dir.path(), &run);
+    let output = graspx_ok(dir.path(), &run);
     let log =
         String::from_utf8(output.stderr).unwrap() + &String::from_utf8(output.stdout).unwrap();
     assert!(
@@ -114,7 +102,7 @@ fn a_removed_or_rewritten_cached_file_is_reported_and_recomputed_to_the_same_byt
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("m.toml"), MANIFEST).unwrap();
     let run = ["run", "m.toml", "--until", "extract", "--jobs", "2"];
-    graspx(dir.path(), &run);
+    graspx_ok(dir.path(), &run);
     let out = dir.path().join("out");
     let original = std::fs::read(out.join("metrics.parquet")).unwrap();
     for damage in ["removed", "rewritten"] {
@@ -136,7 +124,8 @@ fn a_removed_or_rewritten_cached_file_is_reported_and_recomputed_to_the_same_byt
             std::fs::remove_file(&stored).unwrap();
             std::fs::write(&stored, &bytes).unwrap();
         }
-        let status = String::from_utf8(graspx(dir.path(), &["status", "m.toml"]).stdout).unwrap();
+        let status =
+            String::from_utf8(graspx_ok(dir.path(), &["status", "m.toml"]).stdout).unwrap();
         let extract = status
             .lines()
             .find(|l| l.starts_with("extract"))
@@ -145,7 +134,7 @@ fn a_removed_or_rewritten_cached_file_is_reported_and_recomputed_to_the_same_byt
             extract.contains("corrupt (") && extract.contains(&stored.display().to_string()),
             "{damage}: {status}"
         );
-        let log = String::from_utf8(graspx(dir.path(), &run).stderr).unwrap();
+        let log = String::from_utf8(graspx_ok(dir.path(), &run).stderr).unwrap();
         assert!(
             log.contains("the stored run is damaged") && log.contains("metrics.parquet"),
             "{damage}: {log}"

@@ -5,28 +5,10 @@
 //! `run --help` and `completions` say what a user looks for. Every bad file is made here.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
-fn graspx(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_graspx"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
-}
-
-/// Runs `args`, asserts the exit code and that stderr says `says`; returns stderr.
-fn expect(dir: &Path, args: &[&str], code: i32, says: &str) -> String {
-    let output = graspx(dir, args);
-    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
-    assert_eq!(
-        output.status.code(),
-        Some(code),
-        "graspx {args:?}: {stderr}"
-    );
-    assert!(stderr.contains(says), "graspx {args:?}: {stderr}");
-    stderr
-}
+mod support;
+use support::{graspx, graspx_exits};
 
 /// A table with columns a, b and label `ok`, and a model trained on it.
 fn table_and_model(dir: &Path) -> (PathBuf, PathBuf) {
@@ -37,7 +19,7 @@ fn table_and_model(dir: &Path) -> (PathBuf, PathBuf) {
     let table = dir.join("t.csv");
     std::fs::write(&table, csv).unwrap();
     let model = dir.join("m.json");
-    expect(
+    graspx_exits(
         dir,
         &[
             "train", "--input", "t.csv", "--label", "ok", "--trees", "3", "--output", "m.json",
@@ -61,7 +43,7 @@ fn an_output_that_is_an_input_or_not_a_regular_file_is_refused() {
     let model_bytes = std::fs::read(&model).unwrap();
     let table_bytes = std::fs::read(&table).unwrap();
 
-    expect(
+    graspx_exits(
         d,
         &["export", "--model", "m.json", "--output", "m.json"],
         2,
@@ -72,7 +54,7 @@ fn an_output_that_is_an_input_or_not_a_regular_file_is_refused() {
         model_bytes,
         "the model survives"
     );
-    expect(
+    graspx_exits(
         d,
         &[
             "predict", "--model", "m.json", "--input", "t.csv", "--output", "t.csv",
@@ -87,7 +69,7 @@ fn an_output_that_is_an_input_or_not_a_regular_file_is_refused() {
     );
     // A hard link is the same file under another name.
     std::fs::hard_link(&table, d.join("same.csv")).unwrap();
-    expect(
+    graspx_exits(
         d,
         &[
             "predict", "--model", "m.json", "--input", "t.csv", "--output", "same.csv",
@@ -95,7 +77,7 @@ fn an_output_that_is_an_input_or_not_a_regular_file_is_refused() {
         2,
         "is the input --input t.csv",
     );
-    expect(
+    graspx_exits(
         d,
         &[
             "train", "--input", "t.csv", "--label", "ok", "--output", "t.csv",
@@ -105,14 +87,14 @@ fn an_output_that_is_an_input_or_not_a_regular_file_is_refused() {
     );
 
     mkfifo(&d.join("pipe.onnx"));
-    expect(
+    graspx_exits(
         d,
         &["export", "--model", "m.json", "--output", "pipe.onnx"],
         2,
         "is a FIFO (named pipe); graspx replaces only regular files",
     );
     std::fs::create_dir(d.join("folder.csv")).unwrap();
-    expect(
+    graspx_exits(
         d,
         &[
             "predict",
@@ -136,7 +118,7 @@ fn a_symlink_is_written_through_and_a_new_folder_is_named() {
     table_and_model(d);
     std::fs::write(d.join("target.csv"), "old\n").unwrap();
     std::os::unix::fs::symlink("target.csv", d.join("link.csv")).unwrap();
-    expect(
+    graspx_exits(
         d,
         &[
             "predict", "--model", "m.json", "--input", "t.csv", "--output", "link.csv",
@@ -156,7 +138,7 @@ fn a_symlink_is_written_through_and_a_new_folder_is_named() {
     assert_eq!(written.lines().count(), 41);
 
     std::os::unix::fs::symlink("nowhere.csv", d.join("dangling.csv")).unwrap();
-    expect(
+    graspx_exits(
         d,
         &[
             "predict",
@@ -171,7 +153,7 @@ fn a_symlink_is_written_through_and_a_new_folder_is_named() {
         "a symbolic link to nothing",
     );
 
-    expect(
+    graspx_exits(
         d,
         &["export", "--model", "m.json", "--output", "new/sub/m.onnx"],
         0,
@@ -192,14 +174,14 @@ fn jobs_shards_and_unbounded_inputs_are_refused() {
     let cores = std::thread::available_parallelism().unwrap().get();
     let limit = (4 * cores).to_string();
     let above = (4 * cores + 1).to_string();
-    expect(
+    graspx_exits(
         d,
         &["run", "m.toml", "--jobs", "100000"],
         2,
         &format!("give at most {limit}"),
     );
-    expect(d, &["merge", "m.toml", "--jobs", &above], 2, "4 per core");
-    expect(
+    graspx_exits(d, &["merge", "m.toml", "--jobs", &above], 2, "4 per core");
+    graspx_exits(
         d,
         &[
             "train",
@@ -215,13 +197,13 @@ fn jobs_shards_and_unbounded_inputs_are_refused() {
         2,
         "4 per core",
     );
-    expect(
+    graspx_exits(
         d,
         &["run", "m.toml", "--shard", "0/1000000000000"],
         2,
         "more than the 9999",
     );
-    expect(
+    graspx_exits(
         d,
         &["submit", "slurm", "m.toml", "--shards", "1000000"],
         2,
@@ -229,13 +211,13 @@ fn jobs_shards_and_unbounded_inputs_are_refused() {
     );
     assert!(!d.join("out").exists(), "nothing ran");
 
-    expect(d, &["validate", "/dev/zero"], 2, "a character device");
+    graspx_exits(d, &["validate", "/dev/zero"], 2, "a character device");
     mkfifo(&d.join("fifo.toml"));
-    expect(d, &["validate", "fifo.toml"], 2, "a FIFO (named pipe)");
-    expect(d, &["status", "."], 2, "a directory");
+    graspx_exits(d, &["validate", "fifo.toml"], 2, "a FIFO (named pipe)");
+    graspx_exits(d, &["status", "."], 2, "a directory");
     let big = format!("# {}\n", "x".repeat(1 << 20));
     std::fs::write(d.join("big.toml"), big).unwrap();
-    expect(
+    graspx_exits(
         d,
         &["validate", "big.toml"],
         2,
@@ -244,14 +226,14 @@ fn jobs_shards_and_unbounded_inputs_are_refused() {
 
     table_and_model(d);
     mkfifo(&d.join("fifo.csv"));
-    expect(
+    graspx_exits(
         d,
         &["predict", "--model", "m.json", "--input", "fifo.csv"],
         2,
         "a FIFO",
     );
     mkfifo(&d.join("fifo.json"));
-    expect(
+    graspx_exits(
         d,
         &["predict", "--model", "fifo.json", "--input", "t.csv"],
         2,
@@ -264,14 +246,14 @@ fn model_and_table_messages_say_what_is_wrong() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     table_and_model(d);
-    expect(
+    graspx_exits(
         d,
         &["export", "--model", "m.json", "--output", "m.onnx"],
         0,
         "wrote m.onnx",
     );
     // An ONNX file given as the model: not "cannot read the table".
-    let stderr = expect(
+    let stderr = graspx_exits(
         d,
         &["export", "--model", "m.onnx", "--output", "again.onnx"],
         2,
@@ -285,7 +267,7 @@ fn model_and_table_messages_say_what_is_wrong() {
     let mut broken = model.clone();
     broken["columns"] = serde_json::json!(5);
     std::fs::write(d.join("broken.json"), serde_json::to_vec(&broken).unwrap()).unwrap();
-    let stderr = expect(
+    let stderr = graspx_exits(
         d,
         &["predict", "--model", "broken.json", "--input", "t.csv"],
         2,
@@ -301,7 +283,7 @@ fn model_and_table_messages_say_what_is_wrong() {
     csv.push_str(&vec!["1.0"; 31].join(","));
     csv.push('\n');
     std::fs::write(d.join("wide.csv"), csv).unwrap();
-    let stderr = expect(
+    let stderr = graspx_exits(
         d,
         &["predict", "--model", "m.json", "--input", "wide.csv"],
         2,
@@ -334,5 +316,5 @@ fn version_help_and_completions_say_what_a_user_looks_for() {
         "{}",
         &script[..200.min(script.len())]
     );
-    expect(d, &["completions", "tcsh"], 2, "invalid value");
+    graspx_exits(d, &["completions", "tcsh"], 2, "invalid value");
 }

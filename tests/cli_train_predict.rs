@@ -4,7 +4,7 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 use std::sync::Arc;
 
 use arrow::array::{BooleanArray, Float64Array, Int64Array, RecordBatch};
@@ -12,11 +12,11 @@ use arrow::datatypes::{DataType, Field, Schema};
 use graspx::classifier::{FeatureTable, TrainedClassifier};
 use graspx::engine::parquet_io::{read_parquet, write_parquet_atomic};
 
+mod support;
+
+/// `graspx args` in the test's directory, whatever its exit status.
 fn graspx(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_graspx"))
-        .args(args)
-        .output()
-        .expect("graspx runs")
+    support::graspx(Path::new("."), args)
 }
 
 fn stderr(output: &Output) -> String {

@@ -24,16 +24,7 @@ use tract_onnx::prelude::*;
 const TOLERANCE: f64 = 1e-6;
 
 fn graspx(args: &[&str]) -> Output {
-    let output = Command::new(env!("CARGO_BIN_EXE_graspx"))
-        .args(args)
-        .output()
-        .expect("graspx runs");
-    assert!(
-        output.status.success(),
-        "graspx {args:?}: {}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    output
+    support::graspx_ok(Path::new("."), args)
 }
 
 fn path_str(path: &Path) -> &str {

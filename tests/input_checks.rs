@@ -10,7 +10,6 @@
 //! - 8: `train` takes Float64 columns by default and says which, leaving out integer ids.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 use std::sync::Arc;
 
 use arrow::array::{ArrayRef, Float64Array, RecordBatch};
@@ -22,25 +21,8 @@ use graspx::manifest::{Manifest, PROJECT_MARKER};
 use graspx::simulate::replay::{ReplayOutcome, read_start_poses};
 use graspx::vocabulary::{Shape, Size};
 
-fn graspx(cwd: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_graspx"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .unwrap()
-}
-
-/// Runs `graspx` and returns its stderr, asserting the exit code.
-fn exits(cwd: &Path, args: &[&str], code: i32) -> String {
-    let output = graspx(cwd, args);
-    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
-    assert_eq!(
-        output.status.code(),
-        Some(code),
-        "graspx {args:?}: {stderr}"
-    );
-    stderr
-}
+mod support;
+use support::{graspx, graspx_exits};
 
 /// A project folder (marked as the root) with `data/` and `experiments/`.
 fn project() -> (tempfile::TempDir, PathBuf) {
@@ -86,18 +68,18 @@ fn every_data_file_fault_exits_2_before_any_stage_naming_both_files_lines() {
     let data = root.join("data/ext.csv");
 
     // The committed code accepted this manifest: the file is missing.
-    let error = exits(&root, &["validate", m], 2);
+    let error = graspx_exits(&root, &["validate", m], 2, "");
     assert!(
         error.contains("m.toml:5:") && error.contains("(key evaluate.external_dataset)"),
         "{error}"
     );
     assert!(error.contains("project root"), "{error}");
     // `run` stops before the first stage: nothing is written.
-    exits(&root, &["run", m], 2);
+    graspx_exits(&root, &["run", m], 2, "");
     assert!(!root.join("results/checks").exists());
 
     std::fs::write(&data, EXTERNAL).unwrap();
-    exits(&root, &["validate", m], 0);
+    graspx_exits(&root, &["validate", m], 0, "");
 
     // (file content, what the message says, the data file's line)
     let cases: [(&str, &str, Option<usize>); 8] = [
@@ -136,7 +118,7 @@ fn every_data_file_fault_exits_2_before_any_stage_naming_both_files_lines() {
     ];
     for (text, says, line) in cases {
         std::fs::write(&data, text).unwrap();
-        let error = exits(&root, &["validate", m], 2);
+        let error = graspx_exits(&root, &["validate", m], 2, "");
         assert!(error.contains("(key evaluate.external_dataset)"), "{error}");
         assert!(error.contains(says), "{text:?}: {error}");
         if let Some(line) = line {
@@ -149,19 +131,19 @@ fn every_data_file_fault_exits_2_before_any_stage_naming_both_files_lines() {
         "note,shape,size,success,obj_pos.x\n\"two\nlines\",box,large,true,0.1\n,box,large,false,x\n",
     )
     .unwrap();
-    let error = exits(&root, &["run", m], 2);
+    let error = graspx_exits(&root, &["run", m], 2, "");
     assert!(error.contains("found: line 4: "), "{error}");
     assert!(error.contains("row 2"), "{error}");
 
     // A CSV named .parquet.
     std::fs::write(root.join("data/ext.parquet"), EXTERNAL).unwrap();
     let manifest = external_manifest(&root, "data/ext.parquet");
-    let error = exits(&root, &["validate", manifest.to_str().unwrap()], 2);
+    let error = graspx_exits(&root, &["validate", manifest.to_str().unwrap()], 2, "");
     assert!(error.contains("ext.parquet"), "{error}");
 
     // The replay dataset is checked the same way, before the simulation that used to come first.
     let replay = replay_manifest(&root);
-    let error = exits(&root, &["run", replay.to_str().unwrap()], 2);
+    let error = graspx_exits(&root, &["run", replay.to_str().unwrap()], 2, "");
     assert!(
         error.contains("r.toml:5:") && error.contains("(key simulate.replay.dataset)"),
         "{error}"
@@ -179,7 +161,7 @@ fn a_column_named_twice_is_refused_in_csv_and_parquet_tables() {
         "shape,size,success,obj_pos.x,obj_pos.y,obj_pos.x\nbox,large,true,0.9,0.08,0.01\nbox,large,false,0.8,0.09,0.02\n",
     )
     .unwrap();
-    let error = exits(&root, &["validate", m], 2);
+    let error = graspx_exits(&root, &["validate", m], 2, "");
     assert!(
         error.contains("names column `obj_pos.x` twice (columns 4 and 6)"),
         "{error}"
@@ -192,7 +174,7 @@ fn a_column_named_twice_is_refused_in_csv_and_parquet_tables() {
         POSES.replace("obj_pos.y\n", "trial\n"),
     )
     .unwrap();
-    let error = exits(&root, &["validate", replay.to_str().unwrap()], 2);
+    let error = graspx_exits(&root, &["validate", replay.to_str().unwrap()], 2, "");
     assert!(error.contains("names column `trial` twice"), "{error}");
 
     // predict: the first copy of `a` used to be read, whatever the second held.
@@ -206,16 +188,17 @@ fn a_column_named_twice_is_refused_in_csv_and_parquet_tables() {
     std::fs::write(&train, text).unwrap();
     let model = root.join("model.json");
     let (train, model) = (train.to_str().unwrap(), model.to_str().unwrap());
-    exits(
+    graspx_exits(
         &root,
         &[
             "train", "--input", train, "--label", "ok", "--output", model,
         ],
         0,
+        "",
     );
     let twice = root.join("data/twice.csv");
     std::fs::write(&twice, "a,b,a\n0.1,0.2,0.9\n").unwrap();
-    let error = exits(
+    let error = graspx_exits(
         &root,
         &[
             "predict",
@@ -225,6 +208,7 @@ fn a_column_named_twice_is_refused_in_csv_and_parquet_tables() {
             twice.to_str().unwrap(),
         ],
         2,
+        "",
     );
     assert!(error.contains("names column `a` twice"), "{error}");
 
@@ -238,7 +222,7 @@ fn a_column_named_twice_is_refused_in_csv_and_parquet_tables() {
     .unwrap();
     let parquet = root.join("data/twice.parquet");
     write_parquet_atomic(&parquet, &schema, &[batch]).unwrap();
-    let error = exits(
+    let error = graspx_exits(
         &root,
         &[
             "predict",
@@ -248,6 +232,7 @@ fn a_column_named_twice_is_refused_in_csv_and_parquet_tables() {
             parquet.to_str().unwrap(),
         ],
         2,
+        "",
     );
     assert!(error.contains("names column `a` twice"), "{error}");
 }
@@ -260,7 +245,7 @@ fn replay_rows_need_whole_trials_and_reachable_objects_and_may_share_one_outcome
     let poses = root.join("data/poses.csv");
 
     std::fs::write(&poses, POSES.replace(",1,false,", ",two,false,")).unwrap();
-    let error = exits(&root, &["validate", r], 2);
+    let error = graspx_exits(&root, &["validate", r], 2, "");
     assert!(
         error.contains("found: line 3: ") && error.contains("`two` is not a trial number"),
         "{error}"
@@ -268,7 +253,7 @@ fn replay_rows_need_whole_trials_and_reachable_objects_and_may_share_one_outcome
 
     // 5 m ahead: millimetres written as metres would put it there.
     std::fs::write(&poses, POSES.replace("0.01,0.06", "0.01,5.0")).unwrap();
-    let error = exits(&root, &["validate", r], 2);
+    let error = graspx_exits(&root, &["validate", r], 2, "");
     assert!(
         error.contains("found: line 3: ") && error.contains("out of the hand's reach"),
         "{error}"
@@ -277,7 +262,7 @@ fn replay_rows_need_whole_trials_and_reachable_objects_and_may_share_one_outcome
     // Only successes, and one row: a fair question for a replay (refused before).
     let successes = POSES.replace(",1,false,", ",1,true,");
     std::fs::write(&poses, &successes).unwrap();
-    exits(&root, &["validate", r], 0);
+    graspx_exits(&root, &["validate", r], 0, "");
     let one_row: String = POSES.lines().take(2).map(|l| format!("{l}\n")).collect();
     std::fs::write(&poses, &one_row).unwrap();
     let manifest = Manifest::load(&replay).unwrap();
@@ -315,7 +300,7 @@ fn paths_resolve_from_the_project_root_in_any_working_directory() {
     // The committed code looked for data/ext.csv and results/ under the current directory.
     let experiments = root.join("experiments");
     for cwd in [Path::new("/"), experiments.as_path(), root.as_path()] {
-        exits(cwd, &["validate", m], 0);
+        graspx_exits(cwd, &["validate", m], 0, "");
         let output = graspx(cwd, &["status", m]);
         let status = String::from_utf8_lossy(&output.stdout);
         let simulate = status.lines().find(|l| l.starts_with("simulate")).unwrap();
@@ -328,7 +313,7 @@ fn paths_resolve_from_the_project_root_in_any_working_directory() {
 
     // Without a marker the manifest's own folder is the root.
     std::fs::remove_file(root.join(PROJECT_MARKER)).unwrap();
-    let error = exits(Path::new("/"), &["validate", m], 2);
+    let error = graspx_exits(Path::new("/"), &["validate", m], 2, "");
     assert!(
         error.contains(&format!(
             "project root, {}",
@@ -340,7 +325,12 @@ fn paths_resolve_from_the_project_root_in_any_working_directory() {
     // The repository's own manifests, real data included, pass from anywhere.
     let repository = Path::new(env!("CARGO_MANIFEST_DIR"));
     let paper = repository.join("experiments/paper.toml");
-    exits(Path::new("/"), &["validate", paper.to_str().unwrap()], 0);
+    graspx_exits(
+        Path::new("/"),
+        &["validate", paper.to_str().unwrap()],
+        0,
+        "",
+    );
 }
 
 #[test]
@@ -361,7 +351,7 @@ fn train_takes_float64_columns_by_default_and_names_the_integers_it_left_out() {
     assert_eq!(table.columns, named, "named, an integer column is used");
 
     let model = dir.path().join("m.json");
-    let error = exits(
+    let error = graspx_exits(
         dir.path(),
         &[
             "train",
@@ -373,6 +363,7 @@ fn train_takes_float64_columns_by_default_and_names_the_integers_it_left_out() {
             model.to_str().unwrap(),
         ],
         0,
+        "",
     );
     assert!(
         error.contains("features (every Float64 column): a, b"),

@@ -87,12 +87,7 @@ fn python_mujoco_loads_a_generated_scene_where_python_has_it() {
 }
 
 fn graspx_scene(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_graspx"))
-        .arg("scene")
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
+    support::graspx(dir, &[&["scene"], args].concat())
 }
 
 #[test]

@@ -74,3 +74,40 @@ pub fn default_design() -> graspx::simulate::design::Design {
             .expect("the defaults are valid");
     graspx::simulate::stage::SimulateStage::new(&manifest).design()
 }
+
+/// Runs the `graspx` binary with `args` in `dir`, whatever its exit status.
+#[allow(dead_code)]
+pub fn graspx(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_graspx"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap_or_else(|e| panic!("graspx {args:?} does not start: {e}"))
+}
+
+/// [`graspx`], which must succeed; its output.
+#[allow(dead_code)]
+pub fn graspx_ok(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
+    let output = graspx(dir, args);
+    assert!(
+        output.status.success(),
+        "graspx {args:?} failed ({}): {}",
+        output.status,
+        String::from_utf8_lossy(&output.stderr)
+    );
+    output
+}
+
+/// [`graspx`], which must exit with `code` and say `says` on stderr; its stderr.
+#[allow(dead_code)]
+pub fn graspx_exits(dir: &std::path::Path, args: &[&str], code: i32, says: &str) -> String {
+    let output = graspx(dir, args);
+    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+    assert_eq!(
+        output.status.code(),
+        Some(code),
+        "graspx {args:?}: {stderr}"
+    );
+    assert!(stderr.contains(says), "graspx {args:?}: {stderr}");
+    stderr
+}
