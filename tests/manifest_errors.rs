@@ -564,6 +564,47 @@ fn a_lift_that_cannot_reach_the_success_height_is_located_at_the_key_written() {
 }
 
 #[test]
+fn balance_caps_that_cannot_fill_a_file_are_located_at_the_cap_written() {
+    let short = error_after_header(
+        "[simulate.balance]\nenabled = true\nfailure_fraction = 0.6\nsuccess_fraction = 0.3\n",
+    );
+    assert_at(
+        &short,
+        ErrorKind::InvalidValue,
+        6,
+        20,
+        "simulate.balance.success_fraction",
+    );
+    assert!(
+        short.message.contains("0.3 + failure_fraction 0.6"),
+        "{short}"
+    );
+    assert!(
+        short
+            .allowed
+            .as_deref()
+            .is_some_and(|a| a.starts_with("success_fraction ≥ 0.400")),
+        "{short}"
+    );
+    // The default failure cap (0.75) with too small a success cap.
+    let low = error_after_header("[simulate.balance]\nenabled = true\nsuccess_fraction = 0.2\n");
+    assert_at(
+        &low,
+        ErrorKind::InvalidValue,
+        5,
+        20,
+        "simulate.balance.success_fraction",
+    );
+    // Off, the caps are not checked; 0.75 + 0.25 fills a file exactly.
+    for body in [
+        "[simulate.balance]\nfailure_fraction = 0.5\nsuccess_fraction = 0.1\n",
+        "[simulate.balance]\nenabled = true\nsuccess_fraction = 0.25\n",
+    ] {
+        Manifest::from_str(&format!("{HEADER}{body}"), "x.toml").unwrap();
+    }
+}
+
+#[test]
 fn evaluate_feature_set_names_must_be_sets_of_this_experiment() {
     let typo = error_after_header("[evaluate]\nreference_feature_set = \"all_groups.fowrard\"\n");
     assert_at(

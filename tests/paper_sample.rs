@@ -48,8 +48,8 @@ fn a_two_percent_sample_is_near_not_grasping_and_balanced_like_the_paper() {
     let mut by: BTreeMap<String, (usize, usize)> = BTreeMap::new();
     let target = design.file_target();
     for file in &files {
-        // (attempts, their successes, recorded, recorded failures) of this (shape, size) file.
-        let mut walk = (0usize, 0usize, 0usize, 0usize);
+        // (attempts, recorded, recorded failures) of this (shape, size) file.
+        let mut walk = (0usize, 0usize, 0usize);
         for batch in &file.batches {
             let kept = typed::<BooleanArray>(batch, "recorded");
             let success = typed::<BooleanArray>(batch, "success");
@@ -59,10 +59,9 @@ fn a_two_percent_sample_is_near_not_grasping_and_balanced_like_the_paper() {
             let orientation = typed::<StringArray>(batch, "orientation");
             unstable += typed::<BooleanArray>(batch, "unstable").true_count();
             walk.0 += batch.num_rows();
-            walk.1 += success.true_count();
             for row in (0..batch.num_rows()).filter(|&row| kept.value(row)) {
-                walk.2 += 1;
-                walk.3 += usize::from(!success.value(row));
+                walk.1 += 1;
+                walk.2 += usize::from(!success.value(row));
                 recorded += 1;
                 successes += usize::from(success.value(row));
                 touching += usize::from(contacts.value(row) > 0);
@@ -77,18 +76,24 @@ fn a_two_percent_sample_is_near_not_grasping_and_balanced_like_the_paper() {
                 }
             }
         }
-        // The reference's balance (data_collection_modified_weight.py:245-255 @ 6e58e23) stops
-        // recording failures at 75 % of the file's target and never drops a success, so a
-        // file's recorded share of successes is at least its natural rate.
-        let (attempts, natural, kept, failures) = walk;
+        // The balance (data_collection_modified_weight.py:245-255 @ 6e58e23, plus paper.toml's
+        // success cap) records each class only while it is below its cap, and a file ends short
+        // of its target only at its attempt limit.
+        let (attempts, kept, failures) = walk;
+        let cap = |fraction: f64| (fraction * target as f64).ceil() as usize;
+        let balance = &manifest.simulate.balance;
         assert!(
-            failures as f64 <= 0.75 * target as f64 + 1.0,
+            failures <= cap(balance.failure_fraction),
             "{failures} failures recorded of a {target}-row file"
         );
         assert!(
-            (kept - failures) as f64 / kept as f64 >= natural as f64 / attempts as f64 - 1e-12,
-            "recorded {} of {kept} successes, natural {natural} of {attempts}",
+            kept - failures <= cap(balance.success_fraction),
+            "{} successes recorded of a {target}-row file",
             kept - failures
+        );
+        assert!(
+            kept as u64 == target || attempts as f64 >= balance.attempt_limit * target as f64,
+            "a file recorded {kept} of {target} rows after only {attempts} attempts"
         );
     }
     let share = |n: usize| n as f64 / recorded as f64;
@@ -115,12 +120,12 @@ fn a_two_percent_sample_is_near_not_grasping_and_balanced_like_the_paper() {
         share(near) >= 0.90,
         "{near} of {recorded} saved states are near"
     );
-    // The paper records 24 % successes (Section III-C), the reference's natural rate under its
-    // one-sided balance. Here the natural rate is higher (the common completion closes every
-    // finger before the lift, and the failed lift runs to the reference's wrist point): this
-    // sample records 37.6 %, so the bound is the balance's floor to its natural-rate ceiling.
+    // The paper records 24 % successes (Section III-C); paper.toml caps each file's failures at
+    // 75 % and its successes at 25 % of its target (the reference capped failures only, which
+    // here recorded 38 %: the manifest says why), so the files that fill their target record a
+    // quarter and the bowls, which rarely lift, fewer: the protocol issue's 20-30 %.
     assert!(
-        (0.20..=0.45).contains(&share(successes)),
+        (0.20..=0.30).contains(&share(successes)),
         "recorded positives {:.3}",
         share(successes)
     );

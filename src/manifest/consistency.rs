@@ -55,6 +55,7 @@ pub(crate) fn check(manifest: &Manifest) -> Result<(), Inconsistency> {
     noise_step_fits(manifest)?;
     rangefinder_free_run_has_groups(manifest)?;
     lift_reaches_success_height(manifest)?;
+    balance_caps_leave_room_for_the_target(manifest)?;
     evaluate_feature_sets_exist(manifest)
 }
 
@@ -158,6 +159,29 @@ fn lift_reaches_success_height(manifest: &Manifest) -> Result<(), Inconsistency>
             ),
         )
     })
+}
+
+/// With both classes capped, the caps must cover a file's target rows, or no file could ever
+/// reach it and every file would run to its attempt limit.
+fn balance_caps_leave_room_for_the_target(manifest: &Manifest) -> Result<(), Inconsistency> {
+    let balance = &manifest.simulate.balance;
+    let room = balance.failure_fraction + balance.success_fraction;
+    if !balance.enabled || room >= 1.0 {
+        return Ok(());
+    }
+    // The success cap is below 1 only where the file writes it, so the error points there.
+    Err(Inconsistency::new(
+        KeyPath::keys(&["simulate", "balance", "success_fraction"]),
+        format!(
+            "success_fraction {} + failure_fraction {} = {room:.3} < 1: a file could record at \
+             most that share of its target, so every file would run to its attempt limit",
+            balance.success_fraction, balance.failure_fraction
+        ),
+        format!(
+            "success_fraction ≥ {:.3} (1 − failure_fraction)",
+            1.0 - balance.failure_fraction
+        ),
+    ))
 }
 
 /// `[evaluate]`'s feature-set names must be sets this experiment makes: the select stage's

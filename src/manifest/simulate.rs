@@ -58,7 +58,10 @@ impl Default for ObjectOffsetSection {
 /// The reference's class balance (`data_collection_modified_weight.py`:192, 245-255 @ 6e58e23):
 /// per (shape, size) file, failures are recorded only while fewer than `failure_fraction` of
 /// the file's target rows are failures, then only successes, until the target rows are recorded
-/// or `attempt_limit` × target attempts were made.
+/// or `attempt_limit` × target attempts were made. `success_fraction` caps the successes the same
+/// way (our addition; off by default, as in the reference): the reference's simulation succeeded
+/// rarely enough that its failure cap alone gave the paper's 24 % positives (Section III-C), ours
+/// succeeds more often, so `experiments/paper.toml` caps both to record the paper's composition.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct BalanceSection {
@@ -73,6 +76,23 @@ pub struct BalanceSection {
     #[serde(deserialize_with = "attempt_limit")]
     #[schemars(transform = &ATTEMPT_LIMIT)]
     pub attempt_limit: f64,
+    /// Largest share of a file's target that may be successes (default 1: no cap, the
+    /// reference's rule). With `failure_fraction` it must add up to at least 1, or no file could
+    /// reach its target.
+    #[serde(
+        deserialize_with = "fraction",
+        skip_serializing_if = "BalanceSection::uncapped_successes"
+    )]
+    #[schemars(transform = &FRACTION)]
+    pub success_fraction: f64,
+}
+
+impl BalanceSection {
+    /// Whether successes are recorded without a cap (then the key and the resolved manifest
+    /// omit `success_fraction`, as they did before it existed).
+    fn uncapped_successes(fraction: &f64) -> bool {
+        *fraction >= 1.0
+    }
 }
 
 impl Default for BalanceSection {
@@ -81,6 +101,7 @@ impl Default for BalanceSection {
             enabled: false,
             failure_fraction: 0.75,
             attempt_limit: 2.0,
+            success_fraction: 1.0,
         }
     }
 }

@@ -39,6 +39,8 @@ pub const NV: usize = 3 + 2 * hand::FINGERS.len() + 6;
 pub struct Balance {
     pub failure_fraction: f64,
     pub attempt_limit: f64,
+    /// 1 for the reference's rule (successes uncapped).
+    pub success_fraction: f64,
 }
 
 /// Where the walk over a file's outcomes stands.
@@ -59,10 +61,22 @@ impl Balance {
         (self.attempt_limit * target as f64).floor() as u64
     }
 
+    /// Whether a file of `target` rows still records (failures, successes), given `walk`.
+    fn open(&self, target: u64, walk: &Walk) -> (bool, bool) {
+        let share = |count: u64| count as f64 / target as f64;
+        let recorded_successes = walk.recorded_count - walk.recorded_failures;
+        (
+            share(walk.recorded_failures) < self.failure_fraction,
+            share(recorded_successes) < self.success_fraction,
+        )
+    }
+
     /// Walks `outcomes` (success per attempt, in walk order) by the reference's rule
     /// (`data_collection_modified_weight.py`:245-255 @ 6e58e23): an attempt is recorded if the
     /// failures recorded so far are fewer than `failure_fraction` of the target, or if it
-    /// succeeded; the walk stops once `target` rows are recorded or the limit is reached.
+    /// succeeded (and, with a success cap, the successes recorded so far are fewer than
+    /// `success_fraction` of it); the walk stops once `target` rows are recorded or the limit
+    /// is reached.
     pub fn walk(&self, target: u64, outcomes: impl IntoIterator<Item = bool>) -> Walk {
         let limit = self.limit(target);
         let mut walk = Walk::default();
@@ -71,9 +85,12 @@ impl Balance {
             return walk;
         }
         for success in outcomes {
-            let failures_open =
-                (walk.recorded_failures as f64) / (target as f64) < self.failure_fraction;
-            let record = failures_open || success;
+            let (failures_open, successes_open) = self.open(target, &walk);
+            let record = if success {
+                successes_open
+            } else {
+                failures_open
+            };
             walk.recorded.push(record);
             walk.successes += u64::from(success);
             if record {
@@ -296,7 +313,14 @@ impl Design {
             }
             let walked = walk.recorded.len() as u64;
             let missing = target - walk.recorded_count;
-            let rate = (walk.successes as f64 / walked.max(1) as f64).max(0.02);
+            // The share of attempts that will still be recorded: those of the open classes.
+            let success_rate = walk.successes as f64 / walked.max(1) as f64;
+            let rate = match balance.open(target, &walk) {
+                (true, true) => 1.0,
+                (true, false) => 1.0 - success_rate,
+                _ => success_rate,
+            }
+            .max(0.02);
             let more = ((missing as f64 / rate).ceil() as u64).max(self.chunk_size);
             wanted = (wanted + more).min(limit);
             tally.expect(wanted);
@@ -431,6 +455,14 @@ mod tests {
         Balance {
             failure_fraction: 0.75,
             attempt_limit: 2.0,
+            success_fraction: 1.0,
+        }
+    }
+
+    fn both_capped() -> Balance {
+        Balance {
+            success_fraction: 0.25,
+            ..balance()
         }
     }
 
@@ -472,6 +504,32 @@ mod tests {
         assert_eq!(walk.recorded_failures, 75);
         assert_eq!(walk.successes, 20);
         assert_eq!(walk.recorded_count, 95);
+    }
+
+    #[test]
+    fn a_success_cap_records_the_capped_share_of_a_file_that_succeeds_often() {
+        // 40 %: successes fill 25 of 100 after ~63 attempts, then only failures until 75.
+        let walk = both_capped().walk(100, stream(0.4, 1000));
+        assert!(walk.finished);
+        assert_eq!(walk.recorded_count, 100);
+        assert_eq!(walk.recorded_failures, 75);
+        let walked = walk.recorded.len();
+        assert!(
+            (120..=130).contains(&walked),
+            "{walked} attempts (75 failures at 60 %)"
+        );
+        let skipped = walk.recorded.iter().filter(|&&r| !r).count();
+        assert_eq!(
+            skipped,
+            walked - 100,
+            "only successes past the cap are skipped"
+        );
+    }
+
+    #[test]
+    fn a_success_cap_changes_nothing_in_a_file_that_succeeds_rarely() {
+        let capped = both_capped().walk(100, stream(0.1, 1000));
+        assert_eq!(capped, balance().walk(100, stream(0.1, 1000)));
     }
 
     #[test]

@@ -163,6 +163,7 @@ impl SimulateStage {
             balance: s.balance.enabled.then_some(Balance {
                 failure_fraction: s.balance.failure_fraction,
                 attempt_limit: s.balance.attempt_limit,
+                success_fraction: s.balance.success_fraction,
             }),
         }
     }
