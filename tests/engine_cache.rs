@@ -12,7 +12,7 @@ use arrow::datatypes::{DataType, Field, Schema, SchemaRef};
 use arrow::record_batch::RecordBatch;
 use graspx::engine::parquet_io::{read_parquet, write_parquet_atomic};
 use graspx::engine::{
-    CleanOptions, EngineError, Key, Outcome, ParameterChange, Pipeline, ProgressFactory,
+    CleanOptions, EngineError, InputFile, Key, Outcome, ParameterChange, Pipeline, ProgressFactory,
     PublishedState, RunOptions, Stage, StageContext, StageId, StageOutput, StageRecord,
     StageStatus, StaleReason, collect_garbage,
 };
@@ -35,6 +35,7 @@ struct ScaleStage {
     previous: Option<StageId>,
     calls: Arc<AtomicUsize>,
     fail: bool,
+    reads: Option<Vec<InputFile>>,
 }
 
 fn file_of(stage: StageId) -> String {
@@ -52,6 +53,10 @@ impl Stage for ScaleStage {
 
     fn parameters(&self) -> Value {
         self.parameters.clone()
+    }
+
+    fn reads(&self) -> Option<Vec<InputFile>> {
+        self.reads.clone()
     }
 
     fn run(&self, ctx: &StageContext) -> anyhow::Result<StageOutput> {
@@ -102,6 +107,8 @@ struct Setup {
     versions: BTreeMap<StageId, u32>,
     failing: Option<StageId>,
     calls: BTreeMap<StageId, Arc<AtomicUsize>>,
+    /// The stages that declare what they read, and what.
+    reads: BTreeMap<StageId, Vec<InputFile>>,
 }
 
 impl Setup {
@@ -119,7 +126,17 @@ impl Setup {
                 .iter()
                 .map(|s| (*s, Arc::new(AtomicUsize::new(0))))
                 .collect(),
+            reads: BTreeMap::new(),
         }
+    }
+
+    /// `stage` declares that it reads its predecessor's file.
+    fn declare_reads(&mut self, stage: StageId) {
+        let at = StageId::ALL.iter().position(|&s| s == stage).unwrap();
+        let previous = StageId::ALL[at - 1];
+        let file: &'static str = Box::leak(file_of(previous).into_boxed_str());
+        self.reads
+            .insert(stage, vec![InputFile::new(previous, file)]);
     }
 
     fn pipeline(&self, dir: &Path) -> Pipeline {
@@ -134,6 +151,7 @@ impl Setup {
                     previous: i.checked_sub(1).map(|p| StageId::ALL[p]),
                     calls: Arc::clone(&self.calls[&id]),
                     fail: self.failing == Some(id),
+                    reads: self.reads.get(&id).cloned(),
                 }) as Box<dyn Stage>
             })
             .collect();
@@ -416,6 +434,7 @@ fn invalid_options_are_rejected_before_anything_runs() {
         previous: None,
         calls: Arc::new(AtomicUsize::new(0)),
         fail: false,
+        reads: None,
     })];
     let pipeline = Pipeline::new(only_first, dir.path()).unwrap();
     let err = pipeline
@@ -440,6 +459,7 @@ fn stages_out_of_order_are_rejected() {
             previous: None,
             calls: Arc::new(AtomicUsize::new(0)),
             fail: false,
+            reads: None,
         })
     };
     let err = Pipeline::new(vec![make(StageId::Extract), make(StageId::Simulate)], "x")
@@ -1027,4 +1047,82 @@ fn a_record_without_digests_is_not_trusted() {
         status[4]
     );
     assert_eq!(run(&setup, dir.path(), all()), vec![StageId::Evaluate]);
+}
+
+#[test]
+fn a_stage_whose_declared_inputs_are_unchanged_is_served_from_the_cache() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path();
+    let mut setup = Setup::new();
+    setup.declare_reads(StageId::Extract);
+    setup.declare_reads(StageId::Select);
+    run(&setup, out, all());
+    let before = std::fs::read(out.join("evaluate.parquet")).unwrap();
+
+    // A simulate parameter that changes nothing it writes: simulate runs again and writes the
+    // same bytes, so extract and select (which say what they read) are served from their runs;
+    // noise and evaluate, which do not say, run again.
+    setup.parameters.get_mut(&StageId::Simulate).unwrap()["note"] = json!("a comment");
+    let report = setup.pipeline(out).run(&all()).unwrap();
+    assert_eq!(
+        report.ran(),
+        [StageId::Simulate, StageId::Noise, StageId::Evaluate]
+    );
+    assert_eq!(report.cached(), [StageId::Extract, StageId::Select]);
+    assert_eq!(setup.counts(), vec![2, 1, 1, 2, 2]);
+    assert_eq!(std::fs::read(out.join("evaluate.parquet")).unwrap(), before);
+    let extract = &report.stages[1];
+    let record = StageRecord::read_from(&out.join(".cache/extract").join(extract.key.to_string()))
+        .unwrap()
+        .unwrap();
+    let first_extract = std::fs::read_dir(out.join(".cache/extract"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .find(|name| *name != extract.key.to_string())
+        .expect("the first run's extract stays stored");
+    assert_eq!(
+        record.served_from.map(|k| k.to_string()),
+        Some(first_extract)
+    );
+    assert!(
+        statuses(&setup, out)
+            .iter()
+            .all(|s| *s == StageStatus::Fresh)
+    );
+
+    // A change in what simulate writes reaches extract, and through it select.
+    setup.parameters.get_mut(&StageId::Simulate).unwrap()["factor"] = json!(4.0);
+    let report = setup.pipeline(out).run(&all()).unwrap();
+    assert_eq!(report.ran(), StageId::ALL.to_vec());
+    assert_eq!(setup.counts(), vec![3, 2, 2, 3, 3]);
+    let doubled: Vec<f64> = values(&out.join("evaluate.parquet"));
+    let expected: Vec<f64> = (0..20)
+        .map(|i| i as f64 * 4.0 * 3.0 * 0.5 * 1.5 * 10.0)
+        .collect();
+    assert_eq!(doubled, expected);
+
+    // --force recomputes a stage even when its inputs are unchanged.
+    setup.parameters.get_mut(&StageId::Simulate).unwrap()["note"] = json!("another");
+    let forced = RunOptions {
+        force: vec![StageId::Extract],
+        ..all()
+    };
+    let report = setup.pipeline(out).run(&forced).unwrap();
+    assert_eq!(report.ran(), StageId::ALL.to_vec());
+}
+
+#[test]
+fn a_stage_that_declares_its_reads_cannot_read_another_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut setup = Setup::new();
+    setup.reads.insert(
+        StageId::Extract,
+        vec![InputFile::new(StageId::Simulate, "other.parquet")],
+    );
+    let error = setup.pipeline(dir.path()).run(&all()).unwrap_err();
+    let message = error.to_string();
+    assert!(
+        message.contains("read simulate.parquet of 'simulate', which it does not declare"),
+        "{message}"
+    );
 }

@@ -14,7 +14,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use graspx::engine::parquet_io::read_parquet;
-use graspx::engine::{ProgressFactory, RunOptions, Table};
+use graspx::engine::{ProgressFactory, RunOptions, StageId, Table};
 use graspx::manifest::{Manifest, ReplaySection};
 use graspx::pipeline;
 use graspx::simulate::replay::{self, read_outcomes, read_start_poses, replay_all};
@@ -201,4 +201,31 @@ fn the_smoke_experiment_replays_the_real_start_poses_and_reports_the_agreement()
     assert!(report.contains("Replaying the measured start poses in our simulation"));
     assert!(report.contains("| all | 10 |"), "the table's total row");
     assert!(report.contains(&format!("{agree} / 10 (")), "our agreement");
+
+    // Another replay filter changes replays.parquet but not episodes.parquet: simulate and the
+    // report run again, while extract, select and noise, which read only episodes, metrics and
+    // feature sets, are served from their stored runs (early cut-off).
+    let metrics = std::fs::read(output.join("metrics.parquet")).unwrap();
+    let larger = Manifest::from_str(
+        &text.replace("size = \"small\"", "size = \"large\""),
+        "smoke+replay.toml",
+    )
+    .unwrap();
+    let pipeline = pipeline::pipeline(&larger, base.path(), ProgressFactory::silent()).unwrap();
+    let rerun = pipeline.run(&RunOptions::with_jobs(2)).unwrap();
+    assert_eq!(rerun.ran(), [StageId::Simulate, StageId::Evaluate]);
+    assert_eq!(
+        rerun.cached(),
+        [StageId::Extract, StageId::Select, StageId::Noise]
+    );
+    assert_eq!(
+        std::fs::read(output.join("metrics.parquet")).unwrap(),
+        metrics
+    );
+    let replays = read_parquet(&output.join(replay::REPLAYS_FILE)).unwrap();
+    let outcomes = read_outcomes(&Table::new(replay::REPLAYS_FILE, &replays)).unwrap();
+    assert!(
+        outcomes.iter().all(|o| o.size == Size::Large),
+        "the new replays are published"
+    );
 }

@@ -101,6 +101,16 @@ pub enum EngineError {
     )]
     NotAnInput { stage: StageId, requested: StageId },
 
+    #[error(
+        "stage '{stage}' read {file} of '{input}', which it does not declare in `Stage::reads`; \
+         add it there, or the stage could be served from a run whose {file} differed"
+    )]
+    UndeclaredRead {
+        stage: StageId,
+        input: StageId,
+        file: String,
+    },
+
     #[error("stage '{stage}' failed: {error:#}")]
     StageFailed {
         stage: StageId,

@@ -10,6 +10,7 @@ pub mod canonical_json;
 pub mod chunks;
 pub mod clean;
 pub mod columns;
+pub mod cutoff;
 pub mod error;
 pub mod key;
 pub mod lock;
@@ -41,7 +42,7 @@ pub use runner::{
     ChunksReady, Outcome, Pipeline, RunOptions, RunReport, ShardOutcome, StageReport,
 };
 pub use shard::{Shard, ShardMarker};
-pub use stage::{Chunking, Stage, StageContext, StageOutput};
+pub use stage::{Chunking, InputFile, Stage, StageContext, StageOutput};
 pub use stage_id::StageId;
 pub use status::{ParameterChange, StageStatus, StaleReason, StatusLine};
 pub use store::{ArtifactStore, Lookup};

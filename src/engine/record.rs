@@ -52,6 +52,10 @@ pub struct StageRecord {
     pub graspx_version: String,
     /// RFC 3339 UTC.
     pub finished_at: String,
+    /// The stored run this one was served from because the files it reads were byte-identical
+    /// (early cut-off, see `super::cutoff`); its files, rows and times are that run's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub served_from: Option<Key>,
 }
 
 impl StageRecord {

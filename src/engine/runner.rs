@@ -1,5 +1,6 @@
 //! The pipeline runner: keys every stage, reuses fresh stages from the store, runs the rest
-//! in order (a changed stage and everything after it, never anything before), stores each
+//! in order (a changed stage and everything after it, never anything before, but for a later
+//! stage whose declared inputs came out byte-identical: see [`super::cutoff`]), stores each
 //! result as soon as it is done and publishes them all once every stage has succeeded, all
 //! under the output-directory lock. A run that fails publishes nothing: the output folder keeps
 //! the previous run's files, consistent with each other, and `state.json` notes the failure
@@ -19,6 +20,7 @@ use std::time::Instant;
 
 use super::atomic::is_temp_name;
 use super::clean::{CleanOptions, CleanReport, clean_output};
+use super::cutoff::serve_unchanged;
 use super::error::EngineError;
 use super::key::Key;
 use super::lock::{LOCK_FILE, OutputLock};
@@ -224,6 +226,8 @@ impl Pipeline {
         let mut pool: Option<rayon::ThreadPool> = None;
         let mut report = RunReport::default();
         let mut cached_stages = BTreeSet::new();
+        // The record of every stage so far, for the early cut-off of the next.
+        let mut records: BTreeMap<StageId, StageRecord> = BTreeMap::new();
         // Stages whose stored run is to be published once every stage has succeeded.
         let mut to_publish: Vec<(StageId, Key)> = Vec::new();
         for (index, (stage, planned)) in self.stages.iter().zip(&plan).enumerate().take(last + 1) {
@@ -245,13 +249,23 @@ impl Pipeline {
                     Lookup::Absent => None,
                 }
             };
-            let (record, outcome, wall_time_s) = match cached {
+            let served = match (&cached, forced) {
+                (None, false) => {
+                    serve_unchanged(stage.as_ref(), planned, &records, &store, &self.verifier)?
+                }
+                _ => None,
+            };
+            let (record, outcome, wall_time_s) = match cached.or(served) {
                 Some(record) => {
-                    self.progress.note(&format!(
-                        "{}: cached ({})",
-                        planned.stage,
-                        planned.key.short()
-                    ));
+                    self.progress.note(&match record.served_from {
+                        Some(from) => format!(
+                            "{}: cached ({}): the files it reads are those of run {}",
+                            planned.stage,
+                            planned.key.short(),
+                            from.short()
+                        ),
+                        None => format!("{}: cached ({})", planned.stage, planned.key.short()),
+                    });
                     (record, Outcome::Cached, 0.0)
                 }
                 None => {
@@ -293,6 +307,7 @@ impl Pipeline {
             if outcome == Outcome::Cached {
                 cached_stages.insert(planned.stage);
             }
+            records.insert(planned.stage, record.clone());
             report.stages.push(StageReport {
                 stage: planned.stage,
                 key: planned.key,
@@ -375,7 +390,14 @@ impl Pipeline {
         ));
         let pool = build_pool(jobs)?;
         // A shard writes only chunks; it has no output directory of its own.
-        let ctx = self.context(planned, &store, chunks_dir.clone(), &pool, BTreeSet::new());
+        let ctx = self.context(
+            chunked,
+            planned,
+            &store,
+            chunks_dir.clone(),
+            &pool,
+            BTreeSet::new(),
+        );
         let started = Instant::now();
         pool.install(|| chunked.run_chunks(&ctx, &pending))
             .map_err(|error| EngineError::StageFailed {
@@ -511,6 +533,7 @@ impl Pipeline {
     /// What `planned` sees when it runs in `pool`, writing into `output_dir`.
     fn context(
         &self,
+        stage: &dyn Stage,
         planned: &PlannedStage,
         store: &ArtifactStore,
         output_dir: PathBuf,
@@ -532,6 +555,7 @@ impl Pipeline {
             jobs: pool.current_num_threads(),
             progress: self.progress.clone(),
             cached_inputs,
+            reads: stage.reads(),
         }
     }
 
@@ -544,7 +568,7 @@ impl Pipeline {
         cached: &BTreeSet<StageId>,
     ) -> Result<StageRecord, EngineError> {
         let temp = store.begin(planned.stage, planned.key)?;
-        let ctx = self.context(planned, store, temp.clone(), pool, cached.clone());
+        let ctx = self.context(stage, planned, store, temp.clone(), pool, cached.clone());
         let started = Instant::now();
         let outcome = pool
             .install(|| stage.run(&ctx))
@@ -576,6 +600,7 @@ impl Pipeline {
             from_scratch: Some(wall_time_s + output.reused_s),
             graspx_version: env!("CARGO_PKG_VERSION").to_owned(),
             finished_at: now_rfc3339(),
+            served_from: None,
         };
         store.commit(&temp, &record)?;
         Ok(record)

@@ -22,7 +22,16 @@ pub trait Stage: Sync {
     /// This stage's manifest section; hashed canonically into the stage's key.
     fn parameters(&self) -> serde_json::Value;
 
-    /// Computes the stage: read `ctx.input_dir(..)`, write files into `ctx.output_dir()`.
+    /// The files of earlier stages this stage reads, if it says: then it may read only those
+    /// (anything else is an error), and a run whose key is new but whose declared files are
+    /// byte-identical to a stored run's, with the same code version and parameters, is served
+    /// from that run (early cut-off, [`super::cutoff`]). `None`, the default: it may read every
+    /// file and record of every earlier stage, and it runs whenever its key is new.
+    fn reads(&self) -> Option<Vec<InputFile>> {
+        None
+    }
+
+    /// Computes the stage: read `ctx.input_file(..)`, write files into `ctx.output_dir()`.
     /// Runs inside a rayon pool of `ctx.jobs()` threads.
     fn run(&self, ctx: &StageContext) -> anyhow::Result<StageOutput>;
 
@@ -37,6 +46,20 @@ pub trait Stage: Sync {
     /// as it finishes. Only called for a stage whose [`Self::chunk_set`] is `Some`.
     fn run_chunks(&self, _ctx: &StageContext, _indices: &[u64]) -> anyhow::Result<()> {
         anyhow::bail!("stage '{}' does not work in chunks", self.id())
+    }
+}
+
+/// A file of an earlier stage's artifacts, as a stage declares it reads it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub struct InputFile {
+    pub stage: StageId,
+    /// Relative to that stage's artifact directory.
+    pub file: &'static str,
+}
+
+impl InputFile {
+    pub const fn new(stage: StageId, file: &'static str) -> InputFile {
+        InputFile { stage, file }
     }
 }
 
@@ -67,6 +90,8 @@ pub struct StageContext {
     pub(crate) progress: ProgressFactory,
     /// Input stages this run took from the store rather than computed.
     pub(crate) cached_inputs: BTreeSet<StageId>,
+    /// What the stage declared it reads ([`Stage::reads`]); `None`: everything.
+    pub(crate) reads: Option<Vec<InputFile>>,
 }
 
 impl StageContext {
@@ -79,8 +104,20 @@ impl StageContext {
         self.key
     }
 
-    /// The artifact directory of input stage `stage` (a stage before this one).
+    /// The artifact directory of input stage `stage` (a stage before this one), for a stage
+    /// that declares no reads (one that does reads only its files, see [`Self::input_file`]).
     pub fn input_dir(&self, stage: StageId) -> Result<&Path, EngineError> {
+        if self.reads.is_some() {
+            return Err(EngineError::UndeclaredRead {
+                stage: self.stage,
+                input: stage,
+                file: "(its whole directory or record)".to_owned(),
+            });
+        }
+        self.input_dir_unchecked(stage)
+    }
+
+    fn input_dir_unchecked(&self, stage: StageId) -> Result<&Path, EngineError> {
         self.inputs
             .get(&stage)
             .map(PathBuf::as_path)
@@ -103,9 +140,19 @@ impl StageContext {
         self.cached_inputs.contains(&stage)
     }
 
-    /// `input_dir(stage)/file`.
+    /// `file` of input stage `stage`'s artifacts; for a stage that declares its reads, only a
+    /// declared file.
     pub fn input_file(&self, stage: StageId, file: &str) -> Result<PathBuf, EngineError> {
-        Ok(self.input_dir(stage)?.join(file))
+        if let Some(reads) = &self.reads
+            && !reads.iter().any(|r| r.stage == stage && r.file == file)
+        {
+            return Err(EngineError::UndeclaredRead {
+                stage: self.stage,
+                input: stage,
+                file: file.to_owned(),
+            });
+        }
+        Ok(self.input_dir_unchecked(stage)?.join(file))
     }
 
     /// The fresh, empty directory this run writes its files into; published on success.

@@ -206,6 +206,7 @@ mod tests {
             from_scratch: Some(from_scratch),
             graspx_version: "0".into(),
             finished_at: "2025-01-01T00:00:00Z".into(),
+            served_from: None,
         }
     }
 

@@ -5,7 +5,7 @@ use anyhow::Context;
 use serde_json::json;
 
 use crate::engine::parquet_io::{read_parquet, write_parquet_atomic};
-use crate::engine::{Stage, StageContext, StageId, StageOutput, Table};
+use crate::engine::{InputFile, Stage, StageContext, StageId, StageOutput, Table};
 use crate::extract::table::{canonical_groups, metrics_batch, metrics_schema};
 use crate::manifest::{ExtractSection, Moment};
 
@@ -34,6 +34,10 @@ impl Stage for ExtractStage {
     /// 2: metric columns carry the registry's field metadata.
     fn code_version(&self) -> u32 {
         2
+    }
+
+    fn reads(&self) -> Option<Vec<InputFile>> {
+        Some(vec![InputFile::new(StageId::Simulate, EPISODES_FILE)])
     }
 
     fn parameters(&self) -> serde_json::Value {

@@ -32,7 +32,7 @@ use crate::dataset::{
 };
 use crate::engine::columns::Artifact;
 use crate::engine::parquet_io::write_parquet_atomic;
-use crate::engine::{Stage, StageContext, StageId, StageOutput, StageProgress};
+use crate::engine::{InputFile, Stage, StageContext, StageId, StageOutput, StageProgress};
 use crate::extract::stage::METRICS_FILE;
 use crate::manifest::{ClassifierSection, Manifest, NoiseMode, NoiseSection, SelectSection};
 use crate::select::artifacts::FeatureSetRow;
@@ -303,6 +303,13 @@ impl Stage for NoiseStage {
     /// once; forest seeds keyed by the columns instead of the set's name.
     fn code_version(&self) -> u32 {
         2
+    }
+
+    fn reads(&self) -> Option<Vec<InputFile>> {
+        Some(vec![
+            InputFile::new(StageId::Extract, METRICS_FILE),
+            InputFile::new(StageId::Select, FeatureSetRow::FILE),
+        ])
     }
 
     fn parameters(&self) -> serde_json::Value {

@@ -38,7 +38,7 @@ use crate::dataset::model::classifier_parameters;
 use crate::dataset::model::{ForestCount, TrainingRows};
 use crate::dataset::{FittedModel, MetricsTable, Split, keyed_rng, keyed_seed};
 use crate::engine::parquet_io::write_parquet_atomic;
-use crate::engine::{Stage, StageContext, StageId, StageOutput, StageProgress};
+use crate::engine::{InputFile, Stage, StageContext, StageId, StageOutput, StageProgress};
 use crate::extract::stage::METRICS_FILE;
 use crate::extract::table::canonical_groups;
 use crate::forest::RandomForest;
@@ -460,6 +460,10 @@ impl Stage for SelectStage {
     /// run, direction and iteration, so a set met twice is trained once.
     fn code_version(&self) -> u32 {
         3
+    }
+
+    fn reads(&self) -> Option<Vec<InputFile>> {
+        Some(vec![InputFile::new(StageId::Extract, METRICS_FILE)])
     }
 
     fn parameters(&self) -> serde_json::Value {
