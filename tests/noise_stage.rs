@@ -1,5 +1,6 @@
 //! The noise stage through the engine on a synthetic table: accuracy falls with the noise
-//! level while the always-failure baseline stays put, and changing `[noise]` re-runs only it.
+//! level while the always-failure baseline stays put, and changing `[noise]` re-runs only it;
+//! a select change re-runs noise only when the feature sets change.
 
 mod dataset_synthetic;
 
@@ -103,7 +104,7 @@ fn accuracy_falls_with_noise_while_the_baseline_stays_constant() {
 }
 
 #[test]
-fn changing_noise_reruns_only_noise_and_select_reruns_both() {
+fn changing_noise_reruns_only_noise_and_select_reruns_noise_when_the_sets_change() {
     let dir = tempfile::tempdir().unwrap();
     assert_eq!(
         run(dir.path(), MANIFEST).ran(),
@@ -120,7 +121,22 @@ fn changing_noise_reruns_only_noise_and_select_reruns_both() {
         .map(|r| r.level)
         .collect();
     assert!(levels.iter().all(|&l| l <= 0.2 + 1e-9));
+    // More selection repeats select the same sets: noise reads only the feature sets and the
+    // metrics, which are byte-identical, so it is served from its stored run (early cut-off).
+    let sets = std::fs::read(dir.path().join("out/feature_sets.parquet")).unwrap();
     let select_changed = noise_changed.replace("repeats = 1", "repeats = 2");
+    let report = run(dir.path(), &select_changed);
+    assert_eq!(report.ran(), vec![StageId::Select]);
+    assert_eq!(report.cached(), vec![StageId::Extract, StageId::Noise]);
+    assert_eq!(
+        std::fs::read(dir.path().join("out/feature_sets.parquet")).unwrap(),
+        sets
+    );
+    // Other sets (the run with rangefinders too) re-run noise.
+    let select_changed = select_changed.replace(
+        "runs = [\"without_rangefinders\"]",
+        "runs = [\"all_groups\", \"without_rangefinders\"]",
+    );
     assert_eq!(
         run(dir.path(), &select_changed).ran(),
         vec![StageId::Select, StageId::Noise]
