@@ -6,6 +6,7 @@
 //! can cut off in turn. A stage that declares no reads never cuts off.
 
 use std::collections::BTreeMap;
+use std::collections::btree_map::Entry;
 use std::fs;
 use std::path::Path;
 
@@ -72,10 +73,11 @@ fn digests(
     let mut records: BTreeMap<StageId, StageRecord> = BTreeMap::new();
     let mut out = BTreeMap::new();
     for read in reads {
-        if !records.contains_key(&read.stage) {
-            records.insert(read.stage, record_of(read.stage)?);
-        }
-        let digest = records[&read.stage].artifacts.get(read.file).cloned();
+        let record = match records.entry(read.stage) {
+            Entry::Occupied(known) => known.into_mut(),
+            Entry::Vacant(new) => new.insert(record_of(read.stage)?),
+        };
+        let digest = record.artifacts.get(read.file).cloned();
         out.insert(*read, digest);
     }
     Some(out)

@@ -237,7 +237,7 @@ impl Pipeline {
                 None
             } else {
                 match store.lookup(planned.stage, planned.key, &self.verifier) {
-                    Lookup::Fresh(record) => Some(record),
+                    Lookup::Fresh(record) => Some(*record),
                     Lookup::Corrupt(corruption) => {
                         self.progress.note(&format!(
                             "warning: {}: the stored run is damaged: {corruption}; recomputing it",

@@ -30,7 +30,7 @@ const CHUNKS_SUFFIX: &str = ".chunks";
 #[derive(Debug, Clone, PartialEq)]
 pub enum Lookup {
     /// A finished run whose files match its record: safe to use and publish.
-    Fresh(StageRecord),
+    Fresh(Box<StageRecord>),
     /// A finished run with a damaged file: to be recomputed, never used.
     Corrupt(Corruption),
     /// No finished run.
@@ -41,7 +41,7 @@ impl Lookup {
     /// The record, if the entry can be used.
     pub fn fresh(self) -> Option<StageRecord> {
         match self {
-            Lookup::Fresh(record) => Some(record),
+            Lookup::Fresh(record) => Some(*record),
             Lookup::Corrupt(_) | Lookup::Absent => None,
         }
     }
@@ -119,7 +119,7 @@ impl ArtifactStore {
             return Lookup::Absent;
         };
         match verifier.check_entry(&self.artifact_dir(stage, key), &record.artifacts) {
-            Ok(()) => Lookup::Fresh(record),
+            Ok(()) => Lookup::Fresh(Box::new(record)),
             Err(corruption) => Lookup::Corrupt(corruption),
         }
     }
