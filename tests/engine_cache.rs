@@ -1063,6 +1063,21 @@ fn a_stage_whose_declared_inputs_are_unchanged_is_served_from_the_cache() {
     // same bytes, so extract and select (which say what they read) are served from their runs;
     // noise and evaluate, which do not say, run again.
     setup.parameters.get_mut(&StageId::Simulate).unwrap()["note"] = json!("a comment");
+    let status = statuses(&setup, out);
+    assert_eq!(
+        status[1],
+        StageStatus::Stale {
+            reasons: vec![
+                StaleReason::InputChanged(StageId::Simulate),
+                StaleReason::ServedIfUnchanged(setup.reads[&StageId::Extract].clone()),
+            ]
+        }
+    );
+    assert_eq!(
+        status[1].to_string(),
+        "stale (input simulate changed; served from the cache if simulate's simulate.parquet \
+         comes out unchanged)"
+    );
     let report = setup.pipeline(out).run(&all()).unwrap();
     assert_eq!(
         report.ran(),

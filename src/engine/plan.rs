@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 
 use super::key::Key;
-use super::stage::Stage;
+use super::stage::{InputFile, Stage};
 use super::stage_id::StageId;
 
 /// A stage with its key worked out.
@@ -16,6 +16,8 @@ pub struct PlannedStage {
     /// Keys of every stage before this one in the pipeline.
     pub inputs: BTreeMap<StageId, Key>,
     pub key: Key,
+    /// The files the stage declares it reads ([`Stage::reads`]).
+    pub reads: Option<Vec<InputFile>>,
 }
 
 /// Keys of all `stages`, in order; each stage's inputs are the stages listed before it.
@@ -33,6 +35,7 @@ pub fn plan_keys(stages: &[Box<dyn Stage>]) -> Vec<PlannedStage> {
             parameters,
             inputs,
             key,
+            reads: stage.reads(),
         });
     }
     planned

@@ -7,6 +7,7 @@ use std::fmt;
 use super::key::Key;
 use super::plan::PlannedStage;
 use super::publish::PublishedState;
+use super::stage::InputFile;
 use super::stage_id::StageId;
 use super::store::{ArtifactStore, Lookup};
 use super::verify::{Corruption, Verifier};
@@ -36,6 +37,9 @@ pub enum StaleReason {
         now: u32,
     },
     InputChanged(StageId),
+    /// Only inputs changed, and the stage declares the files it reads: if they come out
+    /// byte-identical, the next run serves it from its stored run (early cut-off).
+    ServedIfUnchanged(Vec<InputFile>),
     /// The stored run behind the published files is gone (e.g. `.cache` was deleted).
     CachedRunMissing,
 }
@@ -75,6 +79,18 @@ impl fmt::Display for StaleReason {
                 write!(f, "code version changed ({was} → {now})")
             }
             StaleReason::InputChanged(stage) => write!(f, "input {stage} changed"),
+            StaleReason::ServedIfUnchanged(reads) => {
+                let files: Vec<String> = reads
+                    .iter()
+                    .map(|r| format!("{}'s {}", r.stage, r.file))
+                    .collect();
+                let verb = if files.len() == 1 { "comes" } else { "come" };
+                write!(
+                    f,
+                    "served from the cache if {} {verb} out unchanged",
+                    files.join(" and ")
+                )
+            }
             StaleReason::CachedRunMissing => f.write_str("its cached run was removed"),
         }
     }
@@ -177,7 +193,11 @@ fn status_of(
     );
     changed_inputs.sort();
     changed_inputs.dedup();
+    let only_inputs = reasons.is_empty() && !changed_inputs.is_empty();
     reasons.extend(changed_inputs.into_iter().map(StaleReason::InputChanged));
+    if let (true, Some(reads)) = (only_inputs, &planned.reads) {
+        reasons.push(StaleReason::ServedIfUnchanged(reads.clone()));
+    }
     if reasons.is_empty() {
         // Same ingredients but another key: only a change of the key encoding itself.
         reasons.push(StaleReason::CachedRunMissing);
