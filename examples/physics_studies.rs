@@ -8,7 +8,10 @@
 //!   agreement, steps saved);
 //! - `solver`: MuJoCo solver settings against the current ones (label agreement, steps/s);
 //! - `pairs`: the scene's collision exclusions against colliding every hand pair (label
-//!   agreement, steps/s).
+//!   agreement, steps/s);
+//! - `touching [EPISODES]`: of the recorded saved states of a finished run (default
+//!   `results/paper/episodes.parquet`) that count a finger–object contact, how many have one
+//!   at a distance ≤ 0 (touching) rather than only within MuJoCo's 1 mm contact margin.
 //!
 //! Run with `cargo run --release --example physics_studies -- <study> [--per-config N]`.
 
@@ -242,6 +245,127 @@ fn pairs_study(design: &Design) {
     );
 }
 
+/// Rebuilds each recorded saved state of `path` that counts a finger contact (the hand mounted
+/// where the attempt had it, the stored positions, `mj_forward`) and sorts its finger–object
+/// contacts by distance.
+fn touching_study(path: &str) {
+    use graspx::engine::Table;
+    use graspx::engine::parquet_io::read_parquet;
+    use graspx::simulate::design::{NQ, NV};
+    use graspx::simulate::table::read_stored_states;
+    use graspx::vocabulary::{Shape, Size};
+    let batch = read_parquet(std::path::Path::new(path)).expect("a readable episodes.parquet");
+    let table = Table::new(path, &batch);
+    let states = read_stored_states(&table, NQ, NV).expect("saved states");
+    let recorded = table.bools("recorded").unwrap().values().unwrap();
+    let success = table.bools("success").unwrap().values().unwrap();
+    let contacts = table
+        .u32s("closed.finger_contacts")
+        .unwrap()
+        .values()
+        .unwrap();
+    let shapes = table.strings("shape").unwrap().values().unwrap();
+    let sizes = table.strings("size").unwrap().values().unwrap();
+    let orientations = table.strings("orientation").unwrap().values().unwrap();
+    let rows: Vec<usize> = (0..batch.num_rows())
+        .filter(|&r| recorded[r] && contacts[r] > 0)
+        .collect();
+    let total = (0..batch.num_rows()).filter(|&r| recorded[r]).count();
+    // (row, finger contacts found again, any at distance <= 0, smallest distance)
+    let found: Vec<(usize, u32, bool, f64)> = rows
+        .par_chunks(256)
+        .flat_map_iter(|chunk| {
+            let mut worlds: BTreeMap<(String, String), World> = BTreeMap::new();
+            chunk
+                .iter()
+                .map(|&row| {
+                    let key = (shapes[row].to_owned(), sizes[row].to_owned());
+                    let world = worlds.entry(key).or_insert_with(|| {
+                        let shape: Shape = shapes[row].parse().unwrap();
+                        let size: Size = sizes[row].parse().unwrap();
+                        World::new(shape, size, 0.004).expect("the scene compiles")
+                    });
+                    let state = &states[row];
+                    world.set_hand_pose(
+                        state.palm_pos,
+                        graspx::geometry::mat_to_quat(&state.palm_mat),
+                    );
+                    let mut data = MjData::new(&world.model);
+                    data.qpos_mut().copy_from_slice(&state.qpos);
+                    data.qvel_mut().copy_from_slice(&state.qvel);
+                    data.forward();
+                    let ids = &world.ids;
+                    let mut count = 0;
+                    let mut smallest = f64::INFINITY;
+                    for contact in attempt::contacts(&data) {
+                        let [a, b] = [contact.geom[0] as usize, contact.geom[1] as usize];
+                        let finger_object = (ids.is_object_geom(a)
+                            && ids.finger_geoms.contains(&b))
+                            || (ids.is_object_geom(b) && ids.finger_geoms.contains(&a));
+                        if finger_object {
+                            count += 1;
+                            smallest = smallest.min(contact.dist);
+                        }
+                    }
+                    (row, count, smallest <= 0.0, smallest)
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    let same = found.iter().filter(|f| f.1 == contacts[f.0]).count();
+    let mut distances: Vec<f64> = found.iter().map(|f| f.3).collect();
+    distances.sort_by(f64::total_cmp);
+    let at = |q: f64| distances[((distances.len() - 1) as f64 * q) as usize] * 1000.0;
+    println!(
+        "smallest finger–object contact distance per row (mm): min {:.3}, median {:.3}, max {:.3}",
+        at(0.0),
+        at(0.5),
+        at(1.0)
+    );
+    let touching = |pick: &dyn Fn(usize) -> bool| {
+        let all = found.iter().filter(|f| pick(f.0)).count();
+        let inside = found.iter().filter(|f| pick(f.0) && f.2).count();
+        (all, inside)
+    };
+    println!(
+        "{} of {total} recorded saved states count a finger contact; rebuilt, {same} of them give \
+         the stored count again",
+        rows.len()
+    );
+    println!(
+        "\n| rows | finger contact counted | of which at distance ≤ 0 | share of all recorded, counted → ≤ 0 |"
+    );
+    println!("|---|---|---|---|");
+    let groups: Vec<(String, Box<dyn Fn(usize) -> bool>)> = vec![
+        ("all".to_owned(), Box::new(|_| true)),
+        ("failures".to_owned(), Box::new(|r| !success[r])),
+        ("successes".to_owned(), Box::new(|r| success[r])),
+        (
+            "normal".to_owned(),
+            Box::new(|r| orientations[r] == "normal"),
+        ),
+        (
+            "top_down".to_owned(),
+            Box::new(|r| orientations[r] == "top_down"),
+        ),
+        (
+            "rotated".to_owned(),
+            Box::new(|r| orientations[r] == "rotated"),
+        ),
+    ];
+    for (name, pick) in &groups {
+        let (all, inside) = touching(pick.as_ref());
+        let of = (0..batch.num_rows())
+            .filter(|&r| recorded[r] && pick(r))
+            .count();
+        println!(
+            "| {name} | {all} | {inside} | {:.2} % → {:.2} % |",
+            100.0 * all as f64 / of.max(1) as f64,
+            100.0 * inside as f64 / of.max(1) as f64
+        );
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let study = args.first().map(String::as_str).unwrap_or("contacts");
@@ -251,6 +375,11 @@ fn main() {
         .and_then(|i| args.get(i + 1))
         .map(|v| v.parse().expect("--per-config takes a number"))
         .unwrap_or(28);
+    if study == "touching" {
+        let path = args.get(1).map(String::as_str);
+        touching_study(path.unwrap_or("results/paper/episodes.parquet"));
+        return;
+    }
     let design = sample_design(per_config);
     match study {
         "contacts" => contacts_study(&design),
@@ -258,7 +387,7 @@ fn main() {
         "solver" => solver_study(&design),
         "pairs" => pairs_study(&design),
         other => {
-            eprintln!("unknown study {other:?}: contacts, rest or solver");
+            eprintln!("unknown study {other:?}: contacts, rest, solver, pairs or touching");
             std::process::exit(2);
         }
     }
