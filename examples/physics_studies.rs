@@ -336,7 +336,8 @@ fn touching_study(path: &str) {
         "\n| rows | finger contact counted | of which at distance ≤ 0 | share of all recorded, counted → ≤ 0 |"
     );
     println!("|---|---|---|---|");
-    let groups: Vec<(String, Box<dyn Fn(usize) -> bool>)> = vec![
+    type RowFilter<'a> = Box<dyn Fn(usize) -> bool + 'a>;
+    let groups: Vec<(String, RowFilter<'_>)> = vec![
         ("all".to_owned(), Box::new(|_| true)),
         ("failures".to_owned(), Box::new(|r| !success[r])),
         ("successes".to_owned(), Box::new(|r| success[r])),
