@@ -11,7 +11,8 @@
 //!   agreement, steps/s);
 //! - `touching [EPISODES]`: of the recorded saved states of a finished run (default
 //!   `results/paper/episodes.parquet`) that count a finger–object contact, how many have one
-//!   at a distance ≤ 0 (touching) rather than only within MuJoCo's 1 mm contact margin.
+//!   at a distance ≤ 0 (overlapping) rather than only within the geoms' margins (2 × 1 mm),
+//!   where MuJoCo already makes an active contact.
 //!
 //! Run with `cargo run --release --example physics_studies -- <study> [--per-config N]`.
 
@@ -248,7 +249,7 @@ fn pairs_study(design: &Design) {
 /// Rebuilds each recorded saved state of `path` that counts a finger contact (the hand mounted
 /// where the attempt had it, the stored positions, `mj_forward`) and sorts its finger–object
 /// contacts by distance.
-fn touching_study(path: &str) {
+fn touching_study(path: &str, timestep: f64) {
     use graspx::engine::Table;
     use graspx::engine::parquet_io::read_parquet;
     use graspx::simulate::design::{NQ, NV};
@@ -283,29 +284,15 @@ fn touching_study(path: &str) {
                     let world = worlds.entry(key).or_insert_with(|| {
                         let shape: Shape = shapes[row].parse().unwrap();
                         let size: Size = sizes[row].parse().unwrap();
-                        World::new(shape, size, 0.004).expect("the scene compiles")
+                        World::new(shape, size, timestep).expect("the scene compiles")
                     });
-                    let state = &states[row];
-                    world.set_hand_pose(
-                        state.palm_pos,
-                        graspx::geometry::mat_to_quat(&state.palm_mat),
-                    );
-                    let mut data = MjData::new(&world.model);
-                    data.qpos_mut().copy_from_slice(&state.qpos);
-                    data.qvel_mut().copy_from_slice(&state.qvel);
-                    data.forward();
-                    let ids = &world.ids;
+                    attempt::mount_stored_hand(world, &states[row]);
+                    let data = attempt::stored_state_data(world, &states[row]);
                     let mut count = 0;
                     let mut smallest = f64::INFINITY;
-                    for contact in attempt::contacts(&data) {
-                        let [a, b] = [contact.geom[0] as usize, contact.geom[1] as usize];
-                        let finger_object = (ids.is_object_geom(a)
-                            && ids.finger_geoms.contains(&b))
-                            || (ids.is_object_geom(b) && ids.finger_geoms.contains(&a));
-                        if finger_object {
-                            count += 1;
-                            smallest = smallest.min(contact.dist);
-                        }
+                    for contact in attempt::finger_object_contacts(world, &data) {
+                        count += 1;
+                        smallest = smallest.min(contact.dist);
                     }
                     (row, count, smallest <= 0.0, smallest)
                 })
@@ -376,12 +363,15 @@ fn main() {
         .and_then(|i| args.get(i + 1))
         .map(|v| v.parse().expect("--per-config takes a number"))
         .unwrap_or(28);
+    let design = sample_design(per_config);
     if study == "touching" {
         let path = args.get(1).map(String::as_str);
-        touching_study(path.unwrap_or("results/paper/episodes.parquet"));
+        touching_study(
+            path.unwrap_or("results/paper/episodes.parquet"),
+            design.timestep,
+        );
         return;
     }
-    let design = sample_design(per_config);
     match study {
         "contacts" => contacts_study(&design),
         "rest" => rest_study(&design),

@@ -239,20 +239,41 @@ pub fn contacts<'d>(data: &'d Data<'_>) -> &'d [mjContact] {
     unsafe { std::slice::from_raw_parts(raw.contact, count) }
 }
 
+/// The contacts of the last step between the object and another geom, with that geom's id.
+fn object_contacts<'d>(
+    world: &'d World,
+    data: &'d Data<'_>,
+) -> impl Iterator<Item = (usize, &'d mjContact)> {
+    let ids = &world.ids;
+    contacts(data).iter().filter_map(move |contact| {
+        let [a, b] = [contact.geom[0] as usize, contact.geom[1] as usize];
+        if ids.is_object_geom(a) {
+            Some((b, contact))
+        } else if ids.is_object_geom(b) {
+            Some((a, contact))
+        } else {
+            None
+        }
+    })
+}
+
+/// The contacts of the last step between a finger link and the object (what
+/// `Moment::finger_contacts` counts).
+pub fn finger_object_contacts<'d>(
+    world: &'d World,
+    data: &'d Data<'_>,
+) -> impl Iterator<Item = &'d mjContact> {
+    object_contacts(world, data)
+        .filter(|(other, _)| world.ids.finger_geoms.contains(other))
+        .map(|(_, contact)| contact)
+}
+
 /// (finger–object, palm–object) contact counts.
 fn hand_object_contacts(world: &World, data: &Data<'_>) -> (u32, u32) {
     let ids = &world.ids;
     let mut finger = 0;
     let mut palm = 0;
-    for contact in contacts(data) {
-        let [a, b] = [contact.geom[0] as usize, contact.geom[1] as usize];
-        let other = if ids.is_object_geom(a) {
-            b
-        } else if ids.is_object_geom(b) {
-            a
-        } else {
-            continue;
-        };
+    for (other, _) in object_contacts(world, data) {
         if other == ids.palm_geom {
             palm += 1;
         } else if ids.finger_geoms.contains(&other) {
@@ -630,7 +651,7 @@ pub fn outcome_from_stored(
     stored: &StoredState,
     protocol: &Protocol,
 ) -> Outcome {
-    world.set_hand_pose(stored.palm_pos, geometry::mat_to_quat(&stored.palm_mat));
+    mount_stored_hand(world, stored);
     complete_and_lift(
         world,
         &stored.qpos,
@@ -640,6 +661,20 @@ pub fn outcome_from_stored(
         [0.0; 3],
         protocol,
     )
+}
+
+/// Mounts `world`'s hand where the attempt of `stored` had it.
+pub fn mount_stored_hand(world: &mut World, stored: &StoredState) {
+    world.set_hand_pose(stored.palm_pos, geometry::mat_to_quat(&stored.palm_mat));
+}
+
+/// A stored saved state rebuilt for inspection, in a world whose hand [`mount_stored_hand`]
+/// mounted: the stored positions and velocities after `mj_forward`, so its contacts are the
+/// saved moment's.
+pub fn stored_state_data<'w>(world: &'w World, stored: &StoredState) -> Data<'w> {
+    let mut data = resume(world, &stored.qpos, &stored.qvel, stored.time);
+    data.forward();
+    data
 }
 
 /// Commands each finger's velocity actuator (rad/s, positive closes), f1..f3.
